@@ -1,0 +1,18 @@
+//! The engine: pure maths (std + nalgebra + thiserror).
+//!
+//! Reading order: [`model`] (validated types), [`trajectory`] (samples and
+//! trapezoid weights), [`kinematics`] (FK, Jacobian, IK), [`dynamics`]
+//! (recursive Newton–Euler), [`grasp`] (grasp matrix, C), [`track`] (one
+//! arm configuration along the trajectory), [`mag`] (normalisation and the
+//! index), [`evaluate`] (one arm), [`cooperate`] (n arms, chunked sweeps).
+
+pub mod cooperate;
+pub mod dynamics;
+pub mod evaluate;
+pub mod geometry;
+pub mod grasp;
+pub mod kinematics;
+pub mod mag;
+pub mod model;
+pub mod track;
+pub mod trajectory;

@@ -16,3 +16,14 @@ pub mod mag;
 pub mod model;
 pub mod track;
 pub mod trajectory;
+
+/// What the engine can refuse for a valid scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum Error {
+    /// The stop flag was raised between chunks.
+    #[error("the sweep was cancelled")]
+    Cancelled,
+    /// The number of configurations does not fit in 64 bits.
+    #[error("the set of configurations is too large to count")]
+    TooLarge,
+}

@@ -1,0 +1,371 @@
+//! n cooperating arms (SPEC §3, pair ranking): every assignment of distinct
+//! candidates to the arms × every branch combination, scored and ranked.
+//!
+//! The sweep is factorised: each arm configuration was followed once (cost
+//! O(n k T) for k candidates and T samples, in [`super::mag`]), so a
+//! configuration costs O(n) — `C` is constant along the task and the D and
+//! power terms of an arm depend on its own candidate only. The assignments
+//! are numbered in lexicographic order and swept in chunks whose
+//! [`Partial`] results merge associatively (top-K lists and counts), so the
+//! same code serves one thread, many threads and many machines.
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::mag::{ConfigSet, Scores};
+use super::model::Branch;
+use super::track::Infeasible;
+use super::Error;
+
+/// Scores within this of each other count as tied (SPEC §3).
+pub const RANK_TIE: f64 = 1e-12;
+
+/// `k! / (k - n)!`: the number of assignments of distinct candidates to `n`
+/// arms; `None` when it does not fit in a `u64`.
+pub fn assignment_count(k: usize, n: usize) -> Option<u64> {
+    if n > k {
+        return Some(0);
+    }
+    (0..n).try_fold(1u64, |acc, i| acc.checked_mul((k - i) as u64))
+}
+
+/// The assignment with lexicographic index `idx` among the tuples of `out.len()`
+/// distinct candidates out of `k`.
+pub fn decode_assignment(mut idx: u64, k: usize, out: &mut [usize]) {
+    let n = out.len();
+    if n == 2 {
+        let (a, b) = ((idx / (k as u64 - 1)) as usize, (idx % (k as u64 - 1)) as usize);
+        out[0] = a;
+        out[1] = b + usize::from(b >= a);
+        return;
+    }
+    for i in 0..n {
+        // completions of a prefix of length i + 1: (k-i-1)! / (k-n)!
+        let per: u64 = (i + 1..n).map(|j| (k - j) as u64).product();
+        let mut digit = (idx / per) as usize;
+        idx %= per;
+        // the digit-th smallest candidate not used by slots 0..i
+        let mut c = 0;
+        loop {
+            if !out[..i].contains(&c) {
+                if digit == 0 {
+                    break;
+                }
+                digit -= 1;
+            }
+            c += 1;
+        }
+        out[i] = c;
+    }
+}
+
+/// One ranked configuration, compactly: its scores and its keys.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Row {
+    pub scores: Scores,
+    /// Lexicographic index of the assignment of candidates to the slots.
+    pub assignment: u64,
+    /// Index of the branch combination (slot 0 most significant, branches
+    /// in canonical order).
+    pub combo: u32,
+}
+
+/// A chunk's result: counts and the best rows. Merging is associative and
+/// commutative; [`Partial::into_ranking`] gives the same list whatever the
+/// chunking.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Partial {
+    /// Configurations evaluated.
+    pub evaluated: u64,
+    /// Of them, feasible.
+    pub feasible: u64,
+    keep: usize,
+    /// No row below this can reach the top `keep` (the K-th best seen so
+    /// far, less twice the tie tolerance: see [`Partial::prune`]).
+    floor: f64,
+    rows: Vec<Row>,
+}
+
+impl Partial {
+    /// An empty result that keeps the best `keep` rows.
+    pub fn new(keep: usize) -> Self {
+        Self { evaluated: 0, feasible: 0, keep, floor: f64::NEG_INFINITY, rows: Vec::new() }
+    }
+
+    /// Offers a feasible row.
+    pub fn push(&mut self, row: Row) {
+        self.feasible += 1;
+        if self.keep == 0 || row.scores.mag < self.floor {
+            return;
+        }
+        self.rows.push(row);
+        if self.rows.len() >= 2 * self.keep + 1024 {
+            self.prune();
+        }
+    }
+
+    /// The union of two results.
+    pub fn merge(mut self, other: Partial) -> Partial {
+        self.evaluated += other.evaluated;
+        self.feasible += other.feasible;
+        self.floor = self.floor.max(other.floor);
+        self.rows.extend(other.rows);
+        self.rows.retain(|r| r.scores.mag >= self.floor);
+        if self.rows.len() > 2 * self.keep + 1024 {
+            self.prune();
+        }
+        self
+    }
+
+    /// Drops the rows that cannot rank in the top `keep`. A row more than
+    /// `2 RANK_TIE` below the K-th best cannot share a tie group with it
+    /// (a group holds the rows within `RANK_TIE` of its first row), so it
+    /// ranks below at least K rows.
+    fn prune(&mut self) {
+        let kth = self.keep - 1;
+        self.rows.select_nth_unstable_by(kth, |a, b| b.scores.mag.total_cmp(&a.scores.mag));
+        self.floor = self.floor.max(self.rows[kth].scores.mag - 2.0 * RANK_TIE);
+        let floor = self.floor;
+        self.rows.retain(|r| r.scores.mag >= floor);
+    }
+
+    /// The best `keep` rows in ranking order (SPEC §3): by `mag`
+    /// descending; rows within `RANK_TIE` of a group's first row are tied and
+    /// ordered by candidate indices (slot 0 first), then branches (positive
+    /// first, slot 0 first).
+    pub fn into_ranking(self) -> Vec<Row> {
+        let mut rows = self.rows;
+        let key = |r: &Row| (r.assignment, r.combo);
+        rows.sort_by(|a, b| b.scores.mag.total_cmp(&a.scores.mag).then(key(a).cmp(&key(b))));
+        let mut i = 0;
+        while i < rows.len() {
+            let lead = rows[i].scores.mag;
+            let end = i + rows[i..].iter().take_while(|r| lead - r.scores.mag <= RANK_TIE).count();
+            rows[i..end].sort_by_key(key);
+            i = end;
+        }
+        rows.truncate(self.keep);
+        rows
+    }
+}
+
+/// An arm configuration that is infeasible, listed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InfeasibleArm {
+    pub slot: usize,
+    pub candidate: usize,
+    pub branch: Branch,
+    pub why: Infeasible,
+}
+
+/// The sweep over a normalised set.
+#[derive(Debug)]
+pub struct Sweep<'s> {
+    set: ConfigSet<'s>,
+    k: usize,
+    combos: u32,
+    assignments: u64,
+}
+
+impl<'s> Sweep<'s> {
+    /// The sweep of `set`; fails when the count overflows.
+    pub fn new(set: ConfigSet<'s>) -> Result<Self, Error> {
+        let k = set.scenario.candidates.len();
+        let n = set.slots();
+        let nb = set.branches().len() as u32;
+        let combos = nb.checked_pow(n as u32).ok_or(Error::TooLarge)?;
+        let assignments = assignment_count(k, n).ok_or(Error::TooLarge)?;
+        assignments.checked_mul(u64::from(combos)).ok_or(Error::TooLarge)?;
+        Ok(Self { set, k, combos, assignments })
+    }
+
+    /// The normalised set.
+    pub fn set(&self) -> &ConfigSet<'s> {
+        &self.set
+    }
+
+    /// The number of assignments: the sweep's index range is `0..assignments()`.
+    pub fn assignments(&self) -> u64 {
+        self.assignments
+    }
+
+    /// The number of configurations: assignments × branch combinations.
+    pub fn evaluated(&self) -> u64 {
+        self.assignments * u64::from(self.combos)
+    }
+
+    /// Configurations per assignment.
+    pub fn combos(&self) -> u32 {
+        self.combos
+    }
+
+    /// Candidates (per slot) and branches (per slot) of a row.
+    pub fn decode(&self, row: &Row) -> (Vec<usize>, Vec<Branch>) {
+        let n = self.set.slots();
+        let mut cands = vec![0; n];
+        decode_assignment(row.assignment, self.k, &mut cands);
+        (cands, self.branch_indices(row.combo).into_iter().map(|b| self.set.branches()[b]).collect())
+    }
+
+    fn branch_indices(&self, combo: u32) -> Vec<usize> {
+        let nb = self.set.branches().len() as u32;
+        let n = self.set.slots() as u32;
+        (0..n).map(|i| ((combo / nb.pow(n - 1 - i)) % nb) as usize).collect()
+    }
+
+    /// Scores the assignments in `range` (a sub-range of `0..assignments()`).
+    pub fn chunk(&self, range: Range<u64>, keep: usize) -> Partial {
+        let mut out = Partial::new(keep);
+        let n = self.set.slots();
+        let nb = self.set.branches().len();
+        let mut cands = vec![0; n];
+        let combos: Vec<Vec<usize>> = (0..self.combos).map(|c| self.branch_indices(c)).collect();
+        // Whether each (slot, candidate) is feasible on some branch.
+        let live: Vec<bool> = (0..n * self.k)
+            .map(|i| (0..nb).any(|b| self.set.arm_terms(i / self.k, i % self.k, b).is_ok()))
+            .collect();
+        out.evaluated = (range.end - range.start) * u64::from(self.combos);
+        for idx in range {
+            decode_assignment(idx, self.k, &mut cands);
+            if !cands.iter().enumerate().all(|(s, &c)| live[s * self.k + c]) {
+                continue;
+            }
+            let grasp = self.set.grasp(&cands);
+            for (combo, branches) in combos.iter().enumerate() {
+                if let Ok(scores) = self.set.score(&cands, branches, &grasp) {
+                    out.push(Row { scores, assignment: idx, combo: combo as u32 });
+                }
+            }
+        }
+        out
+    }
+
+    /// The chunks of `0..assignments()` with `len` assignments each (the
+    /// last one shorter).
+    pub fn chunks(&self, len: u64) -> impl Iterator<Item = Range<u64>> + use<'_> {
+        let len = len.max(1);
+        (0..self.assignments.div_ceil(len)).map(move |i| i * len..((i + 1) * len).min(self.assignments))
+    }
+
+    /// The whole sweep on this thread, polling `stop` between chunks and
+    /// reporting the configurations done after each.
+    pub fn run(&self, keep: usize, chunk_len: u64, stop: &AtomicBool, progress: &mut dyn FnMut(u64)) -> Result<Partial, Error> {
+        let mut total = Partial::new(keep);
+        for range in self.chunks(chunk_len) {
+            if stop.load(Ordering::Relaxed) {
+                return Err(Error::Cancelled);
+            }
+            total = total.merge(self.chunk(range, keep));
+            progress(total.evaluated);
+        }
+        Ok(total)
+    }
+
+    /// Every infeasible arm configuration once, by slot, candidate, branch.
+    pub fn infeasible(&self) -> Vec<InfeasibleArm> {
+        let nb = self.set.branches().len();
+        let mut out = vec![];
+        for slot in 0..self.set.slots() {
+            for candidate in 0..self.k {
+                for b in 0..nb {
+                    if let Err(why) = self.set.arm_terms(slot, candidate, b) {
+                        out.push(InfeasibleArm { slot, candidate, branch: self.set.branches()[b], why: *why });
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assignments_are_numbered_in_lexicographic_order() {
+        for (k, n) in [(4, 1), (5, 2), (5, 3), (4, 4)] {
+            let total = assignment_count(k, n).expect("small");
+            let mut seen = vec![];
+            let mut out = vec![0; n];
+            for idx in 0..total {
+                decode_assignment(idx, k, &mut out);
+                seen.push(out.clone());
+            }
+            // All distinct tuples of n out of k, by brute force, in order.
+            let mut brute = vec![];
+            let mut t = vec![0; n];
+            fn rec(i: usize, k: usize, t: &mut Vec<usize>, brute: &mut Vec<Vec<usize>>) {
+                if i == t.len() {
+                    brute.push(t.clone());
+                    return;
+                }
+                for c in 0..k {
+                    if !t[..i].contains(&c) {
+                        t[i] = c;
+                        rec(i + 1, k, t, brute);
+                    }
+                }
+            }
+            rec(0, k, &mut t, &mut brute);
+            assert_eq!(seen, brute, "k {k} n {n}");
+        }
+        assert_eq!(assignment_count(16, 2), Some(240));
+        assert_eq!(assignment_count(2, 3), Some(0));
+    }
+
+    fn row(mag: f64, assignment: u64, combo: u32) -> Row {
+        Row { scores: Scores { mag, c: 0.0, d: 0.0, r: 0.0 }, assignment, combo }
+    }
+
+    #[test]
+    fn ties_within_the_tolerance_go_by_candidates_then_branches() {
+        let mut p = Partial::new(10);
+        // The group led by 0.8 + 0.5e-12 holds the rows down to 0.8 - 0.5e-12;
+        // the row at 0.8 - 0.9e-12 leads the next group.
+        let rows = [
+            row(0.5, 9, 0),
+            row(0.8, 7, 1),
+            row(0.8 + 0.5e-12, 7, 0),
+            row(0.8 - 0.4e-12, 3, 2),
+            row(0.8 - 0.9e-12, 2, 0),
+            row(0.7, 1, 0),
+        ];
+        for r in rows {
+            p.push(r);
+        }
+        let keys: Vec<(u64, u32)> = p.into_ranking().iter().map(|r| (r.assignment, r.combo)).collect();
+        assert_eq!(keys, vec![(3, 2), (7, 0), (7, 1), (2, 0), (1, 0), (9, 0)]);
+    }
+
+    #[test]
+    fn pruning_keeps_exactly_the_top_rows_in_any_chunking() {
+        // 5000 rows with many near-ties; the top 7 of the whole equal the top 7
+        // of any split, merged in any order.
+        let rows: Vec<Row> = (0..5000u64)
+            .map(|i| row(((i * 7919) % 613) as f64 * 1e-3 + ((i % 3) as f64) * 0.4e-12, i, (i % 4) as u32))
+            .collect();
+        let mut whole = Partial::new(7);
+        rows.iter().for_each(|r| whole.push(*r));
+        let expected = whole.into_ranking();
+        // Brute force: sort everything, then apply the group rule.
+        let mut brute = Partial::new(usize::MAX / 4);
+        rows.iter().for_each(|r| brute.push(*r));
+        let mut brute = brute.into_ranking();
+        brute.truncate(7);
+        assert_eq!(expected, brute);
+        for split in [1usize, 13, 999, 2500] {
+            let parts: Vec<Partial> = rows
+                .chunks(split)
+                .map(|c| {
+                    let mut p = Partial::new(7);
+                    c.iter().for_each(|r| p.push(*r));
+                    p
+                })
+                .collect();
+            let merged = parts.into_iter().rev().fold(Partial::new(7), Partial::merge);
+            assert_eq!(merged.feasible, 5000);
+            assert_eq!(merged.into_ranking(), expected, "split {split}");
+        }
+    }
+}

@@ -27,3 +27,6 @@ pub enum Error {
     #[error("the set of configurations is too large to count")]
     TooLarge,
 }
+
+#[cfg(test)]
+mod reference;

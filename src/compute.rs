@@ -1,0 +1,87 @@
+//! The bounded CPU pool that runs the engine's work in parallel: following
+//! the arm configurations of a set, and the chunks of a sweep. Callers on an
+//! async runtime bridge to it with a oneshot channel; nothing here blocks a
+//! runtime thread.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use rayon::prelude::*;
+
+use crate::engine::cooperate::{Partial, Sweep};
+use crate::engine::evaluate::{evaluation, Evaluation};
+use crate::engine::mag::{ConfigSet, Plan};
+use crate::engine::model::Scenario;
+use crate::engine::Error;
+
+/// Assignments per chunk are chosen so that a chunk holds about this many
+/// configurations: large enough to amortise the scheduling, small enough to
+/// cancel within milliseconds and to spread over the threads.
+pub const CHUNK_CONFIGS: u64 = 1 << 15;
+
+/// A fixed-size pool of CPU threads.
+#[derive(Debug)]
+pub struct Pool {
+    pool: rayon::ThreadPool,
+}
+
+impl Pool {
+    /// A pool of `threads` threads (0: one per core).
+    pub fn new(threads: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("graspmap-cpu-{i}"))
+            .build()?;
+        Ok(Self { pool })
+    }
+
+    /// The number of threads.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+
+    /// Follows every arm configuration of the set in parallel and normalises.
+    pub fn prepare<'s>(&self, scenario: &'s Scenario, arms: &[usize]) -> ConfigSet<'s> {
+        let plan = Plan::new(scenario, arms);
+        let tracks = self.pool.install(|| (0..plan.len()).into_par_iter().map(|i| plan.follow(i)).collect());
+        ConfigSet::from_tracks(&plan, tracks)
+    }
+
+    /// The one-arm evaluation (SPEC §3) of scenario arm `arm`.
+    pub fn evaluate(&self, scenario: &Scenario, arm: usize) -> Evaluation {
+        evaluation(&self.prepare(scenario, &[arm]))
+    }
+
+    /// The number of assignments per chunk for `sweep`.
+    pub fn chunk_len(sweep: &Sweep) -> u64 {
+        (CHUNK_CONFIGS / u64::from(sweep.combos().max(1))).max(1)
+    }
+
+    /// The whole sweep, chunks in parallel, keeping the best `keep` rows.
+    /// Polls `stop` before each chunk and calls `progress` with the
+    /// configurations done so far (from any pool thread).
+    pub fn sweep(
+        &self,
+        sweep: &Sweep,
+        keep: usize,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Partial, Error> {
+        let done = AtomicU64::new(0);
+        let len = Self::chunk_len(sweep);
+        let ranges: Vec<_> = sweep.chunks(len).collect();
+        let merged = self.pool.install(|| {
+            ranges
+                .into_par_iter()
+                .map(|range| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(Error::Cancelled);
+                    }
+                    let part = sweep.chunk(range, keep);
+                    progress(done.fetch_add(part.evaluated, Ordering::Relaxed) + part.evaluated);
+                    Ok(part)
+                })
+                .try_reduce(|| Partial::new(keep), |a, b| Ok(a.merge(b)))
+        })?;
+        Ok(merged)
+    }
+}

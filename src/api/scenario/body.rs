@@ -1,0 +1,178 @@
+//! The request bodies: a scenario alone ([`WireScenario`], the `scenario`
+//! of a job), and the flat bodies of `/v1/evaluate` and `/v1/pairs`, whose
+//! own fields sit beside the scenario's. The scenario's fields are written
+//! once, in a macro, because `#[serde(flatten)]` does not combine with
+//! `deny_unknown_fields`.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::parse::{map_only, option_map, vec_of_maps};
+use super::wire::{
+    Pair, WireArm, WireBranch, WireCandidate, WireDexterity, WireNormalization, WireObject,
+    WirePower, WireTrajectory, WireWeights,
+};
+
+/// Borrowed views of the scenario's fields, whichever request holds them.
+pub(super) struct Fields<'a> {
+    pub object: &'a WireObject,
+    pub manipulators: &'a [WireArm],
+    pub trajectory: &'a WireTrajectory,
+    pub candidates: &'a [WireCandidate],
+    pub weights: Option<&'a WireWeights>,
+    pub normalization: Option<WireNormalization>,
+    pub dexterity: Option<WireDexterity>,
+    pub power: Option<WirePower>,
+    pub length_scale: Option<f64>,
+    pub gravity: Option<Pair>,
+    pub branches: Option<&'a [WireBranch]>,
+}
+
+/// Writes a request struct holding the scenario's fields (written here once)
+/// beside the endpoint's own ones, flat, because `#[serde(flatten)]` does
+/// not combine with `deny_unknown_fields`.
+macro_rules! scenario_struct {
+    // A scenario alone: nothing to split off.
+    ($(#[$meta:meta])* pub struct $name:ident {}) => {
+        scenario_struct!(@struct $(#[$meta])* $name {});
+    };
+    // A request: the scenario's fields and its own.
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident {
+            $( $(#[$own_meta:meta])* pub $own:ident: $own_ty:ty, )+
+        }
+    ) => {
+        scenario_struct!(@struct $(#[$meta])* $name { $( $(#[$own_meta])* pub $own: $own_ty, )+ });
+
+        impl $name {
+            /// Splits the request into its scenario and its own fields.
+            pub fn into_parts(self) -> (WireScenario, $($own_ty),+) {
+                let scenario = WireScenario {
+                    object: self.object,
+                    manipulators: self.manipulators,
+                    trajectory: self.trajectory,
+                    candidates: self.candidates,
+                    weights: self.weights,
+                    normalization: self.normalization,
+                    dexterity: self.dexterity,
+                    power: self.power,
+                    length_scale: self.length_scale,
+                    gravity: self.gravity,
+                    branches: self.branches,
+                    notes: self.notes,
+                };
+                (scenario, $(self.$own),+)
+            }
+        }
+    };
+    (
+        @struct $(#[$meta:meta])* $name:ident {
+            $( $(#[$own_meta:meta])* pub $own:ident: $own_ty:ty, )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            /// The rigid object.
+            #[serde(deserialize_with = "map_only")]
+            pub object: WireObject,
+            /// The arms: at least 1, at most the service's documented limit
+            /// (8 by default), with unique names.
+            #[serde(deserialize_with = "vec_of_maps")]
+            #[schema(min_items = 1)]
+            pub manipulators: Vec<WireArm>,
+            /// The object's CoM trajectory.
+            #[serde(deserialize_with = "map_only")]
+            pub trajectory: WireTrajectory,
+            /// The candidate contact points: at least 1, at most the service's
+            /// documented limit (10000 by default), with unique ids.
+            #[serde(deserialize_with = "vec_of_maps")]
+            #[schema(min_items = 1)]
+            pub candidates: Vec<WireCandidate>,
+            /// The weights of the C, D and R terms. Absent: 1/3 each.
+            #[serde(default, deserialize_with = "option_map", skip_serializing_if = "Option::is_none")]
+            pub weights: Option<WireWeights>,
+            /// How the D and P maxima are taken. Absent: `global`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub normalization: Option<WireNormalization>,
+            /// Which `J*` the D term uses. Absent: `contact`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub dexterity: Option<WireDexterity>,
+            /// How an arm's power is summed. Absent: `net`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub power: Option<WirePower>,
+            /// The length the grasp matrix's offsets are divided by, m; from
+            /// 1e-9 to 1e6. Absent: 1 m.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(minimum = 1e-9, maximum = 1e6)]
+            pub length_scale: Option<f64>,
+            /// Gravitational acceleration `[gx, gy]` in the world frame, m/s²;
+            /// each of magnitude at most 1e6. Absent: `[0, -9.81]`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub gravity: Option<Pair>,
+            /// The IK branches to evaluate: at least one, each at most once;
+            /// answered in the order positive, negative. Absent: both.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            #[schema(min_items = 1, max_items = 2)]
+            pub branches: Option<Vec<WireBranch>>,
+            /// Free text for the user; ignored by the maths.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub notes: Option<String>,
+            $( $(#[$own_meta])* pub $own: $own_ty, )*
+        }
+
+        impl $name {
+            /// Borrowed views of the scenario's fields.
+            pub(super) fn fields(&self) -> Fields<'_> {
+                Fields {
+                    object: &self.object,
+                    manipulators: &self.manipulators,
+                    trajectory: &self.trajectory,
+                    candidates: &self.candidates,
+                    weights: self.weights.as_ref(),
+                    normalization: self.normalization,
+                    dexterity: self.dexterity,
+                    power: self.power,
+                    length_scale: self.length_scale,
+                    gravity: self.gravity,
+                    branches: self.branches.as_deref(),
+                }
+            }
+        }
+    };
+}
+
+scenario_struct! {
+    /// A scenario (SPEC §5): the object, the arms, the trajectory, the
+    /// candidates and the settings. A job request carries one as its
+    /// `scenario`.
+    pub struct WireScenario {}
+}
+
+scenario_struct! {
+    /// The body of `POST /v1/evaluate`: a scenario and the arm to evaluate.
+    pub struct EvaluateRequest {
+        /// The name of the arm to evaluate. Absent: the first manipulator.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub manipulator: Option<String>,
+    }
+}
+
+scenario_struct! {
+    /// The body of `POST /v1/pairs`: a scenario, the cooperating arms and the
+    /// length of the ranking.
+    pub struct PairsRequest {
+        /// The names of the cooperating arms, at least two, each once. Absent:
+        /// the first two manipulators.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(min_items = 2)]
+        pub arms: Option<Vec<String>>,
+        /// How many ranking rows to answer: from 1 to the service's documented
+        /// limit. Absent: 20.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(minimum = 1)]
+        pub top: Option<u64>,
+    }
+}

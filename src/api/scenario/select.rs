@@ -1,0 +1,203 @@
+//! The endpoints' own fields: which arm to evaluate, which arms cooperate,
+//! how long a ranking to answer.
+//!
+//! The `select_*` functions check these fields against the request's wire
+//! manipulators (whose indices are those of the validated scenario's arms),
+//! so their errors are reported together with the scenario's even when the
+//! scenario itself is invalid. A job request calls them with its own
+//! pointers; [`EvaluateRequest::validate`] and [`PairsRequest::validate`]
+//! do everything for the flat bodies of `/v1/evaluate` and `/v1/pairs`.
+
+use super::body::{EvaluateRequest, PairsRequest};
+use super::validate::validate_fields;
+use super::wire::WireArm;
+use super::{FieldError, Limits};
+use crate::engine::model::Scenario;
+
+/// The number of ranking rows `/v1/pairs` answers when `top` is absent.
+pub const DEFAULT_TOP: usize = 20;
+
+/// A valid `/v1/evaluate` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateWork {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Index of the arm to evaluate in `scenario.arms()`.
+    pub arm: usize,
+}
+
+/// A valid `/v1/pairs` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairsWork {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Indices of the cooperating arms in `scenario.arms()`, distinct, in the
+    /// order requested.
+    pub arms: Vec<usize>,
+    /// How many ranking rows to answer, from 1 to the limit.
+    pub top: usize,
+}
+
+impl EvaluateRequest {
+    /// Validates the scenario (pointers from the top of the body) and the
+    /// `manipulator` field, reporting every problem of both.
+    pub fn validate(&self, limits: &Limits) -> Result<EvaluateWork, Vec<FieldError>> {
+        let scenario = validate_fields(&self.fields(), limits, "");
+        let arm = select_manipulator(
+            &self.manipulators,
+            self.manipulator.as_deref(),
+            "/manipulator",
+        );
+        match (scenario, arm) {
+            (Ok(scenario), Ok(arm)) => Ok(EvaluateWork { scenario, arm }),
+            (scenario, arm) => Err(errors_of(scenario.err(), arm.err().map(|e| vec![e]))),
+        }
+    }
+}
+
+impl PairsRequest {
+    /// Validates the scenario (pointers from the top of the body), `arms`
+    /// and `top` (at most `max_top`), reporting every problem of all three.
+    pub fn validate(&self, limits: &Limits, max_top: usize) -> Result<PairsWork, Vec<FieldError>> {
+        let scenario = validate_fields(&self.fields(), limits, "");
+        let arms = select_arms(&self.manipulators, self.arms.as_deref(), "/arms");
+        let top = select_top(self.top, max_top, "/top");
+        match (scenario, arms, top) {
+            (Ok(scenario), Ok(arms), Ok(top)) => Ok(PairsWork {
+                scenario,
+                arms,
+                top,
+            }),
+            (scenario, arms, top) => {
+                let mut errors = errors_of(scenario.err(), arms.err());
+                errors.extend(top.err());
+                Err(errors)
+            }
+        }
+    }
+}
+
+/// The errors of two parts, in order.
+fn errors_of(first: Option<Vec<FieldError>>, second: Option<Vec<FieldError>>) -> Vec<FieldError> {
+    first.into_iter().chain(second).flatten().collect()
+}
+
+/// The index of the arm named `name`, or of the first arm when `name` is
+/// absent. `pointer` is the field's (`/manipulator`). An empty list of
+/// manipulators is the scenario's error, not this field's: the index is then
+/// 0 and unused.
+pub fn select_manipulator(
+    manipulators: &[WireArm],
+    name: Option<&str>,
+    pointer: &str,
+) -> Result<usize, FieldError> {
+    let Some(name) = name else {
+        return Ok(0);
+    };
+    manipulators
+        .iter()
+        .position(|arm| arm.name == name)
+        .ok_or_else(|| FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "names no manipulator: {name:?} is not among {}",
+                names(manipulators)
+            ),
+        })
+}
+
+/// The indices of the cooperating arms named in `names`, or of the first
+/// two when absent. `pointer` is the field's (`/arms`). At least two distinct
+/// names of manipulators are needed. An empty list of manipulators is the
+/// scenario's error: the answer is then an empty, unused list.
+pub fn select_arms(
+    manipulators: &[WireArm],
+    names_given: Option<&[String]>,
+    pointer: &str,
+) -> Result<Vec<usize>, Vec<FieldError>> {
+    let Some(requested) = names_given else {
+        return match manipulators.len() {
+            0 => Ok(Vec::new()),
+            1 => Err(vec![FieldError {
+                pointer: pointer.to_owned(),
+                detail: "is absent, so it defaults to the first two manipulators, but there is \
+                         only one; cooperation needs at least two arms"
+                    .to_owned(),
+            }]),
+            _ => Ok(vec![0, 1]),
+        };
+    };
+    let mut errors = Vec::new();
+    if requested.len() < 2 {
+        errors.push(FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "must name at least two arms to cooperate (got {})",
+                requested.len()
+            ),
+        });
+    }
+    let mut indices = Vec::with_capacity(requested.len());
+    for (k, name) in requested.iter().enumerate() {
+        let at = format!("{pointer}/{k}");
+        if requested[..k].contains(name) {
+            errors.push(FieldError {
+                pointer: at,
+                detail: format!("repeats {name:?}; each arm may be named once"),
+            });
+            continue;
+        }
+        match manipulators.iter().position(|arm| &arm.name == name) {
+            Some(index) => indices.push(index),
+            None => errors.push(FieldError {
+                pointer: at,
+                detail: format!(
+                    "names no manipulator: {name:?} is not among {}",
+                    names(manipulators)
+                ),
+            }),
+        }
+    }
+    if errors.is_empty() {
+        Ok(indices)
+    } else {
+        Err(errors)
+    }
+}
+
+/// The number of ranking rows: `top`, from 1 to `max`, or [`DEFAULT_TOP`]
+/// (at most `max`) when absent. `pointer` is the field's (`/top`).
+pub fn select_top(top: Option<u64>, max: usize, pointer: &str) -> Result<usize, FieldError> {
+    let Some(top) = top else {
+        return Ok(DEFAULT_TOP.min(max));
+    };
+    let error = |detail: String| FieldError {
+        pointer: pointer.to_owned(),
+        detail,
+    };
+    match usize::try_from(top) {
+        Ok(0) => Err(error("must be at least 1 (got 0)".to_owned())),
+        Ok(n) if n <= max => Ok(n),
+        Ok(_) | Err(_) => Err(error(format!(
+            "must be at most {max}, the service's limit (got {top})"
+        ))),
+    }
+}
+
+/// The manipulators' names for a message, the first eight of them.
+fn names(manipulators: &[WireArm]) -> String {
+    const SHOWN: usize = 8;
+    if manipulators.is_empty() {
+        return "the manipulators, of which there are none".to_owned();
+    }
+    let mut text = manipulators
+        .iter()
+        .take(SHOWN)
+        .map(|arm| format!("{:?}", arm.name))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if manipulators.len() > SHOWN {
+        text.push_str(&format!(" and {} more", manipulators.len() - SHOWN));
+    }
+    text
+}

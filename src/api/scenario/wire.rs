@@ -1,0 +1,363 @@
+//! The scenario as it travels in JSON (SPEC §5): serde and OpenAPI types.
+//!
+//! These types only describe the shape of a request; the ranges written in
+//! their doc comments are enforced by the validation (`validate.rs`), which
+//! turns them into the engine's domain types. Units are SI: metres,
+//! kilograms, seconds, radians.
+//!
+//! Every object rejects unknown fields, and every object must be a JSON
+//! object: serde's derived impls would also take a struct written as an
+//! array of its fields, which the contract does not have, so every field of a
+//! struct type goes through `map_only` and friends (`parse.rs`). The request
+//! bodies that hold these types are in `body.rs`.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use utoipa::openapi::schema::{
+    AdditionalProperties, ArrayBuilder, KnownFormat, ObjectBuilder, OneOfBuilder, Schema,
+    SchemaFormat, Type,
+};
+use utoipa::openapi::RefOr;
+
+use super::parse::{map_only, option_map, vec_of_maps};
+use super::validate::MAX_MAGNITUDE;
+
+/// Two numbers `[a, b]`, each of magnitude at most 1e6; the field that holds
+/// it says what they mean and in which unit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Pair(pub [f64; 2]);
+
+impl utoipa::PartialSchema for Pair {
+    fn schema() -> RefOr<Schema> {
+        ArrayBuilder::new()
+            .items(bounded_number())
+            .min_items(Some(2))
+            .max_items(Some(2))
+            .description(Some(
+                "Two numbers `[a, b]`, each of magnitude at most 1e6; the field says what they \
+                 mean and in which unit.",
+            ))
+            .into()
+    }
+}
+
+/// A number of magnitude at most [`MAX_MAGNITUDE`], for hand-written schemas.
+fn bounded_number() -> ObjectBuilder {
+    ObjectBuilder::new()
+        .schema_type(Type::Number)
+        .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
+        .minimum(Some(-MAX_MAGNITUDE))
+        .maximum(Some(MAX_MAGNITUDE))
+}
+
+impl ToSchema for Pair {}
+
+/// The object's principal moments of inertia about its CoM.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireInertia {
+    /// About the object's x axis, kg·m²; >= 0 and at most 1e6.
+    #[schema(minimum = 0.0, maximum = 1e6)]
+    pub ixx: f64,
+    /// About the object's y axis, kg·m²; >= 0 and at most 1e6.
+    #[schema(minimum = 0.0, maximum = 1e6)]
+    pub iyy: f64,
+    /// About the axis normal to the plane, kg·m²; >= 0 and at most 1e6. The
+    /// only one that enters the planar dynamics.
+    #[schema(minimum = 0.0, maximum = 1e6)]
+    pub izz: f64,
+}
+
+/// The rigid object held by the arms, in its own frame (origin at the CoM,
+/// axes along the principal axes).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireObject {
+    /// Mass, kg; from 1e-9 to 1e6.
+    #[schema(minimum = 1e-9, maximum = 1e6)]
+    pub mass: f64,
+    /// Principal moments of inertia about the CoM, kg·m².
+    #[serde(deserialize_with = "map_only")]
+    pub inertia: WireInertia,
+    /// The object's outline in the object frame, m: `[x, y]` vertices of a
+    /// simple polygon (at least 3, no repeated consecutive vertices, no
+    /// self-intersection), in either orientation. When given, every candidate
+    /// must lie inside it or on its boundary (within 1e-9 m). Absent: no
+    /// outline, no containment check.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 3)]
+    pub outline: Option<Vec<Pair>>,
+    /// Holes cut from the outline, each a simple polygon of `[x, y]` vertices
+    /// in the object frame, m, strictly inside the outline and disjoint from
+    /// the other holes. Candidates must not lie strictly inside a hole (its
+    /// boundary is the object's edge and allowed). Needs an outline. Absent:
+    /// no holes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub holes: Option<Vec<Vec<Pair>>>,
+}
+
+/// One rigid link of an arm.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireLink {
+    /// Joint-to-joint length, m; from 1e-9 to 1e6.
+    #[schema(minimum = 1e-9, maximum = 1e6)]
+    pub length: f64,
+    /// Mass, kg; from 1e-9 to 1e6.
+    #[schema(minimum = 1e-9, maximum = 1e6)]
+    pub mass: f64,
+    /// Distance from the link's own joint to its CoM along the link, m; any
+    /// number of magnitude at most 1e6.
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub com: f64,
+    /// Moment of inertia about the link's CoM, normal to the plane, kg·m²;
+    /// >= 0 and at most 1e6.
+    #[schema(minimum = 0.0, maximum = 1e6)]
+    pub inertia: f64,
+}
+
+/// A planar serial arm of revolute joints (RRR) welded to the object at its
+/// end-effector.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireArm {
+    /// The arm's name, by which requests pick it: 1 to 64 characters, unique
+    /// among the manipulators.
+    #[schema(min_length = 1, max_length = 64)]
+    pub name: String,
+    /// Position `[x, y]` of the first joint in the world frame, m; each of
+    /// magnitude at most 1e6.
+    pub base: Pair,
+    /// End-effector orientation relative to the object's frame, rad: the EE is
+    /// held at `psi + grasp_angle` (`pi` takes the object from the right);
+    /// magnitude at most 1e6. Absent: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub grasp_angle: Option<f64>,
+    /// The links from the base outwards: exactly three (graspmap solves the
+    /// inverse kinematics of RRR arms in closed form).
+    #[serde(deserialize_with = "vec_of_maps")]
+    #[schema(min_items = 3, max_items = 3)]
+    pub links: Vec<WireLink>,
+    /// Joint ranges `[min, max]`, rad, one per link (`min <= max`), compared
+    /// with the joint angles wrapped into `(-pi, pi]`. Absent: no limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_limits: Option<Vec<Pair>>,
+}
+
+/// The rest-to-rest quintic of one axis.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireRestToRest {
+    /// The value at `t0`, in the axis' unit (m for `x`, `y`; rad for `psi`);
+    /// magnitude at most 1e6.
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub from: f64,
+    /// The value at `tf`, in the axis' unit; magnitude at most 1e6.
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub to: f64,
+}
+
+/// One coordinate of the CoM trajectory as a function of time: exactly one
+/// of `constant`, `quintic`, `rest_to_rest`. Values are in the axis' unit: m
+/// for `x` and `y`, rad for `psi`.
+///
+/// Its schema is written by hand (below): the derived one would neither
+/// close the forms' objects nor bound the numbers of a tuple variant.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case", try_from = "AxisFields")]
+pub enum WireAxis {
+    /// A constant value; magnitude at most 1e6.
+    Constant(f64),
+    /// Exactly six coefficients `[a0, …, a5]` of `a0 + a1 s + … + a5 s^5`
+    /// with `s = t - t0` in seconds (`a_k` in the axis' unit per s^k); each of
+    /// magnitude at most 1e6.
+    Quintic(Vec<f64>),
+    /// The quintic from `from` at `t0` to `to` at `tf` with zero velocity and
+    /// acceleration at both ends.
+    RestToRest(WireRestToRest),
+}
+
+impl utoipa::PartialSchema for WireAxis {
+    fn schema() -> RefOr<Schema> {
+        let form = |name: &str, value: RefOr<Schema>, description: &str| {
+            ObjectBuilder::new()
+                .property(name, value)
+                .required(name)
+                .additional_properties(Some(AdditionalProperties::FreeForm(false)))
+                .description(Some(description))
+        };
+        let quintic = ArrayBuilder::new()
+            .items(bounded_number())
+            .min_items(Some(6))
+            .max_items(Some(6));
+        OneOfBuilder::new()
+            .item(form(
+                "constant",
+                bounded_number().into(),
+                "A constant value; magnitude at most 1e6.",
+            ))
+            .item(form(
+                "quintic",
+                quintic.into(),
+                "Exactly six coefficients `[a0, …, a5]` of `a0 + a1 s + … + a5 s^5` with \
+                 `s = t - t0` in seconds (`a_k` in the axis' unit per s^k); each of magnitude \
+                 at most 1e6.",
+            ))
+            .item(form(
+                "rest_to_rest",
+                <WireRestToRest as utoipa::PartialSchema>::schema(),
+                "The quintic from `from` at `t0` to `to` at `tf` with zero velocity and \
+                 acceleration at both ends.",
+            ))
+            .description(Some(
+                "One coordinate of the CoM trajectory as a function of time: exactly one of \
+                 `constant`, `quintic`, `rest_to_rest`. Values are in the axis' unit: m for `x` \
+                 and `y`, rad for `psi`.",
+            ))
+            .into()
+    }
+}
+
+impl ToSchema for WireAxis {}
+
+/// The axis as an object of optional fields, so that an axis naming two
+/// forms, or a form twice, is a data error with a pointer rather than a JSON
+/// syntax error (serde_json's externally tagged enums stop at the first key).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisFields {
+    #[serde(default)]
+    constant: Option<f64>,
+    #[serde(default)]
+    quintic: Option<Vec<f64>>,
+    #[serde(default, deserialize_with = "option_map")]
+    rest_to_rest: Option<WireRestToRest>,
+}
+
+impl TryFrom<AxisFields> for WireAxis {
+    type Error = String;
+
+    fn try_from(fields: AxisFields) -> Result<Self, Self::Error> {
+        match (fields.constant, fields.quintic, fields.rest_to_rest) {
+            (Some(value), None, None) => Ok(WireAxis::Constant(value)),
+            (None, Some(coefficients), None) => Ok(WireAxis::Quintic(coefficients)),
+            (None, None, Some(rest)) => Ok(WireAxis::RestToRest(rest)),
+            (None, None, None) => Err(
+                "must give exactly one of `constant`, `quintic` or `rest_to_rest` (got none)"
+                    .to_owned(),
+            ),
+            (constant, quintic, rest) => {
+                let given: Vec<&str> = [
+                    constant.map(|_| "`constant`"),
+                    quintic.map(|_| "`quintic`"),
+                    rest.map(|_| "`rest_to_rest`"),
+                ]
+                .into_iter()
+                .flatten()
+                .collect();
+                Err(format!(
+                    "must give exactly one of `constant`, `quintic` or `rest_to_rest` (got {})",
+                    given.join(" and ")
+                ))
+            }
+        }
+    }
+}
+
+/// The trajectory `X(t) = (x, y, psi)` of the object's CoM in the world frame,
+/// sampled uniformly on `[t0, tf]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireTrajectory {
+    /// Start time, s; magnitude at most 1e6.
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub t0: f64,
+    /// End time, s; greater than `t0`, magnitude at most 1e6.
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub tf: f64,
+    /// Number of uniform samples N, `t_k = t0 + k (tf - t0) / (N - 1)`; from 2
+    /// to the service's documented limit (100001 by default).
+    #[schema(minimum = 2)]
+    pub samples: u64,
+    /// The CoM's x coordinate, m.
+    #[serde(deserialize_with = "map_only")]
+    pub x: WireAxis,
+    /// The CoM's y coordinate, m.
+    #[serde(deserialize_with = "map_only")]
+    pub y: WireAxis,
+    /// The object's orientation, rad.
+    #[serde(deserialize_with = "map_only")]
+    pub psi: WireAxis,
+}
+
+/// A candidate contact point.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireCandidate {
+    /// The candidate's id: 1 to 64 characters, unique among the candidates.
+    /// Absent: the candidate's 1-based position, as text (`"1"`, `"2"`, …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_length = 1, max_length = 64)]
+    pub id: Option<String>,
+    /// The contact point `[x, y]` in the object frame, m; each of magnitude at
+    /// most 1e6. Inside the outline or on its boundary (within 1e-9 m) and not
+    /// strictly inside a hole, when an outline is given.
+    pub point: Pair,
+}
+
+/// The weights `W1, W2, W3` of the MAG index (eq. 7).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireWeights {
+    /// Weight of the C term (grasp conditioning); >= 0.
+    #[schema(minimum = 0.0)]
+    pub c: f64,
+    /// Weight of the D term (dexterity); >= 0.
+    #[schema(minimum = 0.0)]
+    pub d: f64,
+    /// Weight of the R term (power); >= 0. The three sum to 1 within 1e-6.
+    #[schema(minimum = 0.0)]
+    pub r: f64,
+}
+
+/// How the D and P maxima are taken (SPEC §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WireNormalization {
+    /// Over every feasible configuration and every sample (the default).
+    Global,
+    /// Over every feasible configuration at the same sample.
+    PerInstant,
+}
+
+/// Which `J*` the dexterity term uses (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WireDexterity {
+    /// `J*_i = (G_i^T)^# J_i`, so `D_i = det(J_i)^2` (the default).
+    Contact,
+    /// `J*_i = (G G^T)^-1 G_i J_i`, the paper's literal reading.
+    Grasp,
+}
+
+/// How an arm's power is summed over its joints (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WirePower {
+    /// `|qdot · tau|`, the net mechanical power of eq. (6) (the default).
+    Net,
+    /// `Σ_j |qdot_j tau_j|`: a braking joint does not cancel a driving one.
+    Absolute,
+}
+
+/// An inverse-kinematics branch of an RRR arm (SPEC §2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WireBranch {
+    /// The `+` sign in the `theta1` formula.
+    Positive,
+    /// The `-` sign.
+    Negative,
+}

@@ -228,7 +228,10 @@ fn best_grasp_factors(
     let mut best: Vec<Option<f64>> = vec![None; n * k];
     let mut cands = vec![0usize; n];
     let mut pts = vec![Vector2::zeros(); n];
-    let total = super::cooperate::assignment_count(k, n).unwrap_or(u64::MAX);
+    // A set too large to count cannot be swept either (`Sweep::new` says so).
+    let Some(total) = super::cooperate::assignment_count(k, n) else {
+        return best;
+    };
     for idx in 0..total {
         super::cooperate::decode_assignment(idx, k, &mut cands);
         if !(0..n).all(|s| any_feasible[s * k + cands[s]]) {

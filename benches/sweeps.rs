@@ -20,13 +20,28 @@ fn main() {
     for (k, t) in [(16, 101), (1000, 101), (1000, 1001)] {
         let w = work(k, t);
         let ev = work::evaluate(pool(), &w.scenario, 0);
-        let f = ev.branch_summary.positive.map_or(0, |s| s.feasible) + ev.branch_summary.negative.map_or(0, |s| s.feasible);
-        println!("one arm, k = {k}, T = {t}: {f} of {} arm configurations feasible", 2 * k);
+        let f = ev.branch_summary.positive.map_or(0, |s| s.feasible)
+            + ev.branch_summary.negative.map_or(0, |s| s.feasible);
+        println!(
+            "one arm, k = {k}, T = {t}: {f} of {} arm configurations feasible",
+            2 * k
+        );
     }
     for (k, t) in [(16, 101), (200, 101), (1000, 101), (1000, 1001)] {
         let w = work(k, t);
-        let r = work::rank(pool(), &w.scenario, &w.arms, 20, &AtomicBool::new(false), &|_| {}).expect("runs");
-        println!("pairs, k = {k}, T = {t}: {} of {} configurations feasible", r.feasible, r.evaluated);
+        let r = work::rank(
+            pool(),
+            &w.scenario,
+            &w.arms,
+            20,
+            &AtomicBool::new(false),
+            &|_| {},
+        )
+        .expect("runs");
+        println!(
+            "pairs, k = {k}, T = {t}: {} of {} configurations feasible",
+            r.feasible, r.evaluated
+        );
     }
     println!("threads: {}", pool().threads());
     divan::main();
@@ -61,14 +76,18 @@ fn work(k: usize, t: usize) -> PairsWork {
         let mut seed = 1u64;
         let mut pts = vec![];
         while pts.len() < k {
-            let p = Vector2::new(-0.44 + 0.75 * uniform(&mut seed), -0.18 + 0.40 * uniform(&mut seed));
+            let p = Vector2::new(
+                -0.44 + 0.75 * uniform(&mut seed),
+                -0.18 + 0.40 * uniform(&mut seed),
+            );
             if contains(&outline, p) {
                 pts.push(serde_json::json!({ "point": [p.x, p.y] }));
             }
         }
         v["candidates"] = pts.into();
     }
-    let req: PairsRequest = parse_json(v.to_string().as_bytes()).unwrap_or_else(|_| panic!("parses"));
+    let req: PairsRequest =
+        parse_json(v.to_string().as_bytes()).unwrap_or_else(|_| panic!("parses"));
     req.validate(&Limits::default(), 100).expect("valid")
 }
 

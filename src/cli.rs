@@ -10,7 +10,9 @@ use std::sync::atomic::AtomicBool;
 use clap::{Parser, Subcommand};
 use serde::Serialize;
 
-use crate::api::scenario::{parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError};
+use crate::api::scenario::{
+    parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError,
+};
 use crate::api::work;
 use crate::compute::Pool;
 
@@ -61,11 +63,13 @@ enum Failure {
 }
 
 fn read<T: serde::de::DeserializeOwned>(file: &PathBuf) -> Result<T, Failure> {
-    let bytes = std::fs::read(file).map_err(|e| Failure::Other(format!("cannot read {}: {e}", file.display())))?;
+    let bytes = std::fs::read(file)
+        .map_err(|e| Failure::Other(format!("cannot read {}: {e}", file.display())))?;
     parse_json(&bytes).map_err(|e| match e {
-        ParseError::Syntax { detail } => {
-            Failure::Input(vec![FieldError { pointer: String::new(), detail: format!("malformed JSON: {detail}") }])
-        }
+        ParseError::Syntax { detail } => Failure::Input(vec![FieldError {
+            pointer: String::new(),
+            detail: format!("malformed JSON: {detail}"),
+        }]),
         ParseError::Data(errors) => Failure::Input(errors),
     })
 }
@@ -83,7 +87,11 @@ fn print(body: &impl Serialize) -> Result<(), Failure> {
 fn run(cli: Cli) -> Result<(), Failure> {
     let limits = Limits::default();
     match cli.command {
-        Command::Evaluate { file, manipulator, threads } => {
+        Command::Evaluate {
+            file,
+            manipulator,
+            threads,
+        } => {
             let mut req: EvaluateRequest = read(&file)?;
             if manipulator.is_some() {
                 req.manipulator = manipulator;
@@ -91,7 +99,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let w = req.validate(&limits).map_err(Failure::Input)?;
             print(&work::evaluate(&pool(threads)?, &w.scenario, w.arm))
         }
-        Command::Pairs { file, top, arms, threads } => {
+        Command::Pairs {
+            file,
+            top,
+            arms,
+            threads,
+        } => {
             let mut req: PairsRequest = read(&file)?;
             if top.is_some() {
                 req.top = top;
@@ -116,7 +129,11 @@ pub fn main() -> ExitCode {
         Err(Failure::Input(errors)) => {
             eprintln!("graspmap: the scenario is not valid:");
             for e in errors {
-                let at = if e.pointer.is_empty() { "(body)" } else { e.pointer.as_str() };
+                let at = if e.pointer.is_empty() {
+                    "(body)"
+                } else {
+                    e.pointer.as_str()
+                };
                 eprintln!("  {at}: {}", e.detail);
             }
             ExitCode::from(2)

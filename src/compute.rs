@@ -42,7 +42,12 @@ impl Pool {
     /// Follows every arm configuration of the set in parallel and normalises.
     pub fn prepare<'s>(&self, scenario: &'s Scenario, arms: &[usize]) -> ConfigSet<'s> {
         let plan = Plan::new(scenario, arms);
-        let tracks = self.pool.install(|| (0..plan.len()).into_par_iter().map(|i| plan.follow(i)).collect());
+        let tracks = self.pool.install(|| {
+            (0..plan.len())
+                .into_par_iter()
+                .map(|i| plan.follow(i))
+                .collect()
+        });
         ConfigSet::from_tracks(&plan, tracks)
     }
 

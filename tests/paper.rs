@@ -17,9 +17,22 @@ const PAPER: &str = include_str!("../examples/paper.json");
 
 /// The paper's 16 candidate points (Table II).
 const POINTS: [(f64, f64); 16] = [
-    (-0.315, -0.18), (-0.44, -0.18), (-0.44, 0.02), (-0.315, 0.02), (-0.19, 0.02), (-0.065, 0.02),
-    (0.06, 0.02), (0.06, 0.22), (0.185, 0.22), (0.31, 0.22), (0.31, 0.02), (0.31, -0.18),
-    (0.185, -0.18), (0.06, -0.18), (-0.065, -0.18), (-0.19, -0.18),
+    (-0.315, -0.18),
+    (-0.44, -0.18),
+    (-0.44, 0.02),
+    (-0.315, 0.02),
+    (-0.19, 0.02),
+    (-0.065, 0.02),
+    (0.06, 0.02),
+    (0.06, 0.22),
+    (0.185, 0.22),
+    (0.31, 0.22),
+    (0.31, 0.02),
+    (0.31, -0.18),
+    (0.185, -0.18),
+    (0.06, -0.18),
+    (-0.065, -0.18),
+    (-0.19, -0.18),
 ];
 
 /// The paper's request with some JSON fields replaced.
@@ -38,15 +51,26 @@ fn evaluate(req: &PairsRequest, arm: usize) -> EvaluateResponse {
 
 fn rank(req: &PairsRequest) -> RankingResponse {
     let w = req.validate(&Limits::default(), 1_000_000).expect("valid");
-    work::rank(&Pool::new(2).expect("pool"), &w.scenario, &w.arms, w.top, &AtomicBool::new(false), &|_| {})
-        .expect("not cancelled")
+    work::rank(
+        &Pool::new(2).expect("pool"),
+        &w.scenario,
+        &w.arms,
+        w.top,
+        &AtomicBool::new(false),
+        &|_| {},
+    )
+    .expect("not cancelled")
 }
 
 fn mags(ev: &EvaluateResponse, neg: bool) -> Vec<f64> {
     ev.results
         .iter()
         .map(|r| {
-            let o = if neg { &r.branches.negative } else { &r.branches.positive };
+            let o = if neg {
+                &r.branches.negative
+            } else {
+                &r.branches.positive
+            };
             match o {
                 Some(Outcome::Feasible(f)) => f.mag,
                 other => panic!("{}: {other:?}", r.id),
@@ -81,8 +105,15 @@ fn c_of_each_point_is_the_closed_form_for_one_contact() {
         let s = (rho * rho + 4.0).sqrt();
         let expected = (s - rho) / (s + rho);
         for o in [&r.branches.positive, &r.branches.negative] {
-            let Some(Outcome::Feasible(f)) = o else { panic!("feasible") };
-            assert!((f.c - expected).abs() < 1e-12, "point {}: {} vs {expected}", r.id, f.c);
+            let Some(Outcome::Feasible(f)) = o else {
+                panic!("feasible")
+            };
+            assert!(
+                (f.c - expected).abs() < 1e-12,
+                "point {}: {} vs {expected}",
+                r.id,
+                f.c
+            );
         }
     }
 }
@@ -105,13 +136,16 @@ fn pair_c(a: (f64, f64), b: (f64, f64)) -> f64 {
 #[test]
 fn with_c_alone_the_pair_6_7_ranks_first() {
     let w = serde_json::json!({ "c": 1.0, "d": 0.0, "r": 0.0 });
-    let ranking = rank(&paper_with(&[("weights", w), ("top", serde_json::json!(8))]));
+    let ranking = rank(&paper_with(&[
+        ("weights", w),
+        ("top", serde_json::json!(8)),
+    ]));
     // By hand: the best C over all pairs of distinct points.
     let mut best = (0.0, 0, 0);
-    for a in 0..16 {
-        for b in 0..16 {
-            if a != b && pair_c(POINTS[a], POINTS[b]) > best.0 + 1e-12 {
-                best = (pair_c(POINTS[a], POINTS[b]), a, b);
+    for (a, pa) in POINTS.iter().enumerate() {
+        for (b, pb) in POINTS.iter().enumerate() {
+            if a != b && pair_c(*pa, *pb) > best.0 + 1e-12 {
+                best = (pair_c(*pa, *pb), a, b);
             }
         }
     }
@@ -132,7 +166,10 @@ fn with_c_alone_the_pair_6_7_ranks_first() {
 fn the_best_pair_grasps_around_the_centre_of_mass() {
     let ranking = rank(&paper_with(&[("top", serde_json::json!(3))]));
     assert_eq!(ranking.evaluated, 960);
-    assert!(ranking.ranking.iter().any(|r| r.ids == ["6", "7"]), "(6,7) in the top 3");
+    assert!(
+        ranking.ranking.iter().any(|r| r.ids == ["6", "7"]),
+        "(6,7) in the top 3"
+    );
     let first = &ranking.ranking[0];
     // Both contacts within 0.15 m of the CoM.
     for id in &first.ids {
@@ -145,12 +182,23 @@ fn the_best_pair_grasps_around_the_centre_of_mass() {
 fn each_weight_alone_gives_its_own_term() {
     let thirds = rank(&paper_with(&[("top", serde_json::json!(960))]));
     let key = |r: &graspmap::api::answer::RankOut| (r.ids.clone(), r.branches.clone());
-    for (w, term) in [((1.0, 0.0, 0.0), 0), ((0.0, 1.0, 0.0), 1), ((0.0, 0.0, 1.0), 2)] {
+    for (w, term) in [
+        ((1.0, 0.0, 0.0), 0),
+        ((0.0, 1.0, 0.0), 1),
+        ((0.0, 0.0, 1.0), 2),
+    ] {
         let weights = serde_json::json!({ "c": w.0, "d": w.1, "r": w.2 });
-        let single = rank(&paper_with(&[("weights", weights), ("top", serde_json::json!(960))]));
+        let single = rank(&paper_with(&[
+            ("weights", weights),
+            ("top", serde_json::json!(960)),
+        ]));
         assert_eq!(single.ranking.len(), thirds.ranking.len());
         for row in &single.ranking {
-            let t = thirds.ranking.iter().find(|x| key(x) == key(row)).expect("same configuration");
+            let t = thirds
+                .ranking
+                .iter()
+                .find(|x| key(x) == key(row))
+                .expect("same configuration");
             let expected = [t.c, t.d, t.r][term];
             assert!((row.mag - expected).abs() < 1e-15, "{:?}", key(row));
             // and the three terms do not depend on the weights
@@ -165,14 +213,23 @@ fn each_weight_alone_gives_its_own_term() {
 
 #[test]
 fn per_instant_on_a_rest_to_rest_task_gives_finite_terms_in_the_unit_interval() {
-    let req = paper_with(&[("normalization", serde_json::json!("per_instant")), ("top", serde_json::json!(960))]);
+    let req = paper_with(&[
+        ("normalization", serde_json::json!("per_instant")),
+        ("top", serde_json::json!(960)),
+    ]);
     let ev = evaluate(&req, 0);
     let mut seen = 0;
     for r in &ev.results {
         for o in [&r.branches.positive, &r.branches.negative] {
-            let Some(Outcome::Feasible(f)) = o else { panic!("feasible") };
+            let Some(Outcome::Feasible(f)) = o else {
+                panic!("feasible")
+            };
             for v in [f.mag, f.c, f.d, f.r] {
-                assert!(v.is_finite() && (0.0..=1.0 + 1e-12).contains(&v), "{} {v}", r.id);
+                assert!(
+                    v.is_finite() && (0.0..=1.0 + 1e-12).contains(&v),
+                    "{} {v}",
+                    r.id
+                );
             }
             seen += 1;
         }
@@ -190,7 +247,9 @@ fn d_is_identical_on_both_branches() {
     for arm in [0, 1] {
         let ev = evaluate(&paper_with(&[]), arm);
         for r in &ev.results {
-            if let (Some(Outcome::Feasible(p)), Some(Outcome::Feasible(n))) = (&r.branches.positive, &r.branches.negative) {
+            if let (Some(Outcome::Feasible(p)), Some(Outcome::Feasible(n))) =
+                (&r.branches.positive, &r.branches.negative)
+            {
                 assert!((p.d - n.d).abs() < 1e-12, "{}: {} vs {}", r.id, p.d, n.d);
                 assert_eq!(p.c, n.c);
             }

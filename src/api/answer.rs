@@ -63,7 +63,11 @@ pub struct SettingsOut {
 impl From<&Settings> for SettingsOut {
     fn from(s: &Settings) -> Self {
         Self {
-            weights: WireWeights { c: s.weights.c, d: s.weights.d, r: s.weights.r },
+            weights: WireWeights {
+                c: s.weights.c,
+                d: s.weights.d,
+                r: s.weights.r,
+            },
             normalization: match s.normalization {
                 Normalization::Global => WireNormalization::Global,
                 Normalization::PerInstant => WireNormalization::PerInstant,
@@ -120,8 +124,18 @@ pub struct InfeasibleOut {
 impl Outcome {
     fn of(r: &Result<Scores, Infeasible>) -> Self {
         match r {
-            Ok(s) => Outcome::Feasible(FeasibleOut { feasible: true, mag: s.mag, c: s.c, d: s.d, r: s.r }),
-            Err(e) => Outcome::Infeasible(InfeasibleOut { feasible: false, reason: e.reason.into(), at: e.at }),
+            Ok(s) => Outcome::Feasible(FeasibleOut {
+                feasible: true,
+                mag: s.mag,
+                c: s.c,
+                d: s.d,
+                r: s.r,
+            }),
+            Err(e) => Outcome::Infeasible(InfeasibleOut {
+                feasible: false,
+                reason: e.reason.into(),
+                at: e.at,
+            }),
         }
     }
 }
@@ -190,7 +204,11 @@ pub struct EvaluateResponse {
     pub settings: SettingsOut,
 }
 
-fn slot<'a, T>(positive: &'a mut Option<T>, negative: &'a mut Option<T>, b: Branch) -> &'a mut Option<T> {
+fn slot<'a, T>(
+    positive: &'a mut Option<T>,
+    negative: &'a mut Option<T>,
+    b: Branch,
+) -> &'a mut Option<T> {
     match b {
         Branch::Positive => positive,
         Branch::Negative => negative,
@@ -220,8 +238,11 @@ impl EvaluateResponse {
             .collect();
         let mut summary = SummariesOut::default();
         for s in &ev.branch_summary {
-            *slot(&mut summary.positive, &mut summary.negative, s.branch) =
-                Some(SummaryOut { feasible: s.feasible, mean_mag: s.mean_mag, best_mag: s.best_mag });
+            *slot(&mut summary.positive, &mut summary.negative, s.branch) = Some(SummaryOut {
+                feasible: s.feasible,
+                mean_mag: s.mean_mag,
+                best_mag: s.best_mag,
+            });
         }
         Self {
             manipulator: scenario.arms()[arm].name().to_owned(),
@@ -289,7 +310,10 @@ impl RankingResponse {
     pub fn new(sweep: &Sweep, arms: &[usize], evaluated: u64, feasible: u64, rows: &[Row]) -> Self {
         let sc = sweep.set().scenario;
         let cands = sc.candidates();
-        let names: Vec<String> = arms.iter().map(|&a| sc.arms()[a].name().to_owned()).collect();
+        let names: Vec<String> = arms
+            .iter()
+            .map(|&a| sc.arms()[a].name().to_owned())
+            .collect();
         let ranking = rows
             .iter()
             .enumerate()
@@ -317,6 +341,13 @@ impl RankingResponse {
                 at: x.why.at,
             })
             .collect();
-        Self { arms: names, evaluated, feasible, ranking, infeasible, settings: sc.settings().into() }
+        Self {
+            arms: names,
+            evaluated,
+            feasible,
+            ranking,
+            infeasible,
+            settings: sc.settings().into(),
+        }
     }
 }

@@ -28,7 +28,9 @@ pub fn rank(
     let partial = pool.sweep(&sweep, top, stop, progress)?;
     let (evaluated, feasible) = (partial.evaluated, partial.feasible);
     let rows = partial.into_ranking();
-    Ok(RankingResponse::new(&sweep, arms, evaluated, feasible, &rows))
+    Ok(RankingResponse::new(
+        &sweep, arms, evaluated, feasible, &rows,
+    ))
 }
 
 /// The size of a request before it runs: arm configurations to follow
@@ -48,9 +50,15 @@ impl Cost {
         let k = scenario.candidates().len() as u64;
         let nb = scenario.settings().branches.len() as u64;
         let t = scenario.trajectory().samples() as u64;
-        let samples = (slots as u64).checked_mul(k)?.checked_mul(nb)?.checked_mul(t)?;
+        let samples = (slots as u64)
+            .checked_mul(k)?
+            .checked_mul(nb)?
+            .checked_mul(t)?;
         let assignments = crate::engine::cooperate::assignment_count(k as usize, slots)?;
         let configurations = assignments.checked_mul(nb.checked_pow(slots as u32)?)?;
-        Some(Self { samples, configurations })
+        Some(Self {
+            samples,
+            configurations,
+        })
     }
 }

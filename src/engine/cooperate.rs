@@ -34,7 +34,10 @@ pub fn assignment_count(k: usize, n: usize) -> Option<u64> {
 pub fn decode_assignment(mut idx: u64, k: usize, out: &mut [usize]) {
     let n = out.len();
     if n == 2 {
-        let (a, b) = ((idx / (k as u64 - 1)) as usize, (idx % (k as u64 - 1)) as usize);
+        let (a, b) = (
+            (idx / (k as u64 - 1)) as usize,
+            (idx % (k as u64 - 1)) as usize,
+        );
         out[0] = a;
         out[1] = b + usize::from(b >= a);
         return;
@@ -89,7 +92,13 @@ pub struct Partial {
 impl Partial {
     /// An empty result that keeps the best `keep` rows.
     pub fn new(keep: usize) -> Self {
-        Self { evaluated: 0, feasible: 0, keep, floor: f64::NEG_INFINITY, rows: Vec::new() }
+        Self {
+            evaluated: 0,
+            feasible: 0,
+            keep,
+            floor: f64::NEG_INFINITY,
+            rows: Vec::new(),
+        }
     }
 
     /// Offers a feasible row.
@@ -123,7 +132,8 @@ impl Partial {
     /// ranks below at least K rows.
     fn prune(&mut self) {
         let kth = self.keep - 1;
-        self.rows.select_nth_unstable_by(kth, |a, b| b.scores.mag.total_cmp(&a.scores.mag));
+        self.rows
+            .select_nth_unstable_by(kth, |a, b| b.scores.mag.total_cmp(&a.scores.mag));
         self.floor = self.floor.max(self.rows[kth].scores.mag - 2.0 * RANK_TIE);
         let floor = self.floor;
         self.rows.retain(|r| r.scores.mag >= floor);
@@ -136,11 +146,19 @@ impl Partial {
     pub fn into_ranking(self) -> Vec<Row> {
         let mut rows = self.rows;
         let key = |r: &Row| (r.assignment, r.combo);
-        rows.sort_by(|a, b| b.scores.mag.total_cmp(&a.scores.mag).then(key(a).cmp(&key(b))));
+        rows.sort_by(|a, b| {
+            b.scores
+                .mag
+                .total_cmp(&a.scores.mag)
+                .then(key(a).cmp(&key(b)))
+        });
         let mut i = 0;
         while i < rows.len() {
             let lead = rows[i].scores.mag;
-            let end = i + rows[i..].iter().take_while(|r| lead - r.scores.mag <= RANK_TIE).count();
+            let end = i + rows[i..]
+                .iter()
+                .take_while(|r| lead - r.scores.mag <= RANK_TIE)
+                .count();
             rows[i..end].sort_by_key(key);
             i = end;
         }
@@ -175,8 +193,15 @@ impl<'s> Sweep<'s> {
         let nb = set.branches().len() as u32;
         let combos = nb.checked_pow(n as u32).ok_or(Error::TooLarge)?;
         let assignments = assignment_count(k, n).ok_or(Error::TooLarge)?;
-        assignments.checked_mul(u64::from(combos)).ok_or(Error::TooLarge)?;
-        Ok(Self { set, k, combos, assignments })
+        assignments
+            .checked_mul(u64::from(combos))
+            .ok_or(Error::TooLarge)?;
+        Ok(Self {
+            set,
+            k,
+            combos,
+            assignments,
+        })
     }
 
     /// The normalised set.
@@ -204,13 +229,21 @@ impl<'s> Sweep<'s> {
         let n = self.set.slots();
         let mut cands = vec![0; n];
         decode_assignment(row.assignment, self.k, &mut cands);
-        (cands, self.branch_indices(row.combo).into_iter().map(|b| self.set.branches()[b]).collect())
+        (
+            cands,
+            self.branch_indices(row.combo)
+                .into_iter()
+                .map(|b| self.set.branches()[b])
+                .collect(),
+        )
     }
 
     fn branch_indices(&self, combo: u32) -> Vec<usize> {
         let nb = self.set.branches().len() as u32;
         let n = self.set.slots() as u32;
-        (0..n).map(|i| ((combo / nb.pow(n - 1 - i)) % nb) as usize).collect()
+        (0..n)
+            .map(|i| ((combo / nb.pow(n - 1 - i)) % nb) as usize)
+            .collect()
     }
 
     /// Scores the assignments in `range` (a sub-range of `0..assignments()`).
@@ -233,7 +266,11 @@ impl<'s> Sweep<'s> {
             let grasp = self.set.grasp(&cands);
             for (combo, branches) in combos.iter().enumerate() {
                 if let Ok(scores) = self.set.score(&cands, branches, &grasp) {
-                    out.push(Row { scores, assignment: idx, combo: combo as u32 });
+                    out.push(Row {
+                        scores,
+                        assignment: idx,
+                        combo: combo as u32,
+                    });
                 }
             }
         }
@@ -244,12 +281,19 @@ impl<'s> Sweep<'s> {
     /// last one shorter).
     pub fn chunks(&self, len: u64) -> impl Iterator<Item = Range<u64>> + use<'_> {
         let len = len.max(1);
-        (0..self.assignments.div_ceil(len)).map(move |i| i * len..((i + 1) * len).min(self.assignments))
+        (0..self.assignments.div_ceil(len))
+            .map(move |i| i * len..((i + 1) * len).min(self.assignments))
     }
 
     /// The whole sweep on this thread, polling `stop` between chunks and
     /// reporting the configurations done after each.
-    pub fn run(&self, keep: usize, chunk_len: u64, stop: &AtomicBool, progress: &mut dyn FnMut(u64)) -> Result<Partial, Error> {
+    pub fn run(
+        &self,
+        keep: usize,
+        chunk_len: u64,
+        stop: &AtomicBool,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<Partial, Error> {
         let mut total = Partial::new(keep);
         for range in self.chunks(chunk_len) {
             if stop.load(Ordering::Relaxed) {
@@ -269,7 +313,12 @@ impl<'s> Sweep<'s> {
             for candidate in 0..self.k {
                 for b in 0..nb {
                     if let Err(why) = self.set.arm_terms(slot, candidate, b) {
-                        out.push(InfeasibleArm { slot, candidate, branch: self.set.branches()[b], why: *why });
+                        out.push(InfeasibleArm {
+                            slot,
+                            candidate,
+                            branch: self.set.branches()[b],
+                            why: *why,
+                        });
                     }
                 }
             }
@@ -315,7 +364,16 @@ mod tests {
     }
 
     fn row(mag: f64, assignment: u64, combo: u32) -> Row {
-        Row { scores: Scores { mag, c: 0.0, d: 0.0, r: 0.0 }, assignment, combo }
+        Row {
+            scores: Scores {
+                mag,
+                c: 0.0,
+                d: 0.0,
+                r: 0.0,
+            },
+            assignment,
+            combo,
+        }
     }
 
     #[test]
@@ -334,7 +392,11 @@ mod tests {
         for r in rows {
             p.push(r);
         }
-        let keys: Vec<(u64, u32)> = p.into_ranking().iter().map(|r| (r.assignment, r.combo)).collect();
+        let keys: Vec<(u64, u32)> = p
+            .into_ranking()
+            .iter()
+            .map(|r| (r.assignment, r.combo))
+            .collect();
         assert_eq!(keys, vec![(3, 2), (7, 0), (7, 1), (2, 0), (1, 0), (9, 0)]);
     }
 
@@ -343,7 +405,13 @@ mod tests {
         // 5000 rows with many near-ties; the top 7 of the whole equal the top 7
         // of any split, merged in any order.
         let rows: Vec<Row> = (0..5000u64)
-            .map(|i| row(((i * 7919) % 613) as f64 * 1e-3 + ((i % 3) as f64) * 0.4e-12, i, (i % 4) as u32))
+            .map(|i| {
+                row(
+                    ((i * 7919) % 613) as f64 * 1e-3 + ((i % 3) as f64) * 0.4e-12,
+                    i,
+                    (i % 4) as u32,
+                )
+            })
             .collect();
         let mut whole = Partial::new(7);
         rows.iter().for_each(|r| whole.push(*r));
@@ -363,7 +431,10 @@ mod tests {
                     p
                 })
                 .collect();
-            let merged = parts.into_iter().rev().fold(Partial::new(7), Partial::merge);
+            let merged = parts
+                .into_iter()
+                .rev()
+                .fold(Partial::new(7), Partial::merge);
             assert_eq!(merged.feasible, 5000);
             assert_eq!(merged.into_ranking(), expected, "split {split}");
         }

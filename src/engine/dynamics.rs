@@ -49,7 +49,12 @@ impl Body {
             + self.mass * (self.com_in_link - com).norm_squared()
             + inertia
             + mass * (com_in_link - com).norm_squared();
-        Self { length: self.length, mass: total, com_in_link: com, inertia }
+        Self {
+            length: self.length,
+            mass: total,
+            com_in_link: com,
+            inertia,
+        }
     }
 }
 
@@ -67,7 +72,10 @@ pub fn augmented_bodies(
     let last = bodies.len() - 1;
     let (s, c) = arm.grasp_angle.sin_cos();
     // R(-phi) p
-    let p_in_ee = Vector2::new(c * p_contact_obj.x + s * p_contact_obj.y, -s * p_contact_obj.x + c * p_contact_obj.y);
+    let p_in_ee = Vector2::new(
+        c * p_contact_obj.x + s * p_contact_obj.y,
+        -s * p_contact_obj.x + c * p_contact_obj.y,
+    );
     let object_com_in_link = Vector2::new(bodies[last].length, 0.0) - p_in_ee;
     bodies[last] = bodies[last].with_payload(share_mass, share_izz, object_com_in_link);
     bodies
@@ -108,7 +116,10 @@ pub fn inverse_dynamics(
         dw += qdd[i];
         let (s, c) = phi.sin_cos();
         let b = &bodies[i];
-        let rc = Vector2::new(c * b.com_in_link.x - s * b.com_in_link.y, s * b.com_in_link.x + c * b.com_in_link.y);
+        let rc = Vector2::new(
+            c * b.com_in_link.x - s * b.com_in_link.y,
+            s * b.com_in_link.x + c * b.com_in_link.y,
+        );
         let l = Vector2::new(c, s) * b.length;
         com_acc[i] = joint_acc + perp(dw, rc) - rc * (w * w);
         joint_acc += perp(dw, l) - l * (w * w);
@@ -121,7 +132,8 @@ pub fn inverse_dynamics(
     for i in (0..n).rev() {
         let b = &bodies[i];
         let inertial = com_acc[i] * b.mass;
-        moment += b.inertia * ang_acc[i] + cross(com_offset[i], inertial) + cross(to_next[i], force);
+        moment +=
+            b.inertia * ang_acc[i] + cross(com_offset[i], inertial) + cross(to_next[i], force);
         force += inertial;
         tau[i] = moment;
     }
@@ -162,9 +174,13 @@ pub fn energy(bodies: &[Body], q: &[f64], qd: &[f64], gravity: Vector2<f64>) -> 
         phi += q[i];
         w += qd[i];
         let (s, c) = phi.sin_cos();
-        let rc = Vector2::new(c * b.com_in_link.x - s * b.com_in_link.y, s * b.com_in_link.x + c * b.com_in_link.y);
+        let rc = Vector2::new(
+            c * b.com_in_link.x - s * b.com_in_link.y,
+            s * b.com_in_link.x + c * b.com_in_link.y,
+        );
         let vc = joint_vel + perp(w, rc);
-        e += 0.5 * b.mass * vc.norm_squared() + 0.5 * b.inertia * w * w - b.mass * gravity.dot(&(joint_pos + rc));
+        e += 0.5 * b.mass * vc.norm_squared() + 0.5 * b.inertia * w * w
+            - b.mass * gravity.dot(&(joint_pos + rc));
         let l = Vector2::new(c, s) * b.length;
         joint_vel += perp(w, l);
         joint_pos += l;
@@ -197,9 +213,20 @@ mod tests {
         let c2 = q[1].cos();
         let c3 = (q[2] + delta).cos();
         let c23 = (q[1] + q[2] + delta).cos();
-        let m11 = i1 + i2 + i3 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2)
-            + m3 * (l1 * l1 + l2 * l2 + r3 * r3 + 2.0 * l1 * l2 * c2 + 2.0 * l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
-        let m12 = i2 + i3 + m2 * (r2 * r2 + l1 * r2 * c2)
+        let m11 = i1
+            + i2
+            + i3
+            + m1 * r1 * r1
+            + m2 * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2)
+            + m3 * (l1 * l1
+                + l2 * l2
+                + r3 * r3
+                + 2.0 * l1 * l2 * c2
+                + 2.0 * l1 * r3 * c23
+                + 2.0 * l2 * r3 * c3);
+        let m12 = i2
+            + i3
+            + m2 * (r2 * r2 + l1 * r2 * c2)
             + m3 * (l2 * l2 + r3 * r3 + l1 * l2 * c2 + l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
         let m13 = i3 + m3 * (r3 * r3 + l1 * r3 * c23 + l2 * r3 * c3);
         let m22 = i2 + i3 + m2 * r2 * r2 + m3 * (l2 * l2 + r3 * r3 + 2.0 * l2 * r3 * c3);
@@ -213,7 +240,12 @@ mod tests {
         let cf = closed_form(b, q);
         for r in 0..3 {
             for c in 0..3 {
-                prop_assert!((m[(r, c)] - cf[r][c]).abs() < 1e-12, "M[{r},{c}] {} vs {}", m[(r, c)], cf[r][c]);
+                prop_assert!(
+                    (m[(r, c)] - cf[r][c]).abs() < 1e-12,
+                    "M[{r},{c}] {} vs {}",
+                    m[(r, c)],
+                    cf[r][c]
+                );
             }
         }
         prop_assert!((m.clone() - m.transpose()).abs().max() < 1e-13);
@@ -225,7 +257,12 @@ mod tests {
     fn payload_combines_by_the_parallel_axis_theorem() {
         // 1 kg rod CoM at (0.2, 0) with I = 0.01, plus 1 kg point at (0.4, 0.2):
         // CoM (0.3, 0.1); I = 0.01 + 1*(0.01+0.01) + 0 + 1*(0.01+0.01) = 0.05.
-        let b = Body { length: 0.4, mass: 1.0, com_in_link: Vector2::new(0.2, 0.0), inertia: 0.01 };
+        let b = Body {
+            length: 0.4,
+            mass: 1.0,
+            com_in_link: Vector2::new(0.2, 0.0),
+            inertia: 0.01,
+        };
         let a = b.with_payload(1.0, 0.0, Vector2::new(0.4, 0.2));
         assert!((a.mass - 2.0).abs() < 1e-15);
         assert!((a.com_in_link - Vector2::new(0.3, 0.1)).norm() < 1e-15);
@@ -235,9 +272,21 @@ mod tests {
     #[test]
     fn a_single_pendulum_holds_against_gravity_with_m_g_r() {
         // One link of 2 kg, CoM 0.3 m out, held horizontal: tau = m g r.
-        let b = [Body { length: 0.6, mass: 2.0, com_in_link: Vector2::new(0.3, 0.0), inertia: 0.06 }];
+        let b = [Body {
+            length: 0.6,
+            mass: 2.0,
+            com_in_link: Vector2::new(0.3, 0.0),
+            inertia: 0.06,
+        }];
         let mut tau = [0.0];
-        inverse_dynamics(&b, &[0.0], &[0.0], &[0.0], Vector2::new(0.0, -9.81), &mut tau);
+        inverse_dynamics(
+            &b,
+            &[0.0],
+            &[0.0],
+            &[0.0],
+            Vector2::new(0.0, -9.81),
+            &mut tau,
+        );
         assert!((tau[0] - 2.0 * 9.81 * 0.3).abs() < 1e-12);
         // Spun at unit acceleration without gravity: tau = I + m r^2.
         inverse_dynamics(&b, &[0.7], &[3.0], &[1.0], Vector2::zeros(), &mut tau);

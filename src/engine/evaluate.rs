@@ -71,14 +71,21 @@ pub fn evaluation(set: &ConfigSet) -> Evaluation {
         for (b, &branch) in branches.iter().enumerate() {
             let outcome = set.score(&[cand], &[b], &grasp);
             if let Ok(s) = outcome {
-                ranking.push(Row { scores: s, assignment: cand as u64, combo: b as u32 });
+                ranking.push(Row {
+                    scores: s,
+                    assignment: cand as u64,
+                    combo: b as u32,
+                });
                 if best_branch.is_none_or(|(_, m)| beats(s.mag, m)) {
                     best_branch = Some((branch, s.mag));
                 }
             }
             per_branch.push((branch, outcome));
         }
-        results.push(CandidateResult { branches: per_branch, best_branch: best_branch.map(|(b, _)| b) });
+        results.push(CandidateResult {
+            branches: per_branch,
+            best_branch: best_branch.map(|(b, _)| b),
+        });
     }
     let best = ranking.into_ranking().first().map(|row| Best {
         candidate: row.assignment as usize,
@@ -89,7 +96,10 @@ pub fn evaluation(set: &ConfigSet) -> Evaluation {
         .iter()
         .enumerate()
         .map(|(b, &branch)| {
-            let mags: Vec<f64> = results.iter().filter_map(|r| r.branches[b].1.ok().map(|s| s.mag)).collect();
+            let mags: Vec<f64> = results
+                .iter()
+                .filter_map(|r| r.branches[b].1.ok().map(|s| s.mag))
+                .collect();
             BranchSummary {
                 branch,
                 feasible: mags.len(),
@@ -98,7 +108,12 @@ pub fn evaluation(set: &ConfigSet) -> Evaluation {
             }
         })
         .collect();
-    Evaluation { recommended_branch: recommended(&results, &branches), results, best, branch_summary }
+    Evaluation {
+        recommended_branch: recommended(&results, &branches),
+        results,
+        best,
+        branch_summary,
+    }
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
@@ -108,11 +123,16 @@ fn mean(v: &[f64]) -> Option<f64> {
 /// SPEC §3: compare the branches' mean `mag` over the candidates feasible on
 /// every requested branch.
 fn recommended(results: &[CandidateResult], branches: &[Branch]) -> Option<Branch> {
-    let everywhere: Vec<&CandidateResult> =
-        results.iter().filter(|r| r.branches.iter().all(|(_, o)| o.is_ok())).collect();
+    let everywhere: Vec<&CandidateResult> = results
+        .iter()
+        .filter(|r| r.branches.iter().all(|(_, o)| o.is_ok()))
+        .collect();
     let mut best: Option<(Branch, f64)> = None;
     for (b, &branch) in branches.iter().enumerate() {
-        let mags: Vec<f64> = everywhere.iter().filter_map(|r| r.branches[b].1.ok().map(|s| s.mag)).collect();
+        let mags: Vec<f64> = everywhere
+            .iter()
+            .filter_map(|r| r.branches[b].1.ok().map(|s| s.mag))
+            .collect();
         let m = mean(&mags)?;
         if best.is_none_or(|(_, bm)| beats(m, bm)) {
             best = Some((branch, m));

@@ -51,7 +51,10 @@ pub fn invariants(offsets: &[Vector2<f64>]) -> GraspInvariants {
     let det2 = n * n + spread;
     let half_gap = 0.5 * rho2; // ((n + rho2) - n) / 2
     let lambda_max = n + half_gap + (half_gap * half_gap + s.norm_squared()).sqrt();
-    GraspInvariants { inverse_condition: det2.sqrt() / lambda_max, gram_determinant: n * det2 }
+    GraspInvariants {
+        inverse_condition: det2.sqrt() / lambda_max,
+        gram_determinant: n * det2,
+    }
 }
 
 #[cfg(test)]
@@ -74,9 +77,13 @@ mod tests {
     #[test]
     fn one_contact_at_distance_rho_has_the_closed_form_c() {
         for rho in [0.0, 0.05, 0.3, 1.0, 7.5] {
-            let expected = ((rho * rho + 4.0_f64).sqrt() - rho) / ((rho * rho + 4.0_f64).sqrt() + rho);
+            let expected =
+                ((rho * rho + 4.0_f64).sqrt() - rho) / ((rho * rho + 4.0_f64).sqrt() + rho);
             let inv = invariants(&[Vector2::new(rho * 0.6, -rho * 0.8)]);
-            assert!((inv.inverse_condition - expected).abs() < 1e-15, "rho {rho}");
+            assert!(
+                (inv.inverse_condition - expected).abs() < 1e-15,
+                "rho {rho}"
+            );
             assert!((inv.gram_determinant - 1.0).abs() < 1e-15);
         }
     }
@@ -101,14 +108,19 @@ mod tests {
         // det2 = 4 + 0.125^2 = 4.015625; lambda+ = 2 + 0.0043125
         // + sqrt(0.0043125^2 + 0.001625) = 2.0448538...; C = sqrt(det2) / lambda+ = 0.979973...
         let lp = 2.0 + 0.0043125 + (0.0043125_f64.powi(2) + 0.001625).sqrt();
-        let c67 = invariants(&[Vector2::new(-0.065, 0.02), Vector2::new(0.06, 0.02)]).inverse_condition;
+        let c67 =
+            invariants(&[Vector2::new(-0.065, 0.02), Vector2::new(0.06, 0.02)]).inverse_condition;
         assert!((c67 - 4.015625_f64.sqrt() / lp).abs() < 1e-15);
         assert!((c67 - 0.979973).abs() < 1e-6);
     }
 
     #[test]
     fn the_order_of_the_contacts_does_not_change_a_bit() {
-        let pts = [Vector2::new(0.31, -0.18), Vector2::new(-0.44, 0.02), Vector2::new(0.185, 0.22)];
+        let pts = [
+            Vector2::new(0.31, -0.18),
+            Vector2::new(-0.44, 0.02),
+            Vector2::new(0.185, 0.22),
+        ];
         let a = invariants(&pts);
         let b = invariants(&[pts[2], pts[0], pts[1]]);
         assert_eq!(a.inverse_condition.to_bits(), b.inverse_condition.to_bits());

@@ -83,7 +83,8 @@ pub fn inverse(
     branch: Branch,
 ) -> Option<Vector3<f64>> {
     let [l1, l2, l3] = [0, 1, 2].map(|i| arm.links[i].length);
-    let wrist = ee_in_world - l3 * Vector2::new(orientation.cos(), orientation.sin()) - arm.base_in_world;
+    let wrist =
+        ee_in_world - l3 * Vector2::new(orientation.cos(), orientation.sin()) - arm.base_in_world;
     let (x, y) = (wrist.x, wrist.y);
     let rho2 = x * x + y * y;
     let c = (rho2 + l1 * l1 - l2 * l2) / (2.0 * l1);

@@ -142,11 +142,15 @@ impl<'s> ConfigSet<'s> {
         let n = plan.arms.len();
         let k = sc.candidates.len();
         let nb = sc.settings.branches.len();
-        let offsets: Vec<Vector2<f64>> =
-            sc.candidates.iter().map(|c| c.point_in_object / sc.settings.length_scale).collect();
+        let offsets: Vec<Vector2<f64>> = sc
+            .candidates
+            .iter()
+            .map(|c| c.point_in_object / sc.settings.length_scale)
+            .collect();
         let weight_sum: f64 = plan.weights.iter().sum();
-        let any_feasible: Vec<bool> =
-            (0..n * k).map(|ac| (0..nb).any(|b| tracks[ac * nb + b].is_ok())).collect();
+        let any_feasible: Vec<bool> = (0..n * k)
+            .map(|ac| (0..nb).any(|b| tracks[ac * nb + b].is_ok()))
+            .collect();
         let best_factor = best_grasp_factors(sc.settings.dexterity, n, k, &offsets, &any_feasible);
         let mut terms = Vec::with_capacity(tracks.len());
         for slot in 0..n {
@@ -158,10 +162,21 @@ impl<'s> ConfigSet<'s> {
                 .collect();
             let norm = SlotNorm::new(sc.settings.normalization, &members, plan.samples.len());
             for track in &tracks[range] {
-                terms.push(track.as_ref().map(|t| norm.terms(t, &plan.weights, weight_sum)).map_err(|e| *e));
+                terms.push(
+                    track
+                        .as_ref()
+                        .map(|t| norm.terms(t, &plan.weights, weight_sum))
+                        .map_err(|e| *e),
+                );
             }
         }
-        Self { scenario: sc, arms: plan.arms.clone(), offsets, weight_sum, terms }
+        Self {
+            scenario: sc,
+            arms: plan.arms.clone(),
+            offsets,
+            weight_sum,
+            terms,
+        }
     }
 
     /// The number of arm slots `n`.
@@ -175,7 +190,12 @@ impl<'s> ConfigSet<'s> {
     }
 
     /// The terms of the arm configuration (slot, candidate, branch index).
-    pub fn arm_terms(&self, slot: usize, cand: usize, branch: usize) -> &Result<ArmTerms, Infeasible> {
+    pub fn arm_terms(
+        &self,
+        slot: usize,
+        cand: usize,
+        branch: usize,
+    ) -> &Result<ArmTerms, Infeasible> {
         let k = self.scenario.candidates.len();
         let nb = self.branches().len();
         &self.terms[(slot * k + cand) * nb + branch]
@@ -190,7 +210,12 @@ impl<'s> ConfigSet<'s> {
     /// The scores of the configuration with candidate `cands[i]` and branch
     /// index `branches[i]` for slot `i`, or the first infeasible arm
     /// configuration's failure.
-    pub fn score(&self, cands: &[usize], branches: &[usize], grasp: &GraspInvariants) -> Result<Scores, Infeasible> {
+    pub fn score(
+        &self,
+        cands: &[usize],
+        branches: &[usize],
+        grasp: &GraspInvariants,
+    ) -> Result<Scores, Infeasible> {
         let factor = grasp_factor(self.scenario.settings.dexterity, grasp);
         let n = cands.len() as f64;
         let (mut d, mut r) = (0.0, 0.0);
@@ -202,7 +227,12 @@ impl<'s> ConfigSet<'s> {
         let w = self.scenario.settings.weights;
         let c = grasp.inverse_condition * self.weight_sum;
         let (d, r) = (d / n, r / n);
-        Ok(Scores { mag: w.c * c + w.d * d + w.r * r, c, d, r })
+        Ok(Scores {
+            mag: w.c * c + w.d * d + w.r * r,
+            c,
+            d,
+            r,
+        })
     }
 }
 
@@ -283,7 +313,10 @@ impl SlotNorm {
     fn new(mode: Normalization, members: &[(&Track, f64)], samples: usize) -> Self {
         let maxima = match mode {
             Normalization::Global => Maxima::Global {
-                dex: members.iter().map(|(t, g)| t.dexterity.max * g).fold(0.0, f64::max),
+                dex: members
+                    .iter()
+                    .map(|(t, g)| t.dexterity.max * g)
+                    .fold(0.0, f64::max),
                 pow: members.iter().map(|(t, _)| t.power.max).fold(0.0, f64::max),
             },
             Normalization::PerInstant => {
@@ -320,7 +353,10 @@ impl SlotNorm {
             Maxima::PerInstant { dex, pow } => {
                 let d = series(&t.dexterity);
                 let p = series(&t.power);
-                let mut out = ArmTerms { dexterity: 0.0, power: 0.0 };
+                let mut out = ArmTerms {
+                    dexterity: 0.0,
+                    power: 0.0,
+                };
                 for k in 0..weights.len() {
                     out.dexterity += weights[k] * ratio(d[k], dex[k]);
                     out.power += weights[k] * (1.0 - ratio(p[k], pow[k]));

@@ -31,7 +31,12 @@ pub struct Link {
 impl Link {
     /// A link; the caller guarantees the ranges documented on the fields.
     pub(crate) fn new(length: f64, mass: f64, com: f64, inertia: f64) -> Self {
-        Self { length, mass, com, inertia }
+        Self {
+            length,
+            mass,
+            com,
+            inertia,
+        }
     }
     /// Joint-to-joint length, m.
     pub fn length(&self) -> f64 {
@@ -84,7 +89,13 @@ impl Arm {
         links: Vec<Link>,
         joint_limits: Option<Vec<JointLimit>>,
     ) -> Self {
-        Self { name, base_in_world, grasp_angle, links, joint_limits }
+        Self {
+            name,
+            base_in_world,
+            grasp_angle,
+            links,
+            joint_limits,
+        }
     }
     /// The arm's name.
     pub fn name(&self) -> &str {
@@ -126,7 +137,14 @@ impl Object {
         outline: Option<Vec<Vector2<f64>>>,
         holes: Vec<Vec<Vector2<f64>>>,
     ) -> Self {
-        Self { mass, ixx, iyy, izz, outline, holes }
+        Self {
+            mass,
+            ixx,
+            iyy,
+            izz,
+            outline,
+            holes,
+        }
     }
     /// Mass, kg.
     pub fn mass(&self) -> f64 {
@@ -171,7 +189,14 @@ pub struct Trajectory {
 
 impl Trajectory {
     pub(crate) fn new(t0: f64, tf: f64, samples: usize, x: Axis, y: Axis, psi: Axis) -> Self {
-        Self { t0, tf, samples, x, y, psi }
+        Self {
+            t0,
+            tf,
+            samples,
+            x,
+            y,
+            psi,
+        }
     }
     /// Number of samples N.
     pub fn samples(&self) -> usize {
@@ -194,7 +219,10 @@ pub struct Candidate {
 
 impl Candidate {
     pub(crate) fn new(id: String, point_in_object: Vector2<f64>) -> Self {
-        Self { id, point_in_object }
+        Self {
+            id,
+            point_in_object,
+        }
     }
     /// The candidate's id.
     pub fn id(&self) -> &str {
@@ -300,7 +328,13 @@ impl Scenario {
         candidates: Vec<Candidate>,
         settings: Settings,
     ) -> Self {
-        Self { object, arms, trajectory, candidates, settings }
+        Self {
+            object,
+            arms,
+            trajectory,
+            candidates,
+            settings,
+        }
     }
     /// The object.
     pub fn object(&self) -> &Object {
@@ -325,9 +359,5 @@ impl Scenario {
     /// The settings.
     pub fn settings(&self) -> &Settings {
         &self.settings
-    }
-    /// The same scenario with other settings (the caller keeps them valid).
-    pub(crate) fn with_settings(&self, settings: Settings) -> Self {
-        Self { settings, ..self.clone() }
     }
 }

@@ -35,12 +35,21 @@ fn object_at(sc: &Scenario, t: f64) -> [Vector3<f64>; 3] {
             super::model::Axis::Quintic(c) => c,
             super::model::Axis::RestToRest { from, to } => {
                 let h = to - from;
-                [from, 0.0, 0.0, 10.0 * h / span.powi(3), -15.0 * h / span.powi(4), 6.0 * h / span.powi(5)]
+                [
+                    from,
+                    0.0,
+                    0.0,
+                    10.0 * h / span.powi(3),
+                    -15.0 * h / span.powi(4),
+                    6.0 * h / span.powi(5),
+                ]
             }
         };
         let p: f64 = (0..6).map(|i| c[i] * s.powi(i as i32)).sum();
         let v: f64 = (1..6).map(|i| i as f64 * c[i] * s.powi(i as i32 - 1)).sum();
-        let a: f64 = (2..6).map(|i| (i * (i - 1)) as f64 * c[i] * s.powi(i as i32 - 2)).sum();
+        let a: f64 = (2..6)
+            .map(|i| (i * (i - 1)) as f64 * c[i] * s.powi(i as i32 - 2))
+            .sum();
         [p, v, a]
     };
     let (x, y, p) = (axis(&tr.x), axis(&tr.y), axis(&tr.psi));
@@ -54,22 +63,43 @@ fn augmented(arm: &Arm, share_m: f64, share_i: f64, p: Vector2<f64>) -> (f64, f6
     let own = Vector2::new(l3.com, 0.0);
     let m = l3.mass + share_m;
     let com = (own * l3.mass + obj * share_m) / m;
-    let i = l3.inertia + l3.mass * (own - com).norm_squared() + share_i + share_m * (obj - com).norm_squared();
+    let i = l3.inertia
+        + l3.mass * (own - com).norm_squared()
+        + share_i
+        + share_m * (obj - com).norm_squared();
     (m, i, com.norm(), com.y.atan2(com.x))
 }
 
 /// SPEC §2's closed-form mass matrix.
 fn mass(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>) -> Matrix3<f64> {
     let (l1, l2) = (arm.links[0].length, arm.links[1].length);
-    let (m1, m2, i1, i2, r1, r2) =
-        (arm.links[0].mass, arm.links[1].mass, arm.links[0].inertia, arm.links[1].inertia, arm.links[0].com, arm.links[1].com);
+    let (m1, m2, i1, i2, r1, r2) = (
+        arm.links[0].mass,
+        arm.links[1].mass,
+        arm.links[0].inertia,
+        arm.links[1].inertia,
+        arm.links[0].com,
+        arm.links[1].com,
+    );
     let (m3, i3, r3, delta) = aug;
     let c2 = q[1].cos();
     let c3 = (q[2] + delta).cos();
     let c23 = (q[1] + q[2] + delta).cos();
-    let m11 = i1 + i2 + i3 + m1 * r1 * r1 + m2 * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2)
-        + m3 * (l1 * l1 + l2 * l2 + r3 * r3 + 2.0 * l1 * l2 * c2 + 2.0 * l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
-    let m12 = i2 + i3 + m2 * (r2 * r2 + l1 * r2 * c2) + m3 * (l2 * l2 + r3 * r3 + l1 * l2 * c2 + l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
+    let m11 = i1
+        + i2
+        + i3
+        + m1 * r1 * r1
+        + m2 * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2)
+        + m3 * (l1 * l1
+            + l2 * l2
+            + r3 * r3
+            + 2.0 * l1 * l2 * c2
+            + 2.0 * l1 * r3 * c23
+            + 2.0 * l2 * r3 * c3);
+    let m12 = i2
+        + i3
+        + m2 * (r2 * r2 + l1 * r2 * c2)
+        + m3 * (l2 * l2 + r3 * r3 + l1 * l2 * c2 + l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
     let m13 = i3 + m3 * (r3 * r3 + l1 * r3 * c23 + l2 * r3 * c3);
     let m22 = i2 + i3 + m2 * r2 * r2 + m3 * (l2 * l2 + r3 * r3 + 2.0 * l2 * r3 * c3);
     let m23 = i3 + m3 * (r3 * r3 + l2 * r3 * c3);
@@ -84,13 +114,21 @@ fn potential(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>, g: Vector2<
     let l = &arm.links;
     let p1 = arm.base_in_world + e(a1) * l[0].com;
     let p2 = arm.base_in_world + e(a1) * l[0].length + e(a12) * l[1].com;
-    let p3 = arm.base_in_world + e(a1) * l[0].length + e(a12) * l[1].length + e(a123 + aug.3) * aug.2;
+    let p3 =
+        arm.base_in_world + e(a1) * l[0].length + e(a12) * l[1].length + e(a123 + aug.3) * aug.2;
     -(l[0].mass * g.dot(&p1) + l[1].mass * g.dot(&p2) + aug.0 * g.dot(&p3))
 }
 
 /// `tau = M qdd + C(q, qd) + g(q)` with Christoffel symbols of the first
 /// kind and the gradient of the potential, both by central differences.
-fn torques(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>, qd: &Vector3<f64>, qdd: &Vector3<f64>, g: Vector2<f64>) -> Vector3<f64> {
+fn torques(
+    arm: &Arm,
+    aug: (f64, f64, f64, f64),
+    q: &Vector3<f64>,
+    qd: &Vector3<f64>,
+    qdd: &Vector3<f64>,
+    g: Vector2<f64>,
+) -> Vector3<f64> {
     let h = 1e-6;
     let dm: Vec<Matrix3<f64>> = (0..3)
         .map(|k| {
@@ -118,27 +156,41 @@ fn torques(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>, qd: &Vector3<
 }
 
 /// `None` when infeasible at some sample; else every sample's terms.
-pub fn direct(sc: &Scenario, arms: &[usize], cands: &[usize], branches: &[Branch]) -> Option<Direct> {
+pub fn direct(
+    sc: &Scenario,
+    arms: &[usize],
+    cands: &[usize],
+    branches: &[Branch],
+) -> Option<Direct> {
     let n = arms.len();
     let st = &sc.settings;
     let samples = sc.trajectory.samples;
     let (mut dex, mut pow) = (vec![vec![]; n], vec![vec![]; n]);
     let mut c = 0.0;
     for k in 0..samples {
-        let t = sc.trajectory.t0 + k as f64 * (sc.trajectory.tf - sc.trajectory.t0) / (samples - 1) as f64;
+        let t = sc.trajectory.t0
+            + k as f64 * (sc.trajectory.tf - sc.trajectory.t0) / (samples - 1) as f64;
         let [x, v, a] = object_at(sc, t);
-        let r: Vec<Vector2<f64>> = cands.iter().map(|&j| rot(x[2]) * sc.candidates[j].point_in_object).collect();
+        let r: Vec<Vector2<f64>> = cands
+            .iter()
+            .map(|&j| rot(x[2]) * sc.candidates[j].point_in_object)
+            .collect();
         let mut g = DMatrix::zeros(3, 3 * n);
         let block = |r: Vector2<f64>| Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -r.y, r.x, 1.0);
         for (j, rj) in r.iter().enumerate() {
-            g.view_mut((0, 3 * j), (3, 3)).copy_from(&block(rj / st.length_scale));
+            g.view_mut((0, 3 * j), (3, 3))
+                .copy_from(&block(rj / st.length_scale));
         }
         let sv = g.clone().svd(false, false).singular_values;
         c = sv.min() / sv.max();
         let ggt = &g * g.transpose();
         for (slot, &ai) in arms.iter().enumerate() {
             let arm = &sc.arms[ai];
-            let (l1, l2, l3) = (arm.links[0].length, arm.links[1].length, arm.links[2].length);
+            let (l1, l2, l3) = (
+                arm.links[0].length,
+                arm.links[1].length,
+                arm.links[2].length,
+            );
             let rj = r[slot];
             let ee = x.xy() + rj;
             let orient = x[2] + arm.grasp_angle;
@@ -148,16 +200,26 @@ pub fn direct(sc: &Scenario, arms: &[usize], cands: &[usize], branches: &[Branch
             if disc < 0.0 {
                 return None;
             }
-            let sign = if branches[slot] == Branch::Positive { 1.0 } else { -1.0 };
+            let sign = if branches[slot] == Branch::Positive {
+                1.0
+            } else {
+                -1.0
+            };
             let t1 = w.y.atan2(w.x) + sign * disc.sqrt().atan2(cc);
             let t2 = (w.y - l1 * t1.sin()).atan2(w.x - l1 * t1.cos()) - t1;
             let q = Vector3::new(t1, t2, orient - t1 - t2);
             let (s1, s12, s123) = (t1.sin(), (t1 + t2).sin(), (t1 + t2 + q[2]).sin());
             let (c1, c12, c123) = (t1.cos(), (t1 + t2).cos(), (t1 + t2 + q[2]).cos());
             let jac = Matrix3::new(
-                -(l1 * s1 + l2 * s12 + l3 * s123), -(l2 * s12 + l3 * s123), -l3 * s123,
-                l1 * c1 + l2 * c12 + l3 * c123, l2 * c12 + l3 * c123, l3 * c123,
-                1.0, 1.0, 1.0,
+                -(l1 * s1 + l2 * s12 + l3 * s123),
+                -(l2 * s12 + l3 * s123),
+                -l3 * s123,
+                l1 * c1 + l2 * c12 + l3 * c123,
+                l2 * c12 + l3 * c123,
+                l3 * c123,
+                1.0,
+                1.0,
+                1.0,
             );
             let jsv = jac.svd(false, false).singular_values;
             if jsv.min() / jsv.max() < 1e-9 {
@@ -166,8 +228,12 @@ pub fn direct(sc: &Scenario, arms: &[usize], cands: &[usize], branches: &[Branch
             if let Some(lim) = &arm.joint_limits {
                 let wrap = |a: f64| {
                     let mut y = a % (2.0 * std::f64::consts::PI);
-                    if y <= -std::f64::consts::PI { y += 2.0 * std::f64::consts::PI }
-                    if y > std::f64::consts::PI { y -= 2.0 * std::f64::consts::PI }
+                    if y <= -std::f64::consts::PI {
+                        y += 2.0 * std::f64::consts::PI
+                    }
+                    if y > std::f64::consts::PI {
+                        y -= 2.0 * std::f64::consts::PI
+                    }
                     y
                 };
                 if (0..3).any(|i| !(lim[i].min..=lim[i].max).contains(&wrap(q[i]))) {
@@ -187,17 +253,32 @@ pub fn direct(sc: &Scenario, arms: &[usize], cands: &[usize], branches: &[Branch
             dex[slot].push((jstar * jstar.transpose()).determinant());
             // Contact twist and its derivative.
             let vc = Vector3::new(v.x - v.z * rj.y, v.y + v.z * rj.x, v.z);
-            let ac = Vector3::new(a.x - a.z * rj.y - v.z * v.z * rj.x, a.y + a.z * rj.x - v.z * v.z * rj.y, a.z);
+            let ac = Vector3::new(
+                a.x - a.z * rj.y - v.z * v.z * rj.x,
+                a.y + a.z * rj.x - v.z * v.z * rj.y,
+                a.z,
+            );
             let jinv = jac.try_inverse().expect("regular");
             let qd = jinv * vc;
             let (w1, w12, w123) = (qd[0], qd[0] + qd[1], qd[0] + qd[1] + qd[2]);
             let jdot = Matrix3::new(
-                -(l1 * c1 * w1 + l2 * c12 * w12 + l3 * c123 * w123), -(l2 * c12 * w12 + l3 * c123 * w123), -l3 * c123 * w123,
-                -(l1 * s1 * w1 + l2 * s12 * w12 + l3 * s123 * w123), -(l2 * s12 * w12 + l3 * s123 * w123), -l3 * s123 * w123,
-                0.0, 0.0, 0.0,
+                -(l1 * c1 * w1 + l2 * c12 * w12 + l3 * c123 * w123),
+                -(l2 * c12 * w12 + l3 * c123 * w123),
+                -l3 * c123 * w123,
+                -(l1 * s1 * w1 + l2 * s12 * w12 + l3 * s123 * w123),
+                -(l2 * s12 * w12 + l3 * s123 * w123),
+                -l3 * s123 * w123,
+                0.0,
+                0.0,
+                0.0,
             );
             let qdd = jinv * (ac - jdot * qd);
-            let aug = augmented(arm, sc.object.mass / n as f64, sc.object.izz / n as f64, sc.candidates[cands[slot]].point_in_object);
+            let aug = augmented(
+                arm,
+                sc.object.mass / n as f64,
+                sc.object.izz / n as f64,
+                sc.candidates[cands[slot]].point_in_object,
+            );
             let tau = torques(arm, aug, &q, &qd, &qdd, st.gravity);
             pow[slot].push(match st.power {
                 Power::Net => qd.dot(&tau).abs(),
@@ -211,7 +292,10 @@ pub fn direct(sc: &Scenario, arms: &[usize], cands: &[usize], branches: &[Branch
 /// Every configuration of the set, in lexicographic (candidates, branches)
 /// order, with its `(mag, c, d, r)` or `None` when infeasible.
 #[allow(clippy::type_complexity)]
-pub fn all_scores(sc: &Scenario, arms: &[usize]) -> Vec<((Vec<usize>, Vec<Branch>), Option<[f64; 4]>)> {
+pub fn all_scores(
+    sc: &Scenario,
+    arms: &[usize],
+) -> Vec<((Vec<usize>, Vec<Branch>), Option<[f64; 4]>)> {
     let n = arms.len();
     let k = sc.candidates.len();
     let br = &sc.settings.branches;
@@ -234,12 +318,16 @@ pub fn all_scores(sc: &Scenario, arms: &[usize]) -> Vec<((Vec<usize>, Vec<Branch
     for cands in configs {
         let combos = br.len().pow(n as u32);
         for combo in 0..combos {
-            let bs: Vec<Branch> = (0..n).map(|i| br[(combo / br.len().pow((n - 1 - i) as u32)) % br.len()]).collect();
+            let bs: Vec<Branch> = (0..n)
+                .map(|i| br[(combo / br.len().pow((n - 1 - i) as u32)) % br.len()])
+                .collect();
             all.push(((cands.clone(), bs.clone()), direct(sc, arms, &cands, &bs)));
         }
     }
     let t = sc.trajectory.samples;
-    let w: Vec<f64> = (0..t).map(|k| if k == 0 || k == t - 1 { 0.5 } else { 1.0 } / (t - 1) as f64).collect();
+    let w: Vec<f64> = (0..t)
+        .map(|k| if k == 0 || k == t - 1 { 0.5 } else { 1.0 } / (t - 1) as f64)
+        .collect();
     let feasible: Vec<&Direct> = all.iter().filter_map(|(_, d)| d.as_ref()).collect();
     let max_at = |f: &dyn Fn(&Direct) -> f64| feasible.iter().map(|d| f(d)).fold(0.0_f64, f64::max);
     let mut dmax = vec![vec![0.0; t]; n];
@@ -273,8 +361,12 @@ pub fn all_scores(sc: &Scenario, arms: &[usize]) -> Vec<((Vec<usize>, Vec<Branch
                 let mut acc = [0.0; 4];
                 for s in 0..t {
                     let div = |x: f64, m: f64| if m == 0.0 { 0.0 } else { x / m };
-                    let di: f64 = (0..n).map(|i| div(d.dex[i][s], dmax[i][s])).sum::<f64>() / n as f64;
-                    let ri: f64 = (0..n).map(|i| 1.0 - div(d.pow[i][s], pmax[i][s])).sum::<f64>() / n as f64;
+                    let di: f64 =
+                        (0..n).map(|i| div(d.dex[i][s], dmax[i][s])).sum::<f64>() / n as f64;
+                    let ri: f64 = (0..n)
+                        .map(|i| 1.0 - div(d.pow[i][s], pmax[i][s]))
+                        .sum::<f64>()
+                        / n as f64;
                     let integrand = wt.c * d.c + wt.d * di + wt.r * ri;
                     acc[0] += w[s] * integrand;
                     acc[1] += w[s] * d.c;
@@ -298,27 +390,67 @@ mod tests {
     use std::collections::HashMap;
 
     fn links() -> Vec<Link> {
-        vec![Link::new(0.8, 3.0, 0.4, 0.16), Link::new(0.6, 2.0, 0.3, 0.06), Link::new(0.4, 1.0, 0.2, 0.4 / 30.0)]
+        vec![
+            Link::new(0.8, 3.0, 0.4, 0.16),
+            Link::new(0.6, 2.0, 0.3, 0.06),
+            Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
+        ]
     }
 
     /// Two arms facing each other, a third one below; a moving and turning
     /// object; candidates of which some are out of reach or limits.
-    pub(crate) fn scenario(norm: Normalization, dex: Dexterity, power: Power, weights: Weights) -> Scenario {
-        let b_limits = vec![JointLimit::new(0.9, 3.1), JointLimit::new(-3.1, 3.1), JointLimit::new(-3.1, 3.1)];
+    pub(crate) fn scenario(
+        norm: Normalization,
+        dex: Dexterity,
+        power: Power,
+        weights: Weights,
+    ) -> Scenario {
+        let b_limits = vec![
+            JointLimit::new(0.9, 3.1),
+            JointLimit::new(-3.1, 3.1),
+            JointLimit::new(-3.1, 3.1),
+        ];
         let arms = vec![
             Arm::new("A".into(), Vector2::new(0.0, 0.0), 0.0, links(), None),
-            Arm::new("B".into(), Vector2::new(0.85, 0.0), std::f64::consts::PI, links(), Some(b_limits)),
-            Arm::new("C".into(), Vector2::new(0.3, -0.2), std::f64::consts::FRAC_PI_2, links(), None),
+            Arm::new(
+                "B".into(),
+                Vector2::new(0.85, 0.0),
+                std::f64::consts::PI,
+                links(),
+                Some(b_limits),
+            ),
+            Arm::new(
+                "C".into(),
+                Vector2::new(0.3, -0.2),
+                std::f64::consts::FRAC_PI_2,
+                links(),
+                None,
+            ),
         ];
-        let pts = [(-0.44, -0.18), (-0.065, 0.02), (0.06, 0.02), (0.31, 0.02), (0.185, -0.18), (-0.44, 0.02), (0.9, 0.0)];
-        let candidates = pts.iter().enumerate().map(|(i, p)| Candidate::new(format!("{}", i + 1), Vector2::new(p.0, p.1))).collect();
+        let pts = [
+            (-0.44, -0.18),
+            (-0.065, 0.02),
+            (0.06, 0.02),
+            (0.31, 0.02),
+            (0.185, -0.18),
+            (-0.44, 0.02),
+            (0.9, 0.0),
+        ];
+        let candidates = pts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Candidate::new(format!("{}", i + 1), Vector2::new(p.0, p.1)))
+            .collect();
         let trajectory = Trajectory::new(
             0.5,
             2.5,
             21,
             Axis::RestToRest { from: 0.0, to: 0.3 },
             Axis::Quintic([1.0, 0.05, 0.0, 0.0, 0.0, 0.0]),
-            Axis::RestToRest { from: 0.17, to: 0.4 },
+            Axis::RestToRest {
+                from: 0.17,
+                to: 0.4,
+            },
         );
         let object = Object::new(5.0, 0.04, 0.25, 0.3, None, vec![]);
         let settings = Settings {
@@ -333,17 +465,28 @@ mod tests {
         Scenario::new(object, arms, trajectory, candidates, settings)
     }
 
-    const THIRDS: Weights = Weights { c: 1.0 / 3.0, d: 1.0 / 3.0, r: 1.0 / 3.0 };
+    const THIRDS: Weights = Weights {
+        c: 1.0 / 3.0,
+        d: 1.0 / 3.0,
+        r: 1.0 / 3.0,
+    };
 
     /// The engine's scores of every feasible configuration, by key.
-    fn engine_scores(sc: &Scenario, arms: &[usize]) -> (HashMap<(Vec<usize>, Vec<Branch>), [f64; 4]>, u64) {
+    type ScoreMap = HashMap<(Vec<usize>, Vec<Branch>), [f64; 4]>;
+
+    fn engine_scores(sc: &Scenario, arms: &[usize]) -> (ScoreMap, u64) {
         let sweep = Sweep::new(ConfigSet::new(sc, arms)).expect("small");
         let all = sweep.chunk(0..sweep.assignments(), 1 << 20);
         let evaluated = all.evaluated;
         let map = all
             .into_ranking()
             .iter()
-            .map(|row| (sweep.decode(row), [row.scores.mag, row.scores.c, row.scores.d, row.scores.r]))
+            .map(|row| {
+                (
+                    sweep.decode(row),
+                    [row.scores.mag, row.scores.c, row.scores.d, row.scores.r],
+                )
+            })
             .collect();
         (map, evaluated)
     }
@@ -353,14 +496,23 @@ mod tests {
         let (fast, evaluated) = engine_scores(sc, arms);
         assert_eq!(evaluated as usize, direct.len());
         let feasible = direct.iter().filter(|(_, s)| s.is_some()).count();
-        assert!(feasible > 0 && feasible < direct.len(), "the case has both feasible and infeasible configurations: {feasible} of {}", direct.len());
+        assert!(
+            feasible > 0 && feasible < direct.len(),
+            "the case has both feasible and infeasible configurations: {feasible} of {}",
+            direct.len()
+        );
         assert_eq!(fast.len(), feasible);
         for (key, expected) in &direct {
             match (expected, fast.get(key)) {
                 (None, None) => {}
                 (Some(e), Some(f)) => {
                     for i in 0..4 {
-                        assert!((e[i] - f[i]).abs() < 1e-9, "{key:?} term {i}: direct {} fast {}", e[i], f[i]);
+                        assert!(
+                            (e[i] - f[i]).abs() < 1e-9,
+                            "{key:?} term {i}: direct {} fast {}",
+                            e[i],
+                            f[i]
+                        );
                     }
                 }
                 (e, f) => panic!("{key:?}: direct {e:?} fast {f:?}"),
@@ -373,7 +525,11 @@ mod tests {
         for norm in [Normalization::Global, Normalization::PerInstant] {
             for dex in [Dexterity::Contact, Dexterity::Grasp] {
                 for power in [Power::Net, Power::Absolute] {
-                    let w = Weights { c: 0.2, d: 0.5, r: 0.3 };
+                    let w = Weights {
+                        c: 0.2,
+                        d: 0.5,
+                        r: 0.3,
+                    };
                     assert_sweep_equals_direct(&scenario(norm, dex, power, w), &[0, 1]);
                 }
             }
@@ -384,7 +540,10 @@ mod tests {
     fn three_arm_sweep_equals_the_direct_evaluation() {
         let mut sc = scenario(Normalization::Global, Dexterity::Grasp, Power::Net, THIRDS);
         // Five candidates, the last out of some arm's reach.
-        sc.candidates = [0, 1, 3, 4, 6].iter().map(|&i| sc.candidates[i].clone()).collect();
+        sc.candidates = [0, 1, 3, 4, 6]
+            .iter()
+            .map(|&i| sc.candidates[i].clone())
+            .collect();
         assert_sweep_equals_direct(&sc, &[0, 1, 2]);
         sc.settings.normalization = Normalization::PerInstant;
         sc.settings.dexterity = Dexterity::Contact;
@@ -399,7 +558,12 @@ mod tests {
                 let direct = all_scores(&sc, &[arm]);
                 let ev = evaluation(&ConfigSet::new(&sc, &[arm]));
                 for ((cands, branches), expected) in direct {
-                    let b = sc.settings.branches.iter().position(|x| *x == branches[0]).expect("requested");
+                    let b = sc
+                        .settings
+                        .branches
+                        .iter()
+                        .position(|x| *x == branches[0])
+                        .expect("requested");
                     match (expected, ev.results[cands[0]].branches[b].1) {
                         (None, Err(_)) => {}
                         (Some(e), Ok(s)) => {
@@ -416,7 +580,12 @@ mod tests {
 
     #[test]
     fn chunked_sweep_in_any_order_equals_the_whole() {
-        let sc = scenario(Normalization::Global, Dexterity::Contact, Power::Net, THIRDS);
+        let sc = scenario(
+            Normalization::Global,
+            Dexterity::Contact,
+            Power::Net,
+            THIRDS,
+        );
         let sweep = Sweep::new(ConfigSet::new(&sc, &[0, 1])).expect("small");
         let whole = sweep.chunk(0..sweep.assignments(), 5);
         for len in [1, 4, 7, 41] {
@@ -432,7 +601,12 @@ mod tests {
 
     #[test]
     fn shuffling_the_candidates_changes_nothing_but_their_order() {
-        let sc = scenario(Normalization::PerInstant, Dexterity::Grasp, Power::Absolute, THIRDS);
+        let sc = scenario(
+            Normalization::PerInstant,
+            Dexterity::Grasp,
+            Power::Absolute,
+            THIRDS,
+        );
         let mut shuffled = sc.clone();
         let perm = [4, 6, 0, 2, 5, 1, 3]; // new position i holds old candidate perm[i]
         shuffled.candidates = perm.iter().map(|&i| sc.candidates[i].clone()).collect();

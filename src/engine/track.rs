@@ -95,7 +95,14 @@ impl<'a> ArmConfig<'a> {
     ) -> Self {
         let n = share as f64;
         let bodies = augmented_bodies(arm, object_mass / n, object_izz / n, p_contact_obj);
-        Self { arm, p_contact_obj, branch, bodies, gravity, power }
+        Self {
+            arm,
+            p_contact_obj,
+            branch,
+            bodies,
+            gravity,
+            power,
+        }
     }
 
     /// The configuration's state at one sample, or why it fails there
@@ -122,7 +129,11 @@ impl<'a> ArmConfig<'a> {
         }
         let wrapped = q.map(wrap_angle);
         if let Some(limits) = &self.arm.joint_limits {
-            if limits.iter().zip(wrapped.iter()).any(|(l, a)| !l.contains(*a)) {
+            if limits
+                .iter()
+                .zip(wrapped.iter())
+                .any(|(l, a)| !l.contains(*a))
+            {
                 return Err(Reason::JointLimit);
             }
         }
@@ -130,13 +141,27 @@ impl<'a> ArmConfig<'a> {
         let qdot = j_inv * vc;
         let qddot = j_inv * (ac - jacobian_rate(self.arm, &q, &qdot) * qdot);
         let mut tau = [0.0; 3];
-        inverse_dynamics(&self.bodies, q.as_slice(), qdot.as_slice(), qddot.as_slice(), self.gravity, &mut tau);
+        inverse_dynamics(
+            &self.bodies,
+            q.as_slice(),
+            qdot.as_slice(),
+            qddot.as_slice(),
+            self.gravity,
+            &mut tau,
+        );
         let tau = Vector3::from(tau);
         let power = match self.power {
             Power::Net => qdot.dot(&tau).abs(),
             Power::Absolute => qdot.component_mul(&tau).abs().sum(),
         };
-        Ok(SampleState { q: wrapped, qdot, qddot, tau, det_jacobian: det, power })
+        Ok(SampleState {
+            q: wrapped,
+            qdot,
+            qddot,
+            tau,
+            det_jacobian: det,
+            power,
+        })
     }
 }
 
@@ -150,7 +175,8 @@ fn is_singular(j: &Matrix3<f64>, det: f64) -> bool {
     }
     let sv = j.svd(false, false).singular_values;
     let max = sv.max();
-    !(max > 0.0) || sv.min() / max < SINGULAR_RATIO
+    // A zero (or NaN) largest singular value is as singular as it gets.
+    max.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || sv.min() / max < SINGULAR_RATIO
 }
 
 /// A term's time profile: its trapezoid mean, its maximum and, when asked,
@@ -175,12 +201,19 @@ pub struct Track {
 
 /// Follows the configuration along every sample; stops at the first
 /// failing one. `weights` are the trapezoid weights of the samples.
-pub fn follow(cfg: &ArmConfig, samples: &[Sample], weights: &[f64], keep_series: bool) -> Result<Track, Infeasible> {
+pub fn follow(
+    cfg: &ArmConfig,
+    samples: &[Sample],
+    weights: &[f64],
+    keep_series: bool,
+) -> Result<Track, Infeasible> {
     let cap = if keep_series { samples.len() } else { 0 };
     let (mut dex, mut pow) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
     let (mut dex_mean, mut dex_max, mut pow_mean, mut pow_max) = (0.0, 0.0_f64, 0.0, 0.0_f64);
     for (s, w) in samples.iter().zip(weights) {
-        let st = cfg.state(s).map_err(|reason| Infeasible { reason, at: s.t })?;
+        let st = cfg
+            .state(s)
+            .map_err(|reason| Infeasible { reason, at: s.t })?;
         let d = st.det_jacobian * st.det_jacobian;
         dex_mean += w * d;
         dex_max = dex_max.max(d);
@@ -193,8 +226,16 @@ pub fn follow(cfg: &ArmConfig, samples: &[Sample], weights: &[f64], keep_series:
     }
     let series = |v: Vec<f64>| keep_series.then_some(v);
     Ok(Track {
-        dexterity: Profile { mean: dex_mean, max: dex_max, series: series(dex) },
-        power: Profile { mean: pow_mean, max: pow_max, series: series(pow) },
+        dexterity: Profile {
+            mean: dex_mean,
+            max: dex_max,
+            series: series(dex),
+        },
+        power: Profile {
+            mean: pow_mean,
+            max: pow_max,
+            series: series(pow),
+        },
     })
 }
 
@@ -209,7 +250,11 @@ mod tests {
             "A".into(),
             Vector2::zeros(),
             0.0,
-            vec![Link::new(0.8, 3.0, 0.4, 0.16), Link::new(0.6, 2.0, 0.3, 0.06), Link::new(0.4, 1.0, 0.2, 0.4 / 30.0)],
+            vec![
+                Link::new(0.8, 3.0, 0.4, 0.16),
+                Link::new(0.6, 2.0, 0.3, 0.06),
+                Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
+            ],
             limits,
         )
     }
@@ -226,7 +271,16 @@ mod tests {
     }
 
     fn config(arm: &Arm, branch: Branch) -> ArmConfig<'_> {
-        ArmConfig::new(arm, Vector2::new(-0.065, 0.02), branch, 5.0, 0.3, 1, Vector2::new(0.0, -9.81), Power::Net)
+        ArmConfig::new(
+            arm,
+            Vector2::new(-0.065, 0.02),
+            branch,
+            5.0,
+            0.3,
+            1,
+            Vector2::new(0.0, -9.81),
+            Power::Net,
+        )
     }
 
     #[test]
@@ -270,13 +324,23 @@ mod tests {
         // x sweeps from 0 to 3 m: the arm (reach 1.8 m) loses the contact.
         let a = arm(None);
         let cfg = config(&a, Branch::Positive);
-        let traj = Trajectory::new(0.0, 1.0, 11, Axis::Quintic([0.0, 3.0, 0.0, 0.0, 0.0, 0.0]), Axis::Constant(1.0), Axis::Constant(0.0));
+        let traj = Trajectory::new(
+            0.0,
+            1.0,
+            11,
+            Axis::Quintic([0.0, 3.0, 0.0, 0.0, 0.0, 0.0]),
+            Axis::Constant(1.0),
+            Axis::Constant(0.0),
+        );
         let samples = traj.all_samples();
-        let err = follow(&cfg, &samples, &traj.trapezoid_weights(), false).expect_err("leaves the workspace");
+        let err = follow(&cfg, &samples, &traj.trapezoid_weights(), false)
+            .expect_err("leaves the workspace");
         assert_eq!(err.reason, Reason::Unreachable);
         // Contact x = 3t - 0.065, y = 1.02; wrist = contact - (0.4, 0);
         // reach of the first two links 1.4 m: fails once hypot(3t - 0.465, 1.02) > 1.4.
-        let first_out = (0..11).find(|k| ((3.0 * *k as f64 / 10.0 - 0.465_f64).hypot(1.02)) > 1.4).expect("some");
+        let first_out = (0..11)
+            .find(|k| ((3.0 * *k as f64 / 10.0 - 0.465_f64).hypot(1.02)) > 1.4)
+            .expect("some");
         assert_eq!(err.at, traj.time(first_out));
     }
 
@@ -286,13 +350,27 @@ mod tests {
         let samples = traj.all_samples();
         let w = traj.trapezoid_weights();
         let free = arm(None);
-        let q0 = config(&free, Branch::Positive).state(&samples[0]).expect("feasible").q;
+        let q0 = config(&free, Branch::Positive)
+            .state(&samples[0])
+            .expect("feasible")
+            .q;
         // A limit on joint 2 that excludes its starting angle.
         let mut limits = vec![JointLimit::new(-3.2, 3.2); 3];
-        limits[1] = if q0[1] > 0.0 { JointLimit::new(-3.2, q0[1] - 0.01) } else { JointLimit::new(q0[1] + 0.01, 3.2) };
+        limits[1] = if q0[1] > 0.0 {
+            JointLimit::new(-3.2, q0[1] - 0.01)
+        } else {
+            JointLimit::new(q0[1] + 0.01, 3.2)
+        };
         let limited = arm(Some(limits));
-        let err = follow(&config(&limited, Branch::Positive), &samples, &w, false).expect_err("limited");
-        assert_eq!(err, Infeasible { reason: Reason::JointLimit, at: 0.0 });
+        let err =
+            follow(&config(&limited, Branch::Positive), &samples, &w, false).expect_err("limited");
+        assert_eq!(
+            err,
+            Infeasible {
+                reason: Reason::JointLimit,
+                at: 0.0
+            }
+        );
     }
 
     #[test]
@@ -304,11 +382,31 @@ mod tests {
             "A".into(),
             Vector2::zeros(),
             0.0,
-            vec![Link::new(1.0, 1.0, 0.5, 0.1), Link::new(0.5, 1.0, 0.25, 0.1), Link::new(0.25, 1.0, 0.125, 0.1)],
+            vec![
+                Link::new(1.0, 1.0, 0.5, 0.1),
+                Link::new(0.5, 1.0, 0.25, 0.1),
+                Link::new(0.25, 1.0, 0.125, 0.1),
+            ],
             None,
         );
-        let cfg = ArmConfig::new(&a, Vector2::zeros(), Branch::Positive, 5.0, 0.3, 1, Vector2::zeros(), Power::Net);
-        let traj = Trajectory::new(0.0, 1.0, 2, Axis::Constant(1.75), Axis::Constant(0.0), Axis::Constant(0.0));
+        let cfg = ArmConfig::new(
+            &a,
+            Vector2::zeros(),
+            Branch::Positive,
+            5.0,
+            0.3,
+            1,
+            Vector2::zeros(),
+            Power::Net,
+        );
+        let traj = Trajectory::new(
+            0.0,
+            1.0,
+            2,
+            Axis::Constant(1.75),
+            Axis::Constant(0.0),
+            Axis::Constant(0.0),
+        );
         assert_eq!(cfg.state(&traj.sample(0)), Err(Reason::Singular));
     }
 }

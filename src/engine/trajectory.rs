@@ -60,7 +60,11 @@ fn polynomial(a: &[f64; 6], s: f64) -> AxisState {
 /// One axis evaluated at `s = t - t0` for a trajectory of duration `span`.
 pub fn axis_state(axis: &Axis, s: f64, span: f64) -> AxisState {
     match axis {
-        Axis::Constant(v) => AxisState { pos: *v, vel: 0.0, acc: 0.0 },
+        Axis::Constant(v) => AxisState {
+            pos: *v,
+            vel: 0.0,
+            acc: 0.0,
+        },
         Axis::Quintic(a) => polynomial(a, s),
         Axis::RestToRest { from, to } => {
             polynomial(&rest_to_rest_coefficients(*from, *to, span), s)
@@ -121,7 +125,14 @@ mod tests {
     use super::*;
 
     fn traj(x: Axis, samples: usize) -> Trajectory {
-        Trajectory::new(1.0, 3.0, samples, x, Axis::Constant(1.0), Axis::Constant(0.5))
+        Trajectory::new(
+            1.0,
+            3.0,
+            samples,
+            x,
+            Axis::Constant(1.0),
+            Axis::Constant(0.5),
+        )
     }
 
     #[test]
@@ -134,7 +145,13 @@ mod tests {
 
     #[test]
     fn rest_to_rest_starts_and_ends_at_rest_at_the_given_values() {
-        let t = traj(Axis::RestToRest { from: -0.2, to: 0.7 }, 11);
+        let t = traj(
+            Axis::RestToRest {
+                from: -0.2,
+                to: 0.7,
+            },
+            11,
+        );
         let first = t.sample(0);
         let last = t.sample(10);
         assert_eq!(first.t, 1.0);
@@ -159,7 +176,9 @@ mod tests {
         let st = t.sample(3);
         let pos: f64 = (0..6).map(|i| a[i] * s.powi(i as i32)).sum();
         let vel: f64 = (1..6).map(|i| i as f64 * a[i] * s.powi(i as i32 - 1)).sum();
-        let acc: f64 = (2..6).map(|i| (i * (i - 1)) as f64 * a[i] * s.powi(i as i32 - 2)).sum();
+        let acc: f64 = (2..6)
+            .map(|i| (i * (i - 1)) as f64 * a[i] * s.powi(i as i32 - 2))
+            .sum();
         assert!((st.t - 2.5).abs() < 1e-15);
         assert!((st.pos.x - pos).abs() < 1e-13);
         assert!((st.vel.x - vel).abs() < 1e-13);

@@ -8,6 +8,8 @@
 //! pointers; [`EvaluateRequest::validate`] and [`PairsRequest::validate`]
 //! do everything for the flat bodies of `/v1/evaluate` and `/v1/pairs`.
 
+use std::collections::{HashMap, HashSet};
+
 use super::body::{EvaluateRequest, PairsRequest};
 use super::validate::validate_fields;
 use super::wire::WireArm;
@@ -137,18 +139,24 @@ pub fn select_arms(
             ),
         });
     }
+    // Maps, not scans: both lists come from the body, of any length.
+    let mut index_of: HashMap<&str, usize> = HashMap::new();
+    for (index, arm) in manipulators.iter().enumerate() {
+        index_of.entry(arm.name.as_str()).or_insert(index);
+    }
+    let mut named: HashSet<&str> = HashSet::new();
     let mut indices = Vec::with_capacity(requested.len());
     for (k, name) in requested.iter().enumerate() {
         let at = format!("{pointer}/{k}");
-        if requested[..k].contains(name) {
+        if !named.insert(name.as_str()) {
             errors.push(FieldError {
                 pointer: at,
                 detail: format!("repeats {name:?}; each arm may be named once"),
             });
             continue;
         }
-        match manipulators.iter().position(|arm| &arm.name == name) {
-            Some(index) => indices.push(index),
+        match index_of.get(name.as_str()) {
+            Some(&index) => indices.push(index),
             None => errors.push(FieldError {
                 pointer: at,
                 detail: format!(

@@ -506,6 +506,13 @@ mod tests {
             match (expected, fast.get(key)) {
                 (None, None) => {}
                 (Some(e), Some(f)) => {
+                    // The integral of the weighted integrand is the weighted sum of the terms.
+                    let w = sc.settings.weights;
+                    assert!((e[0] - (w.c * e[1] + w.d * e[2] + w.r * e[3])).abs() < 1e-12);
+                    assert!(
+                        f.iter().all(|v| (0.0..=1.0 + 1e-12).contains(v)),
+                        "{key:?} {f:?}"
+                    );
                     for i in 0..4 {
                         assert!(
                             (e[i] - f[i]).abs() < 1e-9,

@@ -203,36 +203,11 @@ mod tests {
 
     /// SPEC §2's corrected closed form for three links, with the last link's
     /// CoM at distance `r3` and angle `delta` from its axis.
-    fn closed_form(b: &[Body], q: &[f64]) -> [[f64; 3]; 3] {
-        let (l1, l2) = (b[0].length, b[1].length);
-        let (m1, m2, m3) = (b[0].mass, b[1].mass, b[2].mass);
-        let (i1, i2, i3) = (b[0].inertia, b[1].inertia, b[2].inertia);
-        let (r1, r2) = (b[0].com_in_link.x, b[1].com_in_link.x);
-        let r3 = b[2].com_in_link.norm();
+    fn closed_form(b: &[Body], q: &[f64]) -> nalgebra::Matrix3<f64> {
+        let link = |b: &Body| (b.length, b.mass, b.com_in_link.x, b.inertia);
         let delta = b[2].com_in_link.y.atan2(b[2].com_in_link.x);
-        let c2 = q[1].cos();
-        let c3 = (q[2] + delta).cos();
-        let c23 = (q[1] + q[2] + delta).cos();
-        let m11 = i1
-            + i2
-            + i3
-            + m1 * r1 * r1
-            + m2 * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2)
-            + m3 * (l1 * l1
-                + l2 * l2
-                + r3 * r3
-                + 2.0 * l1 * l2 * c2
-                + 2.0 * l1 * r3 * c23
-                + 2.0 * l2 * r3 * c3);
-        let m12 = i2
-            + i3
-            + m2 * (r2 * r2 + l1 * r2 * c2)
-            + m3 * (l2 * l2 + r3 * r3 + l1 * l2 * c2 + l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
-        let m13 = i3 + m3 * (r3 * r3 + l1 * r3 * c23 + l2 * r3 * c3);
-        let m22 = i2 + i3 + m2 * r2 * r2 + m3 * (l2 * l2 + r3 * r3 + 2.0 * l2 * r3 * c3);
-        let m23 = i3 + m3 * (r3 * r3 + l2 * r3 * c3);
-        let m33 = i3 + m3 * r3 * r3;
-        [[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]]
+        let last = (b[2].mass, b[2].inertia, b[2].com_in_link.norm(), delta);
+        crate::engine::reference::closed_form_mass([link(&b[0]), link(&b[1])], last, q)
     }
 
     fn assert_matches_closed_form(b: &[Body], q: &[f64]) -> Result<(), TestCaseError> {
@@ -241,10 +216,10 @@ mod tests {
         for r in 0..3 {
             for c in 0..3 {
                 prop_assert!(
-                    (m[(r, c)] - cf[r][c]).abs() < 1e-12,
+                    (m[(r, c)] - cf[(r, c)]).abs() < 1e-12,
                     "M[{r},{c}] {} vs {}",
                     m[(r, c)],
-                    cf[r][c]
+                    cf[(r, c)]
                 );
             }
         }

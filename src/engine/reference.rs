@@ -70,17 +70,28 @@ fn augmented(arm: &Arm, share_m: f64, share_i: f64, p: Vector2<f64>) -> (f64, f6
     (m, i, com.norm(), com.y.atan2(com.x))
 }
 
-/// SPEC §2's closed-form mass matrix.
+/// SPEC §2's closed-form mass matrix of an arm (its first two links).
 fn mass(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>) -> Matrix3<f64> {
-    let (l1, l2) = (arm.links[0].length, arm.links[1].length);
-    let (m1, m2, i1, i2, r1, r2) = (
-        arm.links[0].mass,
-        arm.links[1].mass,
-        arm.links[0].inertia,
-        arm.links[1].inertia,
-        arm.links[0].com,
-        arm.links[1].com,
-    );
+    let l = |i: usize| {
+        (
+            arm.links[i].length,
+            arm.links[i].mass,
+            arm.links[i].com,
+            arm.links[i].inertia,
+        )
+    };
+    closed_form_mass([l(0), l(1)], aug, q.as_slice())
+}
+
+/// SPEC §2's corrected closed-form 3R mass matrix: `first` holds
+/// `(L, m, r, I)` of links 1 and 2, `aug` holds `(m3, I3, r3, delta)` of the
+/// (augmented) last link.
+pub(crate) fn closed_form_mass(
+    first: [(f64, f64, f64, f64); 2],
+    aug: (f64, f64, f64, f64),
+    q: &[f64],
+) -> Matrix3<f64> {
+    let [(l1, m1, r1, i1), (l2, m2, r2, i2)] = first;
     let (m3, i3, r3, delta) = aug;
     let c2 = q[1].cos();
     let c3 = (q[2] + delta).cos();

@@ -1,20 +1,26 @@
 //! The command line: `graspmap evaluate FILE`, `graspmap pairs FILE`,
-//! `graspmap serve`. Answers go to stdout as the JSON bodies of SPEC §6;
-//! bad input goes to stderr, one `pointer: detail` line per problem, with
-//! exit status 2.
+//! `graspmap serve`, `graspmap openapi`, `graspmap healthcheck`. Answers go
+//! to stdout as the JSON bodies of SPEC §6; bad input goes to stderr, one
+//! `pointer: detail` line per problem, with exit status 2. Every `serve`
+//! setting can also come from its `GRASPMAP_*` environment variable.
 
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde::Serialize;
 
+use crate::api::http::{HttpSettings, ServiceLimits};
 use crate::api::scenario::{
     parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError,
 };
 use crate::api::work;
 use crate::compute::Pool;
+use crate::server::{self, Config};
 
 /// The most ranking rows the command line answers (it has no HTTP limits).
 const CLI_MAX_TOP: usize = 1_000_000;
@@ -54,6 +60,150 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
+    /// Serve the HTTP/JSON API (SPEC §6) until SIGTERM or SIGINT.
+    Serve(ServeArgs),
+    /// Print the OpenAPI document (the committed `openapi/openapi.json`).
+    Openapi,
+    /// Exit 0 when the service at `--addr` answers `GET /healthz` with 200
+    /// (for container health checks; no curl needed).
+    Healthcheck {
+        /// The service's address.
+        #[arg(long, env = "GRASPMAP_ADDR", default_value = "127.0.0.1:8080")]
+        addr: SocketAddr,
+    },
+}
+
+/// How log lines are written (to stderr).
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum LogFormat {
+    /// Human-readable lines.
+    Text,
+    /// One JSON object per line.
+    Json,
+}
+
+/// The settings of `graspmap serve`; each also from its environment variable.
+#[derive(Debug, Args)]
+struct ServeArgs {
+    /// The address to listen on.
+    #[arg(long, env = "GRASPMAP_ADDR", default_value = "127.0.0.1:8080")]
+    addr: SocketAddr,
+    /// CPU threads for the engine (0: one per core).
+    #[arg(long, env = "GRASPMAP_THREADS", default_value_t = 0)]
+    threads: usize,
+    /// Evaluate/pairs requests admitted at once (running or queued); the
+    /// next one is shed with 503 and Retry-After.
+    #[arg(long, env = "GRASPMAP_MAX_IN_FLIGHT", default_value_t = 64)]
+    max_in_flight: usize,
+    /// Seconds a request may take before it is answered 503.
+    #[arg(long, env = "GRASPMAP_REQUEST_TIMEOUT", default_value_t = 30)]
+    request_timeout: u64,
+    /// The largest request body accepted, bytes.
+    #[arg(long, env = "GRASPMAP_BODY_LIMIT", default_value_t = ServiceLimits::default().max_body_bytes)]
+    body_limit: usize,
+    /// Arm-configuration samples (arms × candidates × branches × samples)
+    /// a synchronous request may need.
+    #[arg(long, env = "GRASPMAP_MAX_SYNC_SAMPLES", default_value_t = ServiceLimits::default().max_sync_samples)]
+    max_sync_samples: u64,
+    /// Configurations (assignments × branch combinations) a synchronous
+    /// request may need.
+    #[arg(long, env = "GRASPMAP_MAX_SYNC_CONFIGURATIONS",
+          default_value_t = ServiceLimits::default().max_sync_configurations)]
+    max_sync_configurations: u64,
+    /// The largest `top` of `/v1/pairs`.
+    #[arg(long, env = "GRASPMAP_MAX_TOP", default_value_t = ServiceLimits::default().max_top)]
+    max_top: usize,
+    /// Browser origins allowed by CORS, comma-separated (`*`: any; default none).
+    #[arg(long, env = "GRASPMAP_CORS_ORIGINS", value_delimiter = ',')]
+    cors_origins: Vec<String>,
+    /// Seconds a shed client is told to wait (Retry-After).
+    #[arg(long, env = "GRASPMAP_RETRY_AFTER", default_value_t = 1)]
+    retry_after: u64,
+    /// Log format; the level comes from RUST_LOG (default `info`).
+    #[arg(long, env = "GRASPMAP_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    log_format: LogFormat,
+}
+
+impl ServeArgs {
+    fn config(&self) -> Config {
+        let limits = ServiceLimits {
+            max_sync_samples: self.max_sync_samples,
+            max_sync_configurations: self.max_sync_configurations,
+            max_top: self.max_top,
+            max_body_bytes: self.body_limit,
+            ..ServiceLimits::default()
+        };
+        Config {
+            addr: self.addr,
+            threads: self.threads,
+            http: HttpSettings {
+                limits,
+                max_in_flight: self.max_in_flight,
+                request_timeout: Duration::from_secs(self.request_timeout),
+                retry_after_secs: self.retry_after,
+                cors_origins: self
+                    .cors_origins
+                    .iter()
+                    .filter(|o| !o.is_empty())
+                    .cloned()
+                    .collect(),
+            },
+        }
+    }
+}
+
+fn init_logging(format: LogFormat) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    match format {
+        LogFormat::Text => builder.init(),
+        LogFormat::Json => builder.json().init(),
+    }
+}
+
+fn serve(args: &ServeArgs) -> Result<(), Failure> {
+    init_logging(args.log_format);
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| Failure::Other(format!("cannot start the async runtime: {e}")))?;
+    runtime.block_on(async {
+        let app = server::build(args.config())
+            .await
+            .map_err(|e| Failure::Other(format!("cannot start: {e}")))?;
+        let addr = app
+            .local_addr()
+            .map_err(|e| Failure::Other(e.to_string()))?;
+        tracing::info!(%addr, threads = app.state().compute.threads(), "graspmap serving");
+        app.run()
+            .await
+            .map_err(|e| Failure::Other(format!("serving failed: {e}")))
+    })
+}
+
+/// `GET /healthz` over a plain socket: a few lines of std, no HTTP client.
+fn healthcheck(addr: SocketAddr) -> Result<(), Failure> {
+    let fail = |e: std::io::Error| Failure::Other(format!("{addr} is not healthy: {e}"));
+    let timeout = Duration::from_secs(3);
+    let mut stream = TcpStream::connect_timeout(&addr, timeout).map_err(fail)?;
+    stream.set_read_timeout(Some(timeout)).map_err(fail)?;
+    write!(
+        stream,
+        "GET /healthz HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+    )
+    .map_err(fail)?;
+    let mut reply = String::new();
+    stream.read_to_string(&mut reply).map_err(fail)?;
+    match reply.split(' ').nth(1) {
+        Some("200") => Ok(()),
+        other => Err(Failure::Other(format!(
+            "{addr} answered /healthz with status {}",
+            other.unwrap_or("none")
+        ))),
+    }
 }
 
 /// Bad input or a failure, as the command line reports it.
@@ -118,6 +268,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 .map_err(|e| Failure::Other(e.to_string()))?;
             print(&answer)
         }
+        Command::Serve(args) => serve(&args),
+        Command::Openapi => {
+            print!("{}", crate::api::http::openapi::to_json());
+            Ok(())
+        }
+        Command::Healthcheck { addr } => healthcheck(addr),
     }
 }
 

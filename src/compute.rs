@@ -39,6 +39,13 @@ impl Pool {
         self.pool.current_num_threads()
     }
 
+    /// Runs `job` on one of the pool's threads and returns at once. The job's
+    /// own parallel work (`prepare`, `sweep`) then stays on this pool. A
+    /// panic in `job` aborts the process (rayon's rule): catch it inside.
+    pub fn spawn(&self, job: impl FnOnce() + Send + 'static) {
+        self.pool.spawn(job);
+    }
+
     /// Follows every arm configuration of the set in parallel and normalises.
     pub fn prepare<'s>(&self, scenario: &'s Scenario, arms: &[usize]) -> ConfigSet<'s> {
         let plan = Plan::new(scenario, arms);

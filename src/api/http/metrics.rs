@@ -1,0 +1,101 @@
+//! Prometheus metrics: requests by route and status, their latency, the
+//! configurations evaluated, and the pool's queue.
+//!
+//! The recorder belongs to the app state, not to the process: metrics are
+//! recorded through [`metrics::with_local_recorder`], so several apps (the
+//! tests') keep separate counts and no global is installed.
+
+use std::time::Instant;
+
+use axum::extract::{MatchedPath, Request, State};
+use axum::middleware::Next;
+use axum::response::Response;
+use metrics_exporter_prometheus::{
+    Matcher, PrometheusBuilder, PrometheusHandle, PrometheusRecorder,
+};
+
+use super::offload::Compute;
+use super::state::AppState;
+
+/// Requests answered, by `route` (the matched path, or `unmatched`), `method` and `status`.
+pub const REQUESTS: &str = "graspmap_http_requests_total";
+/// Request latency in seconds, by `route`, `method` and `status`.
+pub const LATENCY: &str = "graspmap_http_request_duration_seconds";
+/// Configurations scored, by `endpoint` (`evaluate`, `pairs`).
+pub const CONFIGURATIONS: &str = "graspmap_configurations_evaluated_total";
+/// Jobs waiting for a pool thread.
+pub const QUEUE_DEPTH: &str = "graspmap_pool_queue_depth";
+/// Jobs running on the pool.
+pub const RUNNING: &str = "graspmap_pool_running";
+/// The pool's threads.
+pub const THREADS: &str = "graspmap_pool_threads";
+
+/// Latency buckets, s: from a health check to the longest synchronous request.
+const LATENCY_BUCKETS: [f64; 14] = [
+    0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0,
+];
+
+/// The app's metrics registry.
+#[derive(Debug)]
+pub struct Metrics {
+    recorder: PrometheusRecorder,
+    handle: PrometheusHandle,
+}
+
+impl Metrics {
+    /// An empty registry with the latency histogram's buckets.
+    pub fn new() -> Self {
+        let builder = PrometheusBuilder::new()
+            .set_buckets_for_metric(Matcher::Full(LATENCY.to_owned()), &LATENCY_BUCKETS)
+            .expect("the latency buckets are not empty");
+        let recorder = builder.build_recorder();
+        let handle = recorder.handle();
+        Self { recorder, handle }
+    }
+
+    /// Runs `record` with this registry as the metrics recorder.
+    pub fn record<T>(&self, record: impl FnOnce() -> T) -> T {
+        metrics::with_local_recorder(&self.recorder, record)
+    }
+
+    /// Counts `n` configurations scored by `endpoint`.
+    pub fn configurations(&self, endpoint: &'static str, n: u64) {
+        self.record(|| metrics::counter!(CONFIGURATIONS, "endpoint" => endpoint).increment(n));
+    }
+
+    /// The Prometheus text exposition, with the pool's gauges read now.
+    pub fn render(&self, compute: &Compute) -> String {
+        self.record(|| {
+            metrics::gauge!(QUEUE_DEPTH).set(compute.waiting() as f64);
+            metrics::gauge!(RUNNING).set(compute.running() as f64);
+            metrics::gauge!(THREADS).set(compute.threads() as f64);
+        });
+        self.handle.render()
+    }
+}
+
+impl Default for Metrics {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Middleware: counts every request and times it, labelled by its route
+/// template (never the raw path, which a client controls).
+pub async fn track(State(state): State<AppState>, request: Request, next: Next) -> Response {
+    let start = Instant::now();
+    let route = request
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_owned(), |m| m.as_str().to_owned());
+    let method = request.method().as_str().to_owned();
+    let response = next.run(request).await;
+    let status = response.status().as_u16().to_string();
+    let seconds = start.elapsed().as_secs_f64();
+    state.metrics.record(|| {
+        let labels = [("route", route), ("method", method), ("status", status)];
+        metrics::counter!(REQUESTS, &labels).increment(1);
+        metrics::histogram!(LATENCY, &labels).record(seconds);
+    });
+    response
+}

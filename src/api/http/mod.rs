@@ -1,0 +1,45 @@
+//! The HTTP service (SPEC §6): the router, its handlers and middleware.
+//!
+//! Reading order: [`state`] (the shared [`AppState`]), [`problem`] (every
+//! error as problem+json), [`limits`] (the synchronous cost check),
+//! [`offload`] (async handlers to the CPU pool), [`handlers`] (evaluate,
+//! pairs), [`ops`] (health, readiness, metrics, the document), [`layers`]
+//! (the middleware stack), [`metrics`], [`openapi`].
+
+pub mod handlers;
+pub mod layers;
+pub mod limits;
+pub mod metrics;
+pub mod offload;
+pub mod openapi;
+pub mod ops;
+pub mod problem;
+pub mod state;
+
+use axum::routing::{get, post};
+use axum::Router;
+
+pub use limits::ServiceLimits;
+pub use problem::Problem;
+pub use state::{AppState, HttpSettings};
+
+/// The whole service: every route, its layers, and `state`.
+pub fn router(state: AppState) -> Router {
+    let work = Router::new()
+        .route("/v1/evaluate", post(handlers::evaluate))
+        .route("/v1/pairs", post(handlers::pairs))
+        // The current version's short twins (SPEC §6).
+        .route("/evaluate", post(handlers::evaluate))
+        .route("/pairs", post(handlers::pairs));
+    let operations = Router::new()
+        .route("/healthz", get(ops::healthz))
+        .route("/readyz", get(ops::readyz))
+        .route("/metrics", get(ops::metrics))
+        .route("/openapi.json", get(ops::openapi_json));
+    let app = Router::new()
+        .merge(layers::admission(work, &state))
+        .merge(operations)
+        .merge(openapi::docs())
+        .fallback(ops::not_found);
+    layers::apply(app, &state).with_state(state)
+}

@@ -1,0 +1,104 @@
+//! Operations endpoints: liveness, readiness, Prometheus metrics, the
+//! OpenAPI document, and the problem answers for unknown routes.
+
+use axum::extract::{OriginalUri, State};
+use axum::http::header::{HeaderValue, CONTENT_TYPE};
+use axum::http::{Method, StatusCode};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::problem::Problem;
+use super::state::AppState;
+
+/// The Prometheus text exposition format's media type.
+const PROMETHEUS_TEXT: &str = "text/plain; version=0.0.4; charset=utf-8";
+
+/// The state of the service.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+pub struct Status {
+    /// `ok` (alive) or `ready` (taking work).
+    pub status: String,
+}
+
+/// Liveness: the process answers.
+#[utoipa::path(get, path = "/healthz", tag = "operations", operation_id = "healthz",
+    responses((status = 200, description = "The service is alive.", body = Status)))]
+pub async fn healthz() -> Json<Status> {
+    Json(Status {
+        status: "ok".to_owned(),
+    })
+}
+
+/// Readiness: the service takes evaluate/pairs requests now.
+#[utoipa::path(get, path = "/readyz", tag = "operations", operation_id = "readyz",
+    responses(
+        (status = 200, description = "The service takes work.", body = Status),
+        (status = 503, description = "Shutting down, or every request slot is taken.", body = Problem,
+            content_type = "application/problem+json",
+            headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
+    ))]
+pub async fn readyz(State(state): State<AppState>) -> Response {
+    let retry = state.settings.retry_after_secs;
+    let not_ready = |detail: String| {
+        let mut p = Problem::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "not-ready",
+            "Not ready",
+            detail,
+        );
+        p.retry_after = Some(retry);
+        p.into_response()
+    };
+    if state.lifecycle.is_shutting_down() {
+        return not_ready("The service is shutting down.".to_owned());
+    }
+    if state.is_saturated() {
+        let limit = state.settings.max_in_flight;
+        return not_ready(format!("Every one of the {limit} request slots is taken."));
+    }
+    Json(Status {
+        status: "ready".to_owned(),
+    })
+    .into_response()
+}
+
+/// Prometheus metrics.
+#[utoipa::path(get, path = "/metrics", tag = "operations", operation_id = "metrics",
+    responses((status = 200, description = "Prometheus text exposition: requests by route and status, \
+        latency histogram (s), configurations evaluated, pool queue depth.",
+        body = String, content_type = "text/plain")))]
+pub async fn metrics(State(state): State<AppState>) -> Response {
+    let text = state.metrics.render(&state.compute);
+    (
+        [(CONTENT_TYPE, HeaderValue::from_static(PROMETHEUS_TEXT))],
+        text,
+    )
+        .into_response()
+}
+
+/// This OpenAPI document.
+#[utoipa::path(get, path = "/openapi.json", tag = "operations", operation_id = "openapi",
+    responses((status = 200, description = "The OpenAPI 3.1 document of this service.",
+        body = Object, content_type = "application/json")))]
+pub async fn openapi_json(State(state): State<AppState>) -> Response {
+    (
+        [(CONTENT_TYPE, HeaderValue::from_static("application/json"))],
+        state.openapi.to_string(),
+    )
+        .into_response()
+}
+
+/// 404 for every path no route matches.
+pub async fn not_found(method: Method, OriginalUri(uri): OriginalUri) -> Problem {
+    Problem::new(
+        StatusCode::NOT_FOUND,
+        "not-found",
+        "Not found",
+        format!(
+            "No route answers {method} {}; the endpoints are listed at /openapi.json.",
+            uri.path()
+        ),
+    )
+}

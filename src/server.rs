@@ -1,0 +1,127 @@
+//! Start-up: [`build`] makes the CPU pool, the state and the router and
+//! binds the listener (port 0 picks a free one, so tests start the real
+//! app); [`Application::run`] serves until SIGTERM or SIGINT, then stops
+//! taking connections, answers `/readyz` with 503 and finishes the requests
+//! in flight.
+
+use std::future::Future;
+use std::io;
+use std::net::SocketAddr;
+
+use axum::http::HeaderValue;
+use axum::Router;
+use tokio::net::TcpListener;
+
+use crate::api::http::{router, AppState, HttpSettings};
+use crate::compute::Pool;
+
+/// Everything `graspmap serve` is configured with.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Config {
+    /// The address to listen on (port 0: any free port).
+    pub addr: SocketAddr,
+    /// CPU threads for the engine (0: one per core).
+    pub threads: usize,
+    /// The router's settings and limits.
+    pub http: HttpSettings,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            addr: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            threads: 0,
+            http: HttpSettings::default(),
+        }
+    }
+}
+
+/// A bound, not yet serving, application.
+#[derive(Debug)]
+pub struct Application {
+    listener: TcpListener,
+    router: Router,
+    state: AppState,
+}
+
+/// Checks `config`, starts the CPU pool and binds the listener.
+pub async fn build(config: Config) -> io::Result<Application> {
+    for origin in &config.http.cors_origins {
+        if origin != "*" && HeaderValue::from_str(origin).is_err() {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("not a CORS origin: {origin:?}"),
+            ));
+        }
+    }
+    let pool = Pool::new(config.threads).map_err(io::Error::other)?;
+    let state = AppState::new(pool, config.http);
+    let listener = TcpListener::bind(config.addr).await?;
+    Ok(Application {
+        listener,
+        router: router(state.clone()),
+        state,
+    })
+}
+
+impl Application {
+    /// The address the listener is bound to.
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.listener.local_addr()
+    }
+
+    /// The application's state (the tests look at its pool and lifecycle).
+    pub fn state(&self) -> &AppState {
+        &self.state
+    }
+
+    /// Serves until SIGTERM or SIGINT, then shuts down gracefully.
+    pub async fn run(self) -> io::Result<()> {
+        self.run_until(shutdown_signal()).await
+    }
+
+    /// Serves until `shutdown` completes, then stops accepting connections
+    /// and finishes the requests in flight.
+    pub async fn run_until(
+        self,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+    ) -> io::Result<()> {
+        let lifecycle = self.state.lifecycle.clone();
+        let signal = async move {
+            shutdown.await;
+            tracing::info!("shutting down: finishing the requests in flight");
+            lifecycle.begin_shutdown();
+        };
+        axum::serve(self.listener, self.router)
+            .with_graceful_shutdown(signal)
+            .await
+    }
+}
+
+/// Completes on SIGTERM or SIGINT (Ctrl-C).
+async fn shutdown_signal() {
+    let interrupt = async {
+        if let Err(e) = tokio::signal::ctrl_c().await {
+            tracing::error!(error = %e, "cannot listen for SIGINT");
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut signal) => {
+                signal.recv().await;
+            }
+            Err(e) => {
+                tracing::error!(error = %e, "cannot listen for SIGTERM");
+                std::future::pending::<()>().await;
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        () = interrupt => {},
+        () = terminate => {},
+    }
+}

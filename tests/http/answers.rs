@@ -1,0 +1,117 @@
+//! Success shapes, and the same bytes as the engine and the command line.
+
+use std::process::Command;
+use std::sync::atomic::AtomicBool;
+
+use graspmap::api::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
+use graspmap::api::work;
+use graspmap::compute::Pool;
+use serde_json::Value;
+
+use crate::support::{paper, TestApp, PAPER};
+
+/// The command line's answer for the paper's example.
+fn cli(args: &[&str]) -> Value {
+    let out = Command::new(env!("CARGO_BIN_EXE_graspmap"))
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+#[tokio::test]
+async fn evaluate_answers_the_engines_bytes_for_the_papers_example() {
+    let app = TestApp::new();
+    let reply = app.post_json("/v1/evaluate", PAPER).await;
+    assert_eq!(reply.status, 200);
+    let request: EvaluateRequest = parse_json(PAPER.as_bytes()).expect("the example parses");
+    let valid = request
+        .validate(&Limits::default())
+        .expect("the example is valid");
+    let pool = Pool::new(1).expect("a pool");
+    let expected =
+        serde_json::to_vec(&work::evaluate(&pool, &valid.scenario, valid.arm)).expect("serialises");
+    assert_eq!(reply.body, expected);
+}
+
+#[tokio::test]
+async fn evaluate_equals_the_command_line_and_has_the_spec_shape() {
+    let app = TestApp::new();
+    let body = app.post_json("/v1/evaluate", PAPER).await.json();
+    assert_eq!(body, cli(&["evaluate", "examples/paper.json"]));
+    assert_eq!(body["manipulator"], "A");
+    assert_eq!(body["results"].as_array().map(Vec::len), Some(16));
+    for key in ["best", "recommended_branch", "branch_summary", "settings"] {
+        assert!(body.get(key).is_some(), "no {key} in {body}");
+    }
+    let first = &body["results"][0];
+    assert_eq!(first["id"], "1");
+    assert!(first["branches"]["positive"]["feasible"].is_boolean());
+}
+
+#[tokio::test]
+async fn pairs_answers_the_engines_bytes_and_the_command_lines_ranking() {
+    let app = TestApp::new();
+    let reply = app.post_json("/v1/pairs", PAPER).await;
+    assert_eq!(reply.status, 200);
+    let request: PairsRequest = parse_json(PAPER.as_bytes()).expect("the example parses");
+    let valid = request
+        .validate(&Limits::default(), 1000)
+        .expect("the example is valid");
+    let pool = Pool::new(1).expect("a pool");
+    let stop = AtomicBool::new(false);
+    let answer = work::rank(
+        &pool,
+        &valid.scenario,
+        &valid.arms,
+        valid.top,
+        &stop,
+        &|_| {},
+    )
+    .expect("ranks");
+    assert_eq!(reply.body, serde_json::to_vec(&answer).expect("serialises"));
+    let body = reply.json();
+    assert_eq!(body, cli(&["pairs", "examples/paper.json"]));
+    // 16 candidates: 240 ordered pairs × 4 branch combinations; top defaults to 20.
+    assert_eq!(body["evaluated"], 960);
+    assert_eq!(body["arms"], serde_json::json!(["A", "B"]));
+    assert_eq!(body["ranking"].as_array().map(Vec::len), Some(20));
+    assert_eq!(body["ranking"][0]["rank"], 1);
+}
+
+#[tokio::test]
+async fn pairs_takes_top_and_arms_from_the_body() {
+    let app = TestApp::new();
+    let mut body = paper();
+    body["top"] = 3.into();
+    body["arms"] = serde_json::json!(["B", "A"]);
+    let answer = app.pairs(&body).await.json();
+    assert_eq!(answer["ranking"].as_array().map(Vec::len), Some(3));
+    assert_eq!(answer["arms"], serde_json::json!(["B", "A"]));
+}
+
+#[tokio::test]
+async fn the_unversioned_paths_answer_exactly_as_their_v1_twins() {
+    let app = TestApp::new();
+    for (short, long) in [("/evaluate", "/v1/evaluate"), ("/pairs", "/v1/pairs")] {
+        let a = app.post_json(short, PAPER).await;
+        let b = app.post_json(long, PAPER).await;
+        assert_eq!((a.status, &a.body), (b.status, &b.body), "{short}");
+    }
+    let bad = app.post_json("/evaluate", "{").await;
+    assert_eq!(bad.status, 400);
+    bad.problem();
+}
+
+#[tokio::test]
+async fn evaluate_takes_the_manipulator_from_the_body() {
+    let app = TestApp::new();
+    let mut body = paper();
+    body["manipulator"] = "B".into();
+    assert_eq!(app.evaluate(&body).await.json()["manipulator"], "B");
+}

@@ -1,0 +1,9 @@
+//! The HTTP service end to end: the real router through
+//! `tower::ServiceExt::oneshot`, and a few tests over a real socket.
+
+mod answers;
+mod errors;
+mod operations;
+mod robustness;
+mod socket;
+mod support;

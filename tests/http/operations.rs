@@ -1,0 +1,201 @@
+//! Health, readiness, metrics, the OpenAPI document and docs page, and the
+//! cross-cutting layers: request id, gzip, CORS.
+
+use axum::body::Body;
+use axum::http::header::{ACCEPT_ENCODING, CONTENT_ENCODING, CONTENT_TYPE, ORIGIN};
+use axum::http::{Method, Request};
+use graspmap::api::http::{openapi, HttpSettings};
+
+use crate::support::{TestApp, PAPER};
+
+#[tokio::test]
+async fn healthz_and_readyz_answer_ok_and_ready() {
+    let app = TestApp::new();
+    assert_eq!(app.get("/healthz").await.json()["status"], "ok");
+    assert_eq!(app.get("/readyz").await.json()["status"], "ready");
+}
+
+#[tokio::test]
+async fn readyz_is_503_once_shutting_down() {
+    let app = TestApp::new();
+    app.state.lifecycle.begin_shutdown();
+    let reply = app.get("/readyz").await;
+    assert_eq!(reply.status, 503);
+    assert!(reply.problem()["detail"]
+        .as_str()
+        .is_some_and(|d| d.contains("shutting down")));
+    assert_eq!(app.get("/healthz").await.status, 200);
+}
+
+#[tokio::test]
+async fn metrics_count_requests_by_route_and_status_and_configurations() {
+    let app = TestApp::new();
+    assert_eq!(app.post_json("/v1/evaluate", PAPER).await.status, 200);
+    assert_eq!(app.post_json("/v1/pairs", PAPER).await.status, 200);
+    assert_eq!(app.get("/nowhere").await.status, 404);
+    let reply = app.get("/metrics").await;
+    assert_eq!(reply.status, 200);
+    assert!(reply.headers[CONTENT_TYPE]
+        .to_str()
+        .is_ok_and(|t| t.starts_with("text/plain")));
+    let text = String::from_utf8(reply.body.to_vec()).expect("UTF-8");
+    for line in [
+        r#"graspmap_http_requests_total{route="/v1/evaluate",method="POST",status="200"} 1"#,
+        r#"graspmap_http_requests_total{route="unmatched",method="GET",status="404"} 1"#,
+        // 16 candidates × 2 branches; 240 pairs × 4 branch combinations.
+        r#"graspmap_configurations_evaluated_total{endpoint="evaluate"} 32"#,
+        r#"graspmap_configurations_evaluated_total{endpoint="pairs"} 960"#,
+        "graspmap_pool_queue_depth 0",
+        "graspmap_pool_threads 2",
+        r#"graspmap_http_request_duration_seconds_count{route="/v1/pairs",method="POST",status="200"} 1"#,
+    ] {
+        assert!(
+            text.lines().any(|l| l == line),
+            "no line {line:?} in\n{text}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn two_apps_keep_separate_metrics() {
+    let (a, b) = (TestApp::new(), TestApp::new());
+    a.get("/healthz").await;
+    let text = String::from_utf8(b.get("/metrics").await.body.to_vec()).expect("UTF-8");
+    assert!(!text.contains(r#"route="/healthz""#), "{text}");
+}
+
+#[tokio::test]
+async fn the_served_openapi_document_is_the_committed_one() {
+    let app = TestApp::new();
+    let reply = app.get("/openapi.json").await;
+    let served = reply.json();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json");
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let committed: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    assert_eq!(
+        served, committed,
+        "run UPDATE_OPENAPI=1 cargo test --release --test http openapi"
+    );
+    assert_eq!(served["openapi"], "3.1.0");
+    assert!(served["info"]["license"]["name"].is_string());
+    for path in [
+        "/v1/evaluate",
+        "/v1/pairs",
+        "/healthz",
+        "/readyz",
+        "/metrics",
+        "/openapi.json",
+    ] {
+        assert!(served["paths"].get(path).is_some(), "{path} not documented");
+    }
+}
+
+/// Fails when `openapi/openapi.json` is stale; `UPDATE_OPENAPI=1` rewrites it.
+#[test]
+fn the_committed_openapi_document_is_current() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json");
+    let current = openapi::to_json();
+    if std::env::var_os("UPDATE_OPENAPI").is_some() {
+        std::fs::write(path, &current).expect("openapi/openapi.json is writable");
+    }
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        committed == current,
+        "openapi/openapi.json is stale: run `UPDATE_OPENAPI=1 cargo test --release --test http openapi` \
+         (or `graspmap openapi > openapi/openapi.json`) and commit it"
+    );
+}
+
+#[tokio::test]
+async fn every_documented_response_has_a_description() {
+    let doc: serde_json::Value = serde_json::from_str(&openapi::to_json()).expect("JSON");
+    for (path, item) in doc["paths"].as_object().into_iter().flatten() {
+        for (method, op) in item.as_object().into_iter().flatten() {
+            for (status, response) in op["responses"].as_object().into_iter().flatten() {
+                let described = response["description"]
+                    .as_str()
+                    .is_some_and(|d| !d.is_empty());
+                assert!(described, "{method} {path} {status} has no description");
+            }
+        }
+    }
+}
+
+#[tokio::test]
+async fn the_docs_page_is_served_offline() {
+    let app = TestApp::new();
+    let reply = app.get("/docs/").await;
+    assert_eq!(reply.status, 200);
+    assert!(reply.headers[CONTENT_TYPE]
+        .to_str()
+        .is_ok_and(|t| t.starts_with("text/html")));
+    let config = app.get("/docs/swagger-initializer.js").await;
+    assert_eq!(config.status, 200);
+    let text = String::from_utf8_lossy(&config.body);
+    assert!(
+        text.contains("/openapi.json") && text.contains(r#""validatorUrl": "none""#),
+        "{text}"
+    );
+}
+
+#[tokio::test]
+async fn a_request_id_is_echoed_or_made() {
+    let app = TestApp::new();
+    let request = Request::get("/healthz")
+        .header("x-request-id", "trace-me-42")
+        .body(Body::empty())
+        .expect("a request");
+    assert_eq!(
+        app.send(request).await.headers["x-request-id"],
+        "trace-me-42"
+    );
+    let made = app.get("/nowhere").await;
+    let id = made.headers["x-request-id"].to_str().expect("ASCII");
+    assert_eq!((id.len(), id.matches('-').count()), (36, 4), "a UUID: {id}");
+}
+
+#[tokio::test]
+async fn answers_are_gzipped_when_asked() {
+    let app = TestApp::new();
+    let request = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/evaluate")
+        .header(CONTENT_TYPE, "application/json")
+        .header(ACCEPT_ENCODING, "gzip")
+        .body(Body::from(PAPER))
+        .expect("a request");
+    let reply = app.send(request).await;
+    assert_eq!(reply.status, 200);
+    assert_eq!(reply.headers[CONTENT_ENCODING], "gzip");
+    assert_eq!(&reply.body[..2], [0x1f, 0x8b], "the gzip magic");
+}
+
+async fn allowed_origin(app: &TestApp, origin: &str) -> Option<String> {
+    let request = Request::get("/healthz")
+        .header(ORIGIN, origin)
+        .body(Body::empty())
+        .expect("a request");
+    let reply = app.send(request).await;
+    reply
+        .headers
+        .get("access-control-allow-origin")
+        .map(|v| v.to_str().unwrap_or("").to_owned())
+}
+
+#[tokio::test]
+async fn cors_is_closed_by_default_and_opens_to_configured_origins() {
+    let closed = TestApp::new();
+    assert_eq!(allowed_origin(&closed, "https://app.example").await, None);
+    let settings = HttpSettings {
+        cors_origins: vec!["https://app.example".to_owned()],
+        ..HttpSettings::default()
+    };
+    let open = TestApp::with(settings, 1);
+    assert_eq!(
+        allowed_origin(&open, "https://app.example")
+            .await
+            .as_deref(),
+        Some("https://app.example")
+    );
+    assert_eq!(allowed_origin(&open, "https://evil.example").await, None);
+}

@@ -1,0 +1,201 @@
+//! The `TestApp` helper: the real router with its real state, called
+//! through `tower::ServiceExt::oneshot`, typed calls for the endpoints, and
+//! a real server on port 0 for the socket tests.
+
+use std::net::SocketAddr;
+
+use axum::body::{Body, Bytes};
+use axum::http::header::CONTENT_TYPE;
+use axum::http::{HeaderMap, Method, Request, StatusCode};
+use axum::Router;
+use graspmap::api::http::{router, AppState, HttpSettings};
+use graspmap::compute::Pool;
+use graspmap::server::{self, Application, Config};
+use http_body_util::{BodyExt, Full};
+use hyper_util::rt::TokioIo;
+use serde_json::Value;
+use tower::ServiceExt;
+
+/// The paper's scenario, a valid body for `/v1/evaluate` and `/v1/pairs`.
+pub const PAPER: &str = include_str!("../../examples/paper.json");
+
+/// The paper's scenario as JSON, to be edited by a test.
+pub fn paper() -> Value {
+    serde_json::from_str(PAPER).expect("examples/paper.json is JSON")
+}
+
+/// An answer: status, headers, body.
+pub struct Reply {
+    pub status: StatusCode,
+    pub headers: HeaderMap,
+    pub body: Bytes,
+}
+
+impl Reply {
+    /// The body as JSON, checking it is declared `application/json`.
+    pub fn json(&self) -> Value {
+        assert_eq!(
+            self.headers[CONTENT_TYPE], "application/json",
+            "body: {:?}",
+            self.body
+        );
+        serde_json::from_slice(&self.body).expect("a JSON body")
+    }
+
+    /// The body as a problem, checking its media type, status and shape.
+    pub fn problem(&self) -> Value {
+        assert_eq!(
+            self.headers[CONTENT_TYPE], "application/problem+json",
+            "body: {:?}",
+            self.body
+        );
+        let p: Value = serde_json::from_slice(&self.body).expect("a JSON problem");
+        assert_eq!(p["status"], self.status.as_u16(), "problem: {p}");
+        for field in ["type", "title", "detail"] {
+            assert!(p[field].is_string(), "problem without {field}: {p}");
+        }
+        assert!(p["errors"].is_array(), "problem without errors: {p}");
+        p
+    }
+
+    /// The pointers of the problem's errors, in order.
+    pub fn pointers(&self) -> Vec<String> {
+        let p = self.problem();
+        p["errors"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|e| e["pointer"].as_str().unwrap_or("?").to_owned())
+            .collect()
+    }
+}
+
+/// The application with its state, without a socket.
+pub struct TestApp {
+    pub router: Router,
+    pub state: AppState,
+}
+
+impl TestApp {
+    /// Default settings, two CPU threads.
+    pub fn new() -> Self {
+        Self::with(HttpSettings::default(), 2)
+    }
+
+    /// Given settings and CPU threads.
+    pub fn with(settings: HttpSettings, threads: usize) -> Self {
+        let state = AppState::new(Pool::new(threads).expect("a test pool"), settings);
+        Self {
+            router: router(state.clone()),
+            state,
+        }
+    }
+
+    /// Sends one request through the whole router.
+    pub async fn send(&self, request: Request<Body>) -> Reply {
+        let response = self
+            .router
+            .clone()
+            .oneshot(request)
+            .await
+            .expect("the router is infallible");
+        let (parts, body) = response.into_parts();
+        let body = body.collect().await.expect("a readable body").to_bytes();
+        Reply {
+            status: parts.status,
+            headers: parts.headers,
+            body,
+        }
+    }
+
+    /// `GET path`.
+    pub async fn get(&self, path: &str) -> Reply {
+        self.send(Request::get(path).body(Body::empty()).expect("a request"))
+            .await
+    }
+
+    /// `POST path` with `body` as `application/json`.
+    pub async fn post_json(&self, path: &str, body: impl Into<Body>) -> Reply {
+        let request = Request::builder()
+            .method(Method::POST)
+            .uri(path)
+            .header(CONTENT_TYPE, "application/json")
+            .body(body.into())
+            .expect("a request");
+        self.send(request).await
+    }
+
+    /// `POST /v1/evaluate`.
+    pub async fn evaluate(&self, body: &Value) -> Reply {
+        self.post_json("/v1/evaluate", body.to_string()).await
+    }
+
+    /// `POST /v1/pairs`.
+    pub async fn pairs(&self, body: &Value) -> Reply {
+        self.post_json("/v1/pairs", body.to_string()).await
+    }
+}
+
+/// Occupies every thread of a one-thread pool until the sender is dropped.
+pub async fn occupy_pool(state: &AppState) -> std::sync::mpsc::Sender<()> {
+    let (release, hold) = std::sync::mpsc::channel::<()>();
+    let (started, running) = tokio::sync::oneshot::channel();
+    let compute = state.compute.clone();
+    tokio::spawn(async move {
+        compute
+            .run(move |_, _| {
+                let _ = started.send(());
+                let _ = hold.recv();
+            })
+            .await
+    });
+    running.await.expect("the blocking job started");
+    release
+}
+
+/// Yields until `ready` holds (no sleeping: the runtime runs the others).
+pub async fn until(ready: impl Fn() -> bool) {
+    while !ready() {
+        tokio::task::yield_now().await;
+    }
+}
+
+/// A real server on a loopback port 0, not yet running.
+pub async fn bound(threads: usize) -> Application {
+    let config = Config {
+        addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+        threads,
+        http: HttpSettings::default(),
+    };
+    server::build(config).await.expect("the server binds")
+}
+
+/// One HTTP/1.1 request over a new connection to `addr`.
+pub async fn over_socket(
+    addr: SocketAddr,
+    method: Method,
+    path: &str,
+    body: &str,
+) -> (StatusCode, HeaderMap, Bytes) {
+    let stream = tokio::net::TcpStream::connect(addr)
+        .await
+        .expect("connects");
+    let (mut sender, connection) = hyper::client::conn::http1::handshake(TokioIo::new(stream))
+        .await
+        .expect("an HTTP/1.1 handshake");
+    tokio::spawn(connection);
+    let request = Request::builder()
+        .method(method)
+        .uri(path)
+        .header("host", addr.to_string())
+        .header(CONTENT_TYPE, "application/json")
+        .body(Full::new(Bytes::from(body.to_owned())))
+        .expect("a request");
+    let response = sender.send_request(request).await.expect("an answer");
+    let (parts, body) = response.into_parts();
+    (
+        parts.status,
+        parts.headers,
+        body.collect().await.expect("a body").to_bytes(),
+    )
+}

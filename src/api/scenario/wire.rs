@@ -207,7 +207,9 @@ impl utoipa::PartialSchema for WireAxis {
             ))
             .item(form(
                 "rest_to_rest",
-                <WireRestToRest as utoipa::PartialSchema>::schema(),
+                // A reference, not the schema inline: client generators
+                // name an inline object after its place and collide.
+                utoipa::openapi::Ref::from_schema_name("WireRestToRest").into(),
                 "The quintic from `from` at `t0` to `to` at `tf` with zero velocity and \
                  acceleration at both ends.",
             ))
@@ -220,7 +222,15 @@ impl utoipa::PartialSchema for WireAxis {
     }
 }
 
-impl ToSchema for WireAxis {}
+impl ToSchema for WireAxis {
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        schemas.push((
+            WireRestToRest::name().into_owned(),
+            <WireRestToRest as utoipa::PartialSchema>::schema(),
+        ));
+        <WireRestToRest as ToSchema>::schemas(schemas);
+    }
+}
 
 /// The axis as an object of optional fields, so that an axis naming two
 /// forms, or a form twice, is a data error with a pointer rather than a JSON

@@ -55,9 +55,11 @@ pub fn apply(router: Router<AppState>, state: &AppState) -> Router<AppState> {
                 .level(Level::INFO)
                 .latency_unit(LatencyUnit::Micros),
         )
+        // 5xx are expected under load (shedding): debug only; a 500 is
+        // logged as an error once, where it is made.
         .on_failure(
             DefaultOnFailure::new()
-                .level(Level::WARN)
+                .level(Level::DEBUG)
                 .latency_unit(LatencyUnit::Micros),
         );
     let stack = ServiceBuilder::new()

@@ -4,7 +4,8 @@
 //! trapezoid weights), [`kinematics`] (FK, Jacobian, IK), [`dynamics`]
 //! (recursive Newton–Euler), [`grasp`] (grasp matrix, C), [`track`] (one
 //! arm configuration along the trajectory), [`mag`] (normalisation and the
-//! index), [`evaluate`] (one arm), [`cooperate`] (n arms, chunked sweeps).
+//! index), [`evaluate`] (one arm), [`cooperate`] (n arms, chunked sweeps),
+//! [`pareto`] (the non-dominated configurations).
 
 pub mod cooperate;
 pub mod dynamics;
@@ -14,6 +15,7 @@ pub mod grasp;
 pub mod kinematics;
 pub mod mag;
 pub mod model;
+pub mod pareto;
 pub mod track;
 pub mod trajectory;
 

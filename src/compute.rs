@@ -55,7 +55,7 @@ impl Pool {
                 .map(|i| plan.follow(i))
                 .collect()
         });
-        ConfigSet::from_tracks(&plan, tracks)
+        ConfigSet::from_tracks(plan, tracks)
     }
 
     /// The one-arm evaluation (SPEC §3) of scenario arm `arm`.

@@ -119,7 +119,10 @@ pub struct ArmTerms {
 #[derive(Debug)]
 pub struct ConfigSet<'s> {
     pub(crate) scenario: &'s Scenario,
-    pub(crate) arms: Vec<usize>,
+    /// The arm configurations and the task's samples.
+    pub(crate) plan: Plan<'s>,
+    /// Each slot's maxima.
+    norms: Vec<SlotNorm>,
     /// Candidate offsets divided by the length scale.
     pub(crate) offsets: Vec<Vector2<f64>>,
     /// `Σ_k w_k`: the trapezoid mean of a constant 1.
@@ -133,11 +136,11 @@ impl<'s> ConfigSet<'s> {
     pub fn new(scenario: &'s Scenario, arms: &[usize]) -> Self {
         let plan = Plan::new(scenario, arms);
         let tracks = plan.follow_all();
-        Self::from_tracks(&plan, tracks)
+        Self::from_tracks(plan, tracks)
     }
 
     /// Normalises the followed arm configurations of `plan` (SPEC §3).
-    pub fn from_tracks(plan: &Plan<'s>, tracks: Vec<Result<Track, Infeasible>>) -> Self {
+    pub fn from_tracks(plan: Plan<'s>, tracks: Vec<Result<Track, Infeasible>>) -> Self {
         let sc = plan.scenario;
         let n = plan.arms.len();
         let k = sc.candidates.len();
@@ -153,6 +156,7 @@ impl<'s> ConfigSet<'s> {
             .collect();
         let best_factor = best_grasp_factors(sc.settings.dexterity, n, k, &offsets, &any_feasible);
         let mut terms = Vec::with_capacity(tracks.len());
+        let mut norms = Vec::with_capacity(n);
         for slot in 0..n {
             let range = slot * k * nb..(slot + 1) * k * nb;
             // The arm configurations that take part in a feasible configuration.
@@ -169,10 +173,12 @@ impl<'s> ConfigSet<'s> {
                         .map_err(|e| *e),
                 );
             }
+            norms.push(norm);
         }
         Self {
             scenario: sc,
-            arms: plan.arms.clone(),
+            plan,
+            norms,
             offsets,
             weight_sum,
             terms,
@@ -181,7 +187,7 @@ impl<'s> ConfigSet<'s> {
 
     /// The number of arm slots `n`.
     pub fn slots(&self) -> usize {
-        self.arms.len()
+        self.plan.arms.len()
     }
 
     /// The requested branches, in canonical order.
@@ -236,6 +242,50 @@ impl<'s> ConfigSet<'s> {
     }
 }
 
+/// One sample of a configuration's time series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeriesSample {
+    /// Time, s.
+    pub t: f64,
+    /// The arm's state (angles, rates, accelerations, torques, power).
+    pub state: super::track::SampleState,
+    /// The integrand's terms at this sample: `c`, `d_i`, `r_i`, in `[0, 1]`.
+    pub c: f64,
+    pub d: f64,
+    pub r: f64,
+}
+
+impl ConfigSet<'_> {
+    /// The time series of the one-arm configuration (candidate, branch
+    /// index) of slot 0 of a one-slot set: every sample's state and terms
+    /// under this set's normalisation.
+    pub fn series(&self, cand: usize, branch: usize) -> Result<Vec<SeriesSample>, Infeasible> {
+        let nb = self.branches().len();
+        let cfg = self.plan.config(cand * nb + branch);
+        let c = self.grasp(&[cand]).inverse_condition;
+        let norm = &self.norms[0];
+        self.plan
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let state = cfg
+                    .state(s)
+                    .map_err(|reason| Infeasible { reason, at: s.t })?;
+                let (dmax, pmax) = norm.maxima_at(k);
+                let det2 = state.det_jacobian * state.det_jacobian;
+                Ok(SeriesSample {
+                    t: s.t,
+                    state,
+                    c,
+                    d: ratio(det2, dmax),
+                    r: 1.0 - ratio(state.power, pmax),
+                })
+            })
+            .collect()
+    }
+}
+
 /// `g(σ)`: the factor that the `grasp` dexterity mode divides `det(J)^2` by.
 fn grasp_factor(mode: Dexterity, grasp: &GraspInvariants) -> f64 {
     match mode {
@@ -285,11 +335,13 @@ fn best_grasp_factors(
 }
 
 /// A slot's maxima, global or per sample.
+#[derive(Debug)]
 enum Maxima {
     Global { dex: f64, pow: f64 },
     PerInstant { dex: Vec<f64>, pow: Vec<f64> },
 }
 
+#[derive(Debug)]
 struct SlotNorm {
     maxima: Maxima,
 }
@@ -342,6 +394,14 @@ impl SlotNorm {
             }
         };
         Self { maxima }
+    }
+
+    /// `(D_max, P_max)` in force at sample `k`.
+    fn maxima_at(&self, k: usize) -> (f64, f64) {
+        match &self.maxima {
+            Maxima::Global { dex, pow } => (*dex, *pow),
+            Maxima::PerInstant { dex, pow } => (dex[k], pow[k]),
+        }
     }
 
     fn terms(&self, t: &Track, weights: &[f64], weight_sum: f64) -> ArmTerms {

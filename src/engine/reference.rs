@@ -392,7 +392,7 @@ pub fn all_scores(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::engine::cooperate::{Partial, Sweep};
     use crate::engine::evaluate::evaluation;
@@ -637,6 +637,85 @@ mod tests {
             for i in 0..4 {
                 assert_eq!(s[i].to_bits(), t[i].to_bits());
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod series_tests {
+    use super::tests::scenario;
+    use super::*;
+    use crate::engine::evaluate::evaluation;
+    use crate::engine::mag::ConfigSet;
+    use crate::engine::model::Weights;
+
+    #[test]
+    fn time_series_terms_are_the_direct_per_sample_ratios_and_average_to_the_scores() {
+        for norm in [Normalization::Global, Normalization::PerInstant] {
+            let w = Weights {
+                c: 0.2,
+                d: 0.3,
+                r: 0.5,
+            };
+            let sc = scenario(norm, Dexterity::Contact, Power::Absolute, w);
+            let set = ConfigSet::new(&sc, &[0]);
+            let ev = evaluation(&set);
+            let k = sc.candidates.len();
+            let t = sc.trajectory.samples;
+            // Direct maxima over the feasible configurations, per sample or global.
+            let direct: Vec<Option<Direct>> = (0..k)
+                .flat_map(|c| sc.settings.branches.iter().map(move |b| (c, *b)))
+                .map(|(c, b)| super::direct(&sc, &[0], &[c], &[b]))
+                .collect();
+            let max = |f: &dyn Fn(&Direct, usize) -> f64, s: usize| {
+                direct
+                    .iter()
+                    .flatten()
+                    .map(|d| match norm {
+                        Normalization::Global => (0..t).map(|j| f(d, j)).fold(0.0, f64::max),
+                        Normalization::PerInstant => f(d, s),
+                    })
+                    .fold(0.0_f64, f64::max)
+            };
+            let mut checked = 0;
+            for (i, d) in direct.iter().enumerate() {
+                let (cand, b) = (i / 2, i % 2);
+                let series = set.series(cand, b);
+                let Some(d) = d else {
+                    assert!(series.is_err());
+                    continue;
+                };
+                let series = series.expect("feasible");
+                assert_eq!(series.len(), t);
+                let (mut dm, mut rm) = (0.0, 0.0);
+                let dex = |d: &Direct, j: usize| d.dex[0][j];
+                let pow = |d: &Direct, j: usize| d.pow[0][j];
+                let top = |f: &dyn Fn(&Direct, usize) -> f64| {
+                    (0..t).map(|j| max(f, j)).fold(0.0, f64::max)
+                };
+                let (dtop, ptop) = (top(&dex), top(&pow));
+                for (s, x) in series.iter().enumerate() {
+                    // SPEC §3: a maximum below 1e-12 of the largest counts as zero.
+                    let cut = |m: f64, top: f64| if m < 1e-12 * top { 0.0 } else { m };
+                    let dmax = cut(max(&dex, s), dtop);
+                    let pmax = cut(max(&pow, s), ptop);
+                    let dd = if dmax == 0.0 { 0.0 } else { d.dex[0][s] / dmax };
+                    let rr = if pmax == 0.0 {
+                        1.0
+                    } else {
+                        1.0 - d.pow[0][s] / pmax
+                    };
+                    assert!((x.d - dd).abs() < 1e-9, "d at {s}: {} vs {dd}", x.d);
+                    assert!((x.r - rr).abs() < 1e-9, "r at {s}: {} vs {rr}", x.r);
+                    let wk = if s == 0 || s == t - 1 { 0.5 } else { 1.0 } / (t - 1) as f64;
+                    dm += wk * x.d;
+                    rm += wk * x.r;
+                }
+                let scores = ev.results[cand].branches[b].1.expect("feasible");
+                assert!((scores.d - dm).abs() < 1e-12 && (scores.r - rm).abs() < 1e-12);
+                checked += 1;
+            }
+            assert!(checked > 4);
         }
     }
 }

@@ -78,6 +78,18 @@ impl Pool {
         stop: &AtomicBool,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Partial, Error> {
+        self.sweep_into(sweep, &Partial::new(keep), stop, progress)
+    }
+
+    /// As [`Pool::sweep`], each chunk filling a copy of `empty` (which says
+    /// what to keep: the top rows, and the Pareto front when asked for).
+    pub fn sweep_into(
+        &self,
+        sweep: &Sweep,
+        empty: &Partial,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Partial, Error> {
         let done = AtomicU64::new(0);
         let len = Self::chunk_len(sweep);
         let ranges: Vec<_> = sweep.chunks(len).collect();
@@ -88,12 +100,40 @@ impl Pool {
                     if stop.load(Ordering::Relaxed) {
                         return Err(Error::Cancelled);
                     }
-                    let part = sweep.chunk(range, keep);
+                    let part = sweep.fill(range, empty.empty_like());
                     progress(done.fetch_add(part.evaluated, Ordering::Relaxed) + part.evaluated);
                     Ok(part)
                 })
-                .try_reduce(|| Partial::new(keep), |a, b| Ok(a.merge(b)))
+                .try_reduce(|| empty.empty_like(), |a, b| Ok(a.merge(b)))
         })?;
         Ok(merged)
+    }
+
+    /// The assignments in `range` of `sweep` (a job's chunk), in engine
+    /// chunks in parallel, keeping the best `keep` rows; polls `stop` before
+    /// each engine chunk, so a cancelled job leaves within milliseconds.
+    pub fn sweep_range(
+        &self,
+        sweep: &Sweep,
+        range: std::ops::Range<u64>,
+        keep: usize,
+        stop: &AtomicBool,
+    ) -> Result<Partial, Error> {
+        let len = Self::chunk_len(sweep);
+        let ranges: Vec<_> = (range.start..range.end)
+            .step_by(usize::try_from(len).unwrap_or(usize::MAX))
+            .map(|start| start..(start + len).min(range.end))
+            .collect();
+        self.pool.install(|| {
+            ranges
+                .into_par_iter()
+                .map(|r| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(Error::Cancelled);
+                    }
+                    Ok(sweep.chunk(r, keep))
+                })
+                .try_reduce(|| Partial::new(keep), |a, b| Ok(a.merge(b)))
+        })
     }
 }

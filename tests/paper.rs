@@ -256,3 +256,121 @@ fn d_is_identical_on_both_branches() {
         }
     }
 }
+
+fn dominated(x: [f64; 3], all: &[[f64; 3]]) -> bool {
+    all.iter()
+        .any(|y| (0..3).all(|i| y[i] >= x[i]) && (0..3).any(|i| y[i] > x[i]))
+}
+
+#[test]
+fn the_pareto_front_is_exactly_the_non_dominated_configurations() {
+    let req = paper_with(&[("top", serde_json::json!(960))]);
+    let w = req.validate(&Limits::default(), 1_000_000).expect("valid");
+    let pool = Pool::new(2).expect("pool");
+    let extras = work::Extras {
+        pareto: true,
+        series: vec![],
+    };
+    let ev = work::evaluate_with(&pool, &w.scenario, 0, &extras);
+    let mut all = vec![];
+    for r in &ev.results {
+        for (b, o) in [
+            ("positive", &r.branches.positive),
+            ("negative", &r.branches.negative),
+        ] {
+            if let Some(Outcome::Feasible(f)) = o {
+                all.push((r.id.clone(), b, [f.c, f.d, f.r]));
+            }
+        }
+    }
+    let terms: Vec<[f64; 3]> = all.iter().map(|x| x.2).collect();
+    let mut expected: Vec<(String, &str)> = all
+        .iter()
+        .filter(|x| !dominated(x.2, &terms))
+        .map(|x| (x.0.clone(), x.1))
+        .collect();
+    let front = ev.pareto.expect("asked for");
+    let mut got: Vec<(String, &str)> = front
+        .iter()
+        .map(|p| {
+            (
+                p.id.clone(),
+                if p.branch == WireBranch::Positive {
+                    "positive"
+                } else {
+                    "negative"
+                },
+            )
+        })
+        .collect();
+    expected.sort();
+    got.sort();
+    assert_eq!(got, expected);
+    let best = ev.best.expect("feasible");
+    assert!(front
+        .iter()
+        .any(|p| p.id == best.id && p.branch == best.branch));
+
+    let stop = AtomicBool::new(false);
+    let ranked =
+        work::rank_with(&pool, &w.scenario, &w.arms, 960, true, &stop, &|_| {}).expect("runs");
+    let terms: Vec<[f64; 3]> = ranked.ranking.iter().map(|r| [r.c, r.d, r.r]).collect();
+    assert_eq!(terms.len(), 960);
+    let mut expected: Vec<_> = ranked
+        .ranking
+        .iter()
+        .filter(|r| !dominated([r.c, r.d, r.r], &terms))
+        .map(|r| (r.ids.clone(), r.branches.clone()))
+        .collect();
+    let mut got: Vec<_> = ranked
+        .pareto
+        .as_ref()
+        .expect("asked for")
+        .iter()
+        .map(|r| (r.ids.clone(), r.branches.clone()))
+        .collect();
+    expected.sort_by_key(|x| format!("{x:?}"));
+    got.sort_by_key(|x| format!("{x:?}"));
+    assert_eq!(got, expected);
+    assert!(rank(&req).pareto.is_none());
+}
+
+#[test]
+fn a_time_series_averages_to_the_configurations_terms() {
+    let req = paper_with(&[]);
+    let w = req.validate(&Limits::default(), 1_000_000).expect("valid");
+    let pool = Pool::new(2).expect("pool");
+    let branch = graspmap::engine::model::Branch::Negative;
+    let extras = work::Extras {
+        pareto: false,
+        series: vec![(5, branch)],
+    };
+    let ev = work::evaluate_with(&pool, &w.scenario, 0, &extras);
+    let s = &ev.series.as_ref().expect("asked for")[0];
+    assert_eq!((s.id.as_str(), s.feasible), ("6", true));
+    assert_eq!(s.t.len(), 101);
+    assert_eq!((s.t[0], s.t[100]), (0.0, 2.0));
+    let mean = |v: &[f64]| {
+        (0..101)
+            .map(|k| v[k] * if k == 0 || k == 100 { 0.5 } else { 1.0 } / 100.0)
+            .sum::<f64>()
+    };
+    let Some(Outcome::Feasible(f)) = &ev.results[5].branches.negative else {
+        panic!("feasible")
+    };
+    assert!((mean(&s.d) - f.d).abs() < 1e-12);
+    assert!((mean(&s.r) - f.r).abs() < 1e-12);
+    assert!((mean(&s.c) - f.c).abs() < 1e-12);
+    // At rest at both ends: no joint motion, and the power is ~0.
+    assert!(s.qdot[0]
+        .iter()
+        .chain(&s.qdot[100])
+        .all(|v| v.abs() < 1e-12));
+    assert!(s.power[0].abs() < 1e-9);
+    // The wrapped angles stay in (-pi, pi].
+    assert!(s
+        .q
+        .iter()
+        .flatten()
+        .all(|a| *a > -std::f64::consts::PI && *a <= std::f64::consts::PI));
+}

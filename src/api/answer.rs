@@ -202,6 +202,109 @@ pub struct EvaluateResponse {
     pub recommended_branch: Option<WireBranch>,
     pub branch_summary: SummariesOut,
     pub settings: SettingsOut,
+    /// With `"pareto": true`: the feasible configurations that no other
+    /// beats on all of `c`, `d`, `r` (at least as good on all three and
+    /// better on one), `mag` descending.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<ParetoOut>>,
+    /// With `series`: the requested configurations' time series.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series: Option<Vec<SeriesOut>>,
+}
+
+/// A configuration on the Pareto front of a one-arm evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ParetoOut {
+    pub id: String,
+    pub branch: WireBranch,
+    /// The MAG index, in `[0, 1]`.
+    pub mag: f64,
+    /// The C-index, in `[0, 1]`.
+    pub c: f64,
+    /// The D-index, in `[0, 1]`.
+    pub d: f64,
+    /// The R-index, in `[0, 1]`.
+    pub r: f64,
+}
+
+/// One configuration's time series, one entry per sample (columns).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SeriesOut {
+    pub id: String,
+    pub branch: WireBranch,
+    /// Whether the configuration follows the whole task; when not, `reason`
+    /// and `at` say why and the columns are absent.
+    pub feasible: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<WireReason>,
+    /// The first failing sample's time, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// Joint angles `[q1, q2, q3]` wrapped into `(-pi, pi]`, rad.
+    pub q: Vec<[f64; 3]>,
+    /// Joint rates, rad/s.
+    pub qdot: Vec<[f64; 3]>,
+    /// Joint accelerations, rad/s².
+    pub qddot: Vec<[f64; 3]>,
+    /// Joint torques, N·m.
+    pub tau: Vec<[f64; 3]>,
+    /// The arm's power `P` (net or absolute, as requested), W.
+    pub power: Vec<f64>,
+    /// The C term at each sample, in `[0, 1]`.
+    pub c: Vec<f64>,
+    /// The normalised dexterity `D / D_max` at each sample, in `[0, 1]`.
+    pub d: Vec<f64>,
+    /// `1 - P / P_max` at each sample, in `[0, 1]`.
+    pub r: Vec<f64>,
+}
+
+impl SeriesOut {
+    /// The series of candidate `id` on `branch`, or why it has none.
+    pub fn new(
+        id: &str,
+        branch: Branch,
+        series: Result<Vec<crate::engine::mag::SeriesSample>, Infeasible>,
+    ) -> Self {
+        let mut out = Self {
+            id: id.to_owned(),
+            branch: branch.into(),
+            feasible: series.is_ok(),
+            reason: None,
+            at: None,
+            t: vec![],
+            q: vec![],
+            qdot: vec![],
+            qddot: vec![],
+            tau: vec![],
+            power: vec![],
+            c: vec![],
+            d: vec![],
+            r: vec![],
+        };
+        match series {
+            Err(e) => {
+                out.reason = Some(e.reason.into());
+                out.at = Some(e.at);
+            }
+            Ok(samples) => {
+                let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+                for s in samples {
+                    out.t.push(s.t);
+                    out.q.push(v3(&s.state.q));
+                    out.qdot.push(v3(&s.state.qdot));
+                    out.qddot.push(v3(&s.state.qddot));
+                    out.tau.push(v3(&s.state.tau));
+                    out.power.push(s.state.power);
+                    out.c.push(s.c);
+                    out.d.push(s.d);
+                    out.r.push(s.r);
+                }
+            }
+        }
+        out
+    }
 }
 
 fn slot<'a, T>(
@@ -255,6 +358,8 @@ impl EvaluateResponse {
             recommended_branch: ev.recommended_branch.map(Into::into),
             branch_summary: summary,
             settings: scenario.settings().into(),
+            pareto: None,
+            series: None,
         }
     }
 }
@@ -303,6 +408,11 @@ pub struct RankingResponse {
     /// Every infeasible arm configuration once.
     pub infeasible: Vec<InfeasibleArmOut>,
     pub settings: SettingsOut,
+    /// With `"pareto": true`: the feasible configurations that no other
+    /// beats on all of `c`, `d`, `r`, `mag` descending (`rank` is the
+    /// position in this list).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<RankOut>>,
 }
 
 impl RankingResponse {
@@ -314,22 +424,7 @@ impl RankingResponse {
             .iter()
             .map(|&a| sc.arms()[a].name().to_owned())
             .collect();
-        let ranking = rows
-            .iter()
-            .enumerate()
-            .map(|(i, row)| {
-                let (c, b) = sweep.decode(row);
-                RankOut {
-                    rank: i as u64 + 1,
-                    ids: c.iter().map(|&j| cands[j].id().to_owned()).collect(),
-                    branches: b.into_iter().map(Into::into).collect(),
-                    mag: row.scores.mag,
-                    c: row.scores.c,
-                    d: row.scores.d,
-                    r: row.scores.r,
-                }
-            })
-            .collect();
+        let ranking = rank_rows(sweep, rows);
         let infeasible = sweep
             .infeasible()
             .into_iter()
@@ -348,6 +443,35 @@ impl RankingResponse {
             ranking,
             infeasible,
             settings: sc.settings().into(),
+            pareto: None,
         }
     }
+
+    /// The same answer with the Pareto front `front` (in ranking order).
+    pub fn with_pareto(self, sweep: &Sweep, front: &[Row]) -> Self {
+        Self {
+            pareto: Some(rank_rows(sweep, front)),
+            ..self
+        }
+    }
+}
+
+/// Rows as the wire's ranking entries, ranked in the order given.
+fn rank_rows(sweep: &Sweep, rows: &[Row]) -> Vec<RankOut> {
+    let cands = sweep.set().scenario.candidates();
+    rows.iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let (c, b) = sweep.decode(row);
+            RankOut {
+                rank: i as u64 + 1,
+                ids: c.iter().map(|&j| cands[j].id().to_owned()).collect(),
+                branches: b.into_iter().map(Into::into).collect(),
+                mag: row.scores.mag,
+                c: row.scores.c,
+                d: row.scores.d,
+                r: row.scores.r,
+            }
+        })
+        .collect()
 }

@@ -3,15 +3,59 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::answer::{EvaluateResponse, RankingResponse};
+use super::answer::{EvaluateResponse, ParetoOut, RankingResponse, SeriesOut};
 use crate::compute::Pool;
-use crate::engine::cooperate::Sweep;
-use crate::engine::model::Scenario;
+use crate::engine::cooperate::{Partial, Sweep};
+use crate::engine::evaluate::evaluation;
+use crate::engine::model::{Branch, Scenario};
 use crate::engine::Error;
 
 /// The one-arm answer for arm `arm` of `scenario`.
 pub fn evaluate(pool: &Pool, scenario: &Scenario, arm: usize) -> EvaluateResponse {
-    EvaluateResponse::new(scenario, arm, &pool.evaluate(scenario, arm))
+    evaluate_with(pool, scenario, arm, &Extras::default())
+}
+
+/// What an answer adds on request.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Extras {
+    /// The Pareto front on `(c, d, r)`.
+    pub pareto: bool,
+    /// The time series of these one-arm configurations (candidate, branch).
+    pub series: Vec<(usize, Branch)>,
+}
+
+/// The one-arm answer with the requested extras.
+pub fn evaluate_with(
+    pool: &Pool,
+    scenario: &Scenario,
+    arm: usize,
+    extras: &Extras,
+) -> EvaluateResponse {
+    let set = pool.prepare(scenario, &[arm]);
+    let ev = evaluation(&set);
+    let mut answer = EvaluateResponse::new(scenario, arm, &ev);
+    let cands = scenario.candidates();
+    if extras.pareto {
+        let front = ev.pareto.iter().map(|b| ParetoOut {
+            id: cands[b.candidate].id().to_owned(),
+            branch: b.branch.into(),
+            mag: b.scores.mag,
+            c: b.scores.c,
+            d: b.scores.d,
+            r: b.scores.r,
+        });
+        answer.pareto = Some(front.collect());
+    }
+    if !extras.series.is_empty() {
+        let branches = set.branches();
+        let series = extras.series.iter().filter_map(|&(c, b)| {
+            // Validation keeps b among the requested branches.
+            let bi = branches.iter().position(|x| *x == b)?;
+            Some(SeriesOut::new(cands[c].id(), b, set.series(c, bi)))
+        });
+        answer.series = Some(series.collect());
+    }
+    answer
 }
 
 /// The ranking of the cooperation of `arms` (scenario indices), the best
@@ -24,13 +68,34 @@ pub fn rank(
     stop: &AtomicBool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RankingResponse, Error> {
+    rank_with(pool, scenario, arms, top, false, stop, progress)
+}
+
+/// As [`rank`], with the Pareto front when `pareto` is set.
+#[allow(clippy::too_many_arguments)]
+pub fn rank_with(
+    pool: &Pool,
+    scenario: &Scenario,
+    arms: &[usize],
+    top: usize,
+    pareto: bool,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<RankingResponse, Error> {
     let sweep = Sweep::new(pool.prepare(scenario, arms))?;
-    let partial = pool.sweep(&sweep, top, stop, progress)?;
+    let empty = if pareto {
+        Partial::with_pareto(top)
+    } else {
+        Partial::new(top)
+    };
+    let partial = pool.sweep_into(&sweep, &empty, stop, progress)?;
     let (evaluated, feasible) = (partial.evaluated, partial.feasible);
-    let rows = partial.into_ranking();
-    Ok(RankingResponse::new(
-        &sweep, arms, evaluated, feasible, &rows,
-    ))
+    let (rows, front) = partial.into_ranking_and_front();
+    let answer = RankingResponse::new(&sweep, arms, evaluated, feasible, &rows);
+    Ok(match front {
+        Some(front) => answer.with_pareto(&sweep, &front),
+        None => answer,
+    })
 }
 
 /// The size of a request before it runs: arm configurations to follow

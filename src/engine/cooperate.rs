@@ -87,6 +87,16 @@ pub struct Partial {
     /// far, less twice the tie tolerance: see [`Partial::prune`]).
     floor: f64,
     rows: Vec<Row>,
+    /// When asked for: a superset of the Pareto front of the rows pushed
+    /// (compressed to the front whenever it grows past `PARETO_SLACK`).
+    pareto: Option<Vec<Row>>,
+}
+
+/// The Pareto buffer is reduced to its front when it reaches this length.
+const PARETO_SLACK: usize = 1 << 16;
+
+fn pareto_front(rows: Vec<Row>) -> Vec<Row> {
+    super::pareto::front(rows, |r| [r.scores.c, r.scores.d, r.scores.r])
 }
 
 impl Partial {
@@ -98,12 +108,79 @@ impl Partial {
             keep,
             floor: f64::NEG_INFINITY,
             rows: Vec::new(),
+            pareto: None,
         }
+    }
+
+    /// An empty result that keeps the best `keep` rows and the Pareto front
+    /// on `(c, d, r)` of every feasible row.
+    pub fn with_pareto(keep: usize) -> Self {
+        Self {
+            pareto: Some(Vec::new()),
+            ..Self::new(keep)
+        }
+    }
+
+    /// An empty result that keeps what this one keeps.
+    pub fn empty_like(&self) -> Self {
+        Self {
+            pareto: self.pareto.as_ref().map(|_| Vec::new()),
+            ..Self::new(self.keep)
+        }
+    }
+
+    /// A result from its parts, as [`Partial::keep`], [`Partial::floor`] and
+    /// [`Partial::rows`] give them (for a store that persists chunk results).
+    pub fn from_parts(
+        evaluated: u64,
+        feasible: u64,
+        keep: usize,
+        floor: f64,
+        rows: Vec<Row>,
+    ) -> Self {
+        Self {
+            evaluated,
+            feasible,
+            keep,
+            floor,
+            rows,
+            pareto: None,
+        }
+    }
+
+    /// How many rows the ranking keeps.
+    pub fn keep(&self) -> usize {
+        self.keep
+    }
+
+    /// No row below this can reach the ranking.
+    pub fn floor(&self) -> f64 {
+        self.floor
+    }
+
+    /// The rows held, in no particular order.
+    pub fn rows(&self) -> &[Row] {
+        &self.rows
+    }
+
+    /// The same result with only the rows that can still rank (the smallest
+    /// form to persist; merging it gives the same ranking).
+    pub fn compact(mut self) -> Self {
+        if self.keep > 0 && self.rows.len() > self.keep {
+            self.prune();
+        }
+        self
     }
 
     /// Offers a feasible row.
     pub fn push(&mut self, row: Row) {
         self.feasible += 1;
+        if let Some(p) = &mut self.pareto {
+            p.push(row);
+            if p.len() >= PARETO_SLACK {
+                *p = pareto_front(std::mem::take(p));
+            }
+        }
         if self.keep == 0 || row.scores.mag < self.floor {
             return;
         }
@@ -118,6 +195,17 @@ impl Partial {
         self.evaluated += other.evaluated;
         self.feasible += other.feasible;
         self.floor = self.floor.max(other.floor);
+        self.pareto = match (self.pareto.take(), other.pareto) {
+            (Some(mut a), Some(b)) => {
+                a.extend(b);
+                Some(if a.len() >= PARETO_SLACK {
+                    pareto_front(a)
+                } else {
+                    a
+                })
+            }
+            (a, b) => a.or(b),
+        };
         self.rows.extend(other.rows);
         self.rows.retain(|r| r.scores.mag >= self.floor);
         if self.rows.len() > 2 * self.keep + 1024 {
@@ -144,7 +232,21 @@ impl Partial {
     /// ordered by candidate indices (slot 0 first), then branches (positive
     /// first, slot 0 first).
     pub fn into_ranking(self) -> Vec<Row> {
-        let mut rows = self.rows;
+        Self::rank(self.rows, self.keep)
+    }
+
+    /// The ranking (as [`Partial::into_ranking`]) and, when it was asked for,
+    /// the Pareto front ordered the same way.
+    pub fn into_ranking_and_front(self) -> (Vec<Row>, Option<Vec<Row>>) {
+        let front = self.pareto.map(|p| {
+            let f = pareto_front(p);
+            let len = f.len();
+            Self::rank(f, len)
+        });
+        (Self::rank(self.rows, self.keep), front)
+    }
+
+    fn rank(mut rows: Vec<Row>, keep: usize) -> Vec<Row> {
         let key = |r: &Row| (r.assignment, r.combo);
         rows.sort_by(|a, b| {
             b.scores
@@ -162,7 +264,7 @@ impl Partial {
             rows[i..end].sort_by_key(key);
             i = end;
         }
-        rows.truncate(self.keep);
+        rows.truncate(keep);
         rows
     }
 }
@@ -248,7 +350,12 @@ impl<'s> Sweep<'s> {
 
     /// Scores the assignments in `range` (a sub-range of `0..assignments()`).
     pub fn chunk(&self, range: Range<u64>, keep: usize) -> Partial {
-        let mut out = Partial::new(keep);
+        self.fill(range, Partial::new(keep))
+    }
+
+    /// Scores the assignments in `range` into `out` (an empty result, e.g.
+    /// one that keeps the Pareto front too).
+    pub fn fill(&self, range: Range<u64>, mut out: Partial) -> Partial {
         let n = self.set.slots();
         let nb = self.set.branches().len();
         let mut cands = vec![0; n];
@@ -257,7 +364,7 @@ impl<'s> Sweep<'s> {
         let live: Vec<bool> = (0..n * self.k)
             .map(|i| (0..nb).any(|b| self.set.arm_terms(i / self.k, i % self.k, b).is_ok()))
             .collect();
-        out.evaluated = (range.end - range.start) * u64::from(self.combos);
+        out.evaluated += (range.end - range.start) * u64::from(self.combos);
         for idx in range {
             decode_assignment(idx, self.k, &mut cands);
             if !cands.iter().enumerate().all(|(s, &c)| live[s * self.k + c]) {
@@ -374,6 +481,62 @@ mod tests {
             assignment,
             combo,
         }
+    }
+
+    #[test]
+    fn the_pareto_front_survives_any_chunking_and_equals_the_front_of_all_rows() {
+        let rows: Vec<Row> = (0..3000u64)
+            .map(|i| {
+                let (c, d, r) = ((i * 7) % 11, (i * 13) % 17, (i * 29) % 23);
+                let s = Scores {
+                    mag: (c + d + r) as f64,
+                    c: c as f64,
+                    d: d as f64,
+                    r: r as f64,
+                };
+                Row {
+                    scores: s,
+                    assignment: i,
+                    combo: 0,
+                }
+            })
+            .collect();
+        let dominated = |a: &Row| {
+            rows.iter().any(|b| {
+                let (x, y) = (
+                    [b.scores.c, b.scores.d, b.scores.r],
+                    [a.scores.c, a.scores.d, a.scores.r],
+                );
+                (0..3).all(|i| x[i] >= y[i]) && (0..3).any(|i| x[i] > y[i])
+            })
+        };
+        let mut brute: Vec<u64> = rows
+            .iter()
+            .filter(|r| !dominated(r))
+            .map(|r| r.assignment)
+            .collect();
+        brute.sort();
+        assert!(!brute.is_empty());
+        for split in [1usize, 7, 3000] {
+            let merged = rows
+                .chunks(split)
+                .map(|c| {
+                    let mut p = Partial::with_pareto(3);
+                    c.iter().for_each(|r| p.push(*r));
+                    p
+                })
+                .fold(Partial::with_pareto(3), Partial::merge);
+            let (top, front) = merged.into_ranking_and_front();
+            assert_eq!(top.len(), 3);
+            let mut got: Vec<u64> = front
+                .expect("asked for")
+                .iter()
+                .map(|r| r.assignment)
+                .collect();
+            got.sort();
+            assert_eq!(got, brute, "split {split}");
+        }
+        assert_eq!(Partial::new(3).into_ranking_and_front().1, None);
     }
 
     #[test]

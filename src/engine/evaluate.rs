@@ -46,6 +46,9 @@ pub struct Evaluation {
     pub recommended_branch: Option<Branch>,
     /// Per requested branch.
     pub branch_summary: Vec<BranchSummary>,
+    /// The feasible configurations no other dominates on `(c, d, r)`,
+    /// ordered as a ranking (`mag` descending).
+    pub pareto: Vec<Best>,
 }
 
 /// Evaluates arm `arm` (scenario index) alone, on this thread.
@@ -62,7 +65,7 @@ fn beats(a: f64, b: f64) -> bool {
 pub fn evaluation(set: &ConfigSet) -> Evaluation {
     let branches = set.branches().to_vec();
     let k = set.scenario.candidates.len();
-    let mut ranking = Partial::new(1);
+    let mut ranking = Partial::with_pareto(1);
     let mut results = Vec::with_capacity(k);
     for cand in 0..k {
         let grasp = set.grasp(&[cand]);
@@ -87,11 +90,14 @@ pub fn evaluation(set: &ConfigSet) -> Evaluation {
             best_branch: best_branch.map(|(b, _)| b),
         });
     }
-    let best = ranking.into_ranking().first().map(|row| Best {
+    let as_best = |row: &Row| Best {
         candidate: row.assignment as usize,
         branch: branches[row.combo as usize],
         scores: row.scores,
-    });
+    };
+    let (top, front) = ranking.into_ranking_and_front();
+    let best = top.first().map(as_best);
+    let pareto = front.unwrap_or_default().iter().map(as_best).collect();
     let branch_summary = branches
         .iter()
         .enumerate()
@@ -113,6 +119,7 @@ pub fn evaluation(set: &ConfigSet) -> Evaluation {
         results,
         best,
         branch_summary,
+        pareto,
     }
 }
 

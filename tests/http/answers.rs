@@ -115,3 +115,33 @@ async fn evaluate_takes_the_manipulator_from_the_body() {
     body["manipulator"] = "B".into();
     assert_eq!(app.evaluate(&body).await.json()["manipulator"], "B");
 }
+
+#[tokio::test]
+async fn pareto_and_series_are_added_on_request_and_checked() {
+    let app = TestApp::new();
+    let mut body = paper();
+    body["pareto"] = true.into();
+    body["series"] = serde_json::json!([{ "id": "6", "branch": "negative" }]);
+    let answer = app.evaluate(&body).await.json();
+    let front = answer["pareto"].as_array().expect("a front");
+    assert!(!front.is_empty() && front.len() < 32);
+    assert!(front
+        .iter()
+        .any(|p| p["id"] == answer["best"]["id"] && p["branch"] == answer["best"]["branch"]));
+    let series = &answer["series"][0];
+    assert_eq!(series["t"].as_array().map(Vec::len), Some(101));
+    assert_eq!(series["q"][0].as_array().map(Vec::len), Some(3));
+    // Without the flags, neither appears.
+    let plain = app.evaluate(&paper()).await.json();
+    assert!(plain.get("pareto").is_none() && plain.get("series").is_none());
+    // A series for a candidate that does not exist, on a branch not asked for.
+    body["branches"] = serde_json::json!(["positive"]);
+    body["series"] = serde_json::json!([{ "id": "99", "branch": "negative" }]);
+    let reply = app.evaluate(&body).await;
+    assert_eq!(reply.status, 422);
+    assert_eq!(reply.pointers(), vec!["/series/0/id", "/series/0/branch"]);
+    let mut pairs = paper();
+    pairs["pareto"] = true.into();
+    let ranked = app.pairs(&pairs).await.json();
+    assert!(ranked["pareto"].as_array().is_some_and(|f| !f.is_empty()));
+}

@@ -147,7 +147,11 @@ fn evaluate_job(
         .validate(&limits.scenario)
         .map_err(Problem::invalid)?;
     let cost = limits.check(&valid.scenario, 1)?;
-    let answer = work::evaluate(pool, &valid.scenario, valid.arm);
+    let extras = work::Extras {
+        pareto: valid.pareto,
+        series: valid.series,
+    };
+    let answer = work::evaluate_with(pool, &valid.scenario, valid.arm, &extras);
     Ok(Answer {
         body: to_json(&answer)?,
         configurations: cost.configurations,
@@ -165,8 +169,16 @@ fn pairs_job(
         .validate(&limits.scenario, limits.max_top)
         .map_err(Problem::invalid)?;
     let cost = limits.check(&valid.scenario, valid.arms.len())?;
-    let answer = work::rank(pool, &valid.scenario, &valid.arms, valid.top, stop, &|_| {})
-        .map_err(engine_problem)?;
+    let answer = work::rank_with(
+        pool,
+        &valid.scenario,
+        &valid.arms,
+        valid.top,
+        valid.pareto,
+        stop,
+        &|_| {},
+    )
+    .map_err(engine_problem)?;
     Ok(Answer {
         body: to_json(&answer)?,
         configurations: cost.configurations,

@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::parse::{map_only, option_map, vec_of_maps};
+use super::parse::{map_only, option_map, option_vec_of_maps, vec_of_maps};
 use super::wire::{
     Pair, WireArm, WireBranch, WireCandidate, WireDexterity, WireNormalization, WireObject,
     WirePower, WireTrajectory, WireWeights,
@@ -144,6 +144,16 @@ macro_rules! scenario_struct {
     };
 }
 
+/// One configuration of a one-arm evaluation whose time series to answer.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireSeriesRequest {
+    /// The candidate's id.
+    pub id: String,
+    /// The branch: one of the requested branches.
+    pub branch: WireBranch,
+}
+
 scenario_struct! {
     /// A scenario (SPEC §5): the object, the arms, the trajectory, the
     /// candidates and the settings. A job request carries one as its
@@ -157,6 +167,15 @@ scenario_struct! {
         /// The name of the arm to evaluate. Absent: the first manipulator.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub manipulator: Option<String>,
+        /// `true` adds `pareto` to the answer: the feasible configurations
+        /// that no other beats on all of `c`, `d`, `r`. Absent: false.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub pareto: Option<bool>,
+        /// Configurations whose time series to add to the answer (at most 16,
+        /// each a candidate id and a requested branch). Absent: none.
+        #[serde(default, deserialize_with = "option_vec_of_maps", skip_serializing_if = "Option::is_none")]
+        #[schema(max_items = 16)]
+        pub series: Option<Vec<WireSeriesRequest>>,
     }
 }
 
@@ -174,5 +193,9 @@ scenario_struct! {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         #[schema(minimum = 1)]
         pub top: Option<u64>,
+        /// `true` adds `pareto` to the answer: the feasible configurations
+        /// that no other beats on all of `c`, `d`, `r`. Absent: false.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub pareto: Option<bool>,
     }
 }

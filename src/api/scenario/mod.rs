@@ -21,7 +21,7 @@ mod wire;
 #[cfg(test)]
 mod tests;
 
-pub use body::{EvaluateRequest, PairsRequest, WireScenario};
+pub use body::{EvaluateRequest, PairsRequest, WireScenario, WireSeriesRequest};
 pub use parse::{map_only, parse_json, ParseError};
 pub use select::{
     select_arms, select_manipulator, select_top, EvaluateWork, PairsWork, DEFAULT_TOP,

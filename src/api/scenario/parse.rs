@@ -181,6 +181,14 @@ pub(super) fn option_map<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
     Ok(Option::<Strict<T>>::deserialize(deserializer)?.map(|Strict(value)| value))
 }
 
+/// [`vec_of_maps`] for an optional field (`null` is absent).
+pub(super) fn option_vec_of_maps<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+    deserializer: D,
+) -> Result<Option<Vec<T>>, D::Error> {
+    Ok(Option::<Vec<Strict<T>>>::deserialize(deserializer)?
+        .map(|v| v.into_iter().map(|Strict(element)| element).collect()))
+}
+
 /// A `T` deserialized through [`map_only`].
 struct Strict<T>(T);
 

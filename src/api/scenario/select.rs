@@ -10,11 +10,12 @@
 
 use std::collections::{HashMap, HashSet};
 
+use super::body::WireSeriesRequest;
 use super::body::{EvaluateRequest, PairsRequest};
 use super::validate::validate_fields;
 use super::wire::WireArm;
 use super::{FieldError, Limits};
-use crate::engine::model::Scenario;
+use crate::engine::model::{Branch, Scenario};
 
 /// The number of ranking rows `/v1/pairs` answers when `top` is absent.
 pub const DEFAULT_TOP: usize = 20;
@@ -26,7 +27,14 @@ pub struct EvaluateWork {
     pub scenario: Scenario,
     /// Index of the arm to evaluate in `scenario.arms()`.
     pub arm: usize,
+    /// Whether to answer the Pareto front.
+    pub pareto: bool,
+    /// The configurations (candidate index, branch) whose time series to answer.
+    pub series: Vec<(usize, Branch)>,
 }
+
+/// The most time series one evaluation answers.
+pub const MAX_SERIES: usize = 16;
 
 /// A valid `/v1/pairs` request.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +46,8 @@ pub struct PairsWork {
     pub arms: Vec<usize>,
     /// How many ranking rows to answer, from 1 to the limit.
     pub top: usize,
+    /// Whether to answer the Pareto front.
+    pub pareto: bool,
 }
 
 impl EvaluateRequest {
@@ -50,9 +60,22 @@ impl EvaluateRequest {
             self.manipulator.as_deref(),
             "/manipulator",
         );
-        match (scenario, arm) {
-            (Ok(scenario), Ok(arm)) => Ok(EvaluateWork { scenario, arm }),
-            (scenario, arm) => Err(errors_of(scenario.err(), arm.err().map(|e| vec![e]))),
+        let series = match &scenario {
+            Ok(sc) => select_series(sc, self.series.as_deref().unwrap_or_default(), "/series"),
+            Err(_) => Ok(vec![]),
+        };
+        match (scenario, arm, series) {
+            (Ok(scenario), Ok(arm), Ok(series)) => Ok(EvaluateWork {
+                scenario,
+                arm,
+                pareto: self.pareto.unwrap_or(false),
+                series,
+            }),
+            (scenario, arm, series) => {
+                let mut errors = errors_of(scenario.err(), arm.err().map(|e| vec![e]));
+                errors.extend(series.err().into_iter().flatten());
+                Err(errors)
+            }
         }
     }
 }
@@ -69,6 +92,7 @@ impl PairsRequest {
                 scenario,
                 arms,
                 top,
+                pareto: self.pareto.unwrap_or(false),
             }),
             (scenario, arms, top) => {
                 let mut errors = errors_of(scenario.err(), arms.err());
@@ -208,4 +232,62 @@ fn names(manipulators: &[WireArm]) -> String {
         text.push_str(&format!(" and {} more", manipulators.len() - SHOWN));
     }
     text
+}
+
+/// The configurations of `wire` as (candidate index, branch): each id must
+/// name a candidate of the valid `scenario` and each branch must be one of
+/// its requested branches; at most [`MAX_SERIES`].
+pub fn select_series(
+    scenario: &Scenario,
+    wire: &[WireSeriesRequest],
+    pointer: &str,
+) -> Result<Vec<(usize, Branch)>, Vec<FieldError>> {
+    let mut errors = vec![];
+    if wire.len() > MAX_SERIES {
+        errors.push(FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "must list at most {MAX_SERIES} configurations (got {})",
+                wire.len()
+            ),
+        });
+        return Err(errors);
+    }
+    let index: HashMap<&str, usize> = scenario
+        .candidates()
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.id(), i))
+        .collect();
+    let mut out = vec![];
+    for (i, s) in wire.iter().enumerate() {
+        let branch = match s.branch {
+            super::WireBranch::Positive => Branch::Positive,
+            super::WireBranch::Negative => Branch::Negative,
+        };
+        let cand = index.get(s.id.as_str()).copied();
+        if cand.is_none() {
+            errors.push(FieldError {
+                pointer: format!("{pointer}/{i}/id"),
+                detail: format!("names no candidate (got {:?})", s.id),
+            });
+        }
+        if !scenario.settings().branches.contains(&branch) {
+            errors.push(FieldError {
+                pointer: format!("{pointer}/{i}/branch"),
+                detail: format!(
+                    "must be one of the requested branches (got {:?})",
+                    branch.as_str()
+                ),
+            });
+        }
+        if let Some(c) = cand {
+            out.push((c, branch));
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
 }

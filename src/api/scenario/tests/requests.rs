@@ -159,11 +159,12 @@ fn a_job_can_select_with_its_own_pointers() {
 #[test]
 fn a_request_splits_into_its_scenario_and_its_own_fields() {
     let doc = paper_with(&[("/arms", json!(["B", "A"])), ("/top", json!(7))]);
-    let (scenario, arms, top) = pairs(&doc).into_parts();
+    let (scenario, arms, top, _) = pairs(&doc).into_parts();
     let bare: WireScenario = parse_json(PAPER.as_bytes()).expect("parses");
     assert_eq!(scenario, bare);
     assert_eq!(arms, Some(vec!["B".to_owned(), "A".to_owned()]));
     assert_eq!(top, Some(7));
-    let (_, manipulator) = evaluate(&paper_with(&[("/manipulator", json!("A"))])).into_parts();
+    let (_, manipulator, _, _) =
+        evaluate(&paper_with(&[("/manipulator", json!("A"))])).into_parts();
     assert_eq!(manipulator.as_deref(), Some("A"));
 }

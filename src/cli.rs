@@ -20,6 +20,7 @@ use crate::api::scenario::{
 };
 use crate::api::work;
 use crate::compute::Pool;
+use crate::jobs::JobSettings;
 use crate::server::{self, Config};
 
 /// The most ranking rows the command line answers (it has no HTTP limits).
@@ -119,6 +120,37 @@ struct ServeArgs {
     /// Seconds a shed client is told to wait (Retry-After).
     #[arg(long, env = "GRASPMAP_RETRY_AFTER", default_value_t = 1)]
     retry_after: u64,
+    /// The job database: a SQLite file, created if missing.
+    #[arg(long, env = "GRASPMAP_DB", default_value = "graspmap.db")]
+    db: String,
+    /// Jobs computed at once (each sweeps on the whole CPU pool).
+    #[arg(long, env = "GRASPMAP_JOB_WORKERS", default_value_t = JobSettings::default().workers)]
+    job_workers: usize,
+    /// Jobs queued or running at most; the next submission is answered 503.
+    #[arg(long, env = "GRASPMAP_JOB_QUEUE", default_value_t = JobSettings::default().max_active)]
+    job_queue: u64,
+    /// Seconds a finished job and its result are kept (default 7 days).
+    #[arg(long, env = "GRASPMAP_JOB_RETENTION", default_value_t = JobSettings::default().retention.as_secs())]
+    job_retention: u64,
+    /// Seconds a chunk's lease lasts without renewal.
+    #[arg(long, env = "GRASPMAP_JOB_LEASE", default_value_t = JobSettings::default().lease.as_secs())]
+    job_lease: u64,
+    /// Claims of a chunk before it and its job fail.
+    #[arg(long, env = "GRASPMAP_JOB_ATTEMPTS", default_value_t = JobSettings::default().max_attempts)]
+    job_attempts: u64,
+    /// Configurations per job chunk (the unit of work that is stored and resumed).
+    #[arg(long, env = "GRASPMAP_JOB_CHUNK", default_value_t = JobSettings::default().chunk_configurations)]
+    job_chunk: u64,
+    /// Arm-configuration samples a job may need.
+    #[arg(long, env = "GRASPMAP_MAX_JOB_SAMPLES", default_value_t = JobSettings::default().max_samples)]
+    max_job_samples: u64,
+    /// Configurations a job may need.
+    #[arg(long, env = "GRASPMAP_MAX_JOB_CONFIGURATIONS",
+          default_value_t = JobSettings::default().max_configurations)]
+    max_job_configurations: u64,
+    /// The largest `top` of a job.
+    #[arg(long, env = "GRASPMAP_MAX_JOB_TOP", default_value_t = JobSettings::default().max_top)]
+    max_job_top: usize,
     /// Log format; the level comes from RUST_LOG (default `info`).
     #[arg(long, env = "GRASPMAP_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     log_format: LogFormat,
@@ -147,6 +179,18 @@ impl ServeArgs {
                     .filter(|o| !o.is_empty())
                     .cloned()
                     .collect(),
+            },
+            db: self.db.clone(),
+            jobs: JobSettings {
+                workers: self.job_workers,
+                max_active: self.job_queue,
+                retention: Duration::from_secs(self.job_retention),
+                lease: Duration::from_secs(self.job_lease.max(1)),
+                max_attempts: self.job_attempts.max(1),
+                chunk_configurations: self.job_chunk.max(1),
+                max_samples: self.max_job_samples,
+                max_configurations: self.max_job_configurations,
+                max_top: self.max_job_top,
             },
         }
     }

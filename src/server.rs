@@ -2,11 +2,13 @@
 //! binds the listener (port 0 picks a free one, so tests start the real
 //! app); [`Application::run`] serves until SIGTERM or SIGINT, then stops
 //! taking connections, answers `/readyz` with 503 and finishes the requests
-//! in flight.
+//! in flight; the job workers leave their chunks to the queue, so running
+//! jobs resume on the next start.
 
 use std::future::Future;
 use std::io;
 use std::net::SocketAddr;
+use std::sync::Arc;
 
 use axum::http::HeaderValue;
 use axum::Router;
@@ -14,6 +16,9 @@ use tokio::net::TcpListener;
 
 use crate::api::http::{router, AppState, HttpSettings};
 use crate::compute::Pool;
+use crate::jobs::sqlite::SqliteStore;
+use crate::jobs::worker::{self, Workers};
+use crate::jobs::{JobSettings, Jobs};
 
 /// Everything `graspmap serve` is configured with.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -24,6 +29,10 @@ pub struct Config {
     pub threads: usize,
     /// The router's settings and limits.
     pub http: HttpSettings,
+    /// The job store: the SQLite file's path.
+    pub db: String,
+    /// The job workers, queue and limits.
+    pub jobs: JobSettings,
 }
 
 impl Default for Config {
@@ -32,6 +41,8 @@ impl Default for Config {
             addr: SocketAddr::from(([127, 0, 0, 1], 8080)),
             threads: 0,
             http: HttpSettings::default(),
+            db: "graspmap.db".to_owned(),
+            jobs: JobSettings::default(),
         }
     }
 }
@@ -42,6 +53,7 @@ pub struct Application {
     listener: TcpListener,
     router: Router,
     state: AppState,
+    workers: Workers,
 }
 
 /// Checks `config`, starts the CPU pool and binds the listener.
@@ -54,13 +66,25 @@ pub async fn build(config: Config) -> io::Result<Application> {
             ));
         }
     }
+    let store = SqliteStore::open(&config.db).await.map_err(|e| {
+        io::Error::other(format!("cannot open the job database {:?}: {e}", config.db))
+    })?;
     let pool = Pool::new(config.threads).map_err(io::Error::other)?;
-    let state = AppState::new(pool, config.http);
+    let jobs = Arc::new(Jobs::new(Arc::new(store), config.jobs));
+    let limits = config.http.limits.scenario;
+    let state = AppState::new(pool, config.http).with_jobs(Arc::clone(&jobs));
     let listener = TcpListener::bind(config.addr).await?;
+    let workers = worker::start(
+        jobs,
+        Arc::clone(state.compute.pool()),
+        limits,
+        tokio::runtime::Handle::current(),
+    );
     Ok(Application {
         listener,
         router: router(state.clone()),
         state,
+        workers,
     })
 }
 
@@ -87,14 +111,21 @@ impl Application {
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> io::Result<()> {
         let lifecycle = self.state.lifecycle.clone();
+        let jobs = self.state.jobs.clone();
         let signal = async move {
             shutdown.await;
             tracing::info!("shutting down: finishing the requests in flight");
             lifecycle.begin_shutdown();
+            // Event streams and running chunks end now; the jobs resume on the next start.
+            if let Some(jobs) = jobs {
+                jobs.stop();
+            }
         };
-        axum::serve(self.listener, self.router)
+        let served = axum::serve(self.listener, self.router)
             .with_graceful_shutdown(signal)
-            .await
+            .await;
+        self.workers.stop().await;
+        served
     }
 }
 

@@ -3,5 +3,6 @@
 
 pub mod answer;
 pub mod http;
+pub mod job;
 pub mod scenario;
 pub mod work;

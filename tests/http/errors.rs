@@ -252,6 +252,7 @@ async fn a_panicking_handler_is_a_500_problem_not_a_dropped_connection() {
     let panicking = TestApp {
         router,
         state: app.state.clone(),
+        workers: None,
     };
     let reply = panicking.get("/boom").await;
     assert_eq!(reply.status, 500);

@@ -3,6 +3,7 @@
 
 mod answers;
 mod errors;
+mod jobs;
 mod operations;
 mod robustness;
 mod socket;

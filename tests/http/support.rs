@@ -3,6 +3,7 @@
 //! a real server on port 0 for the socket tests.
 
 use std::net::SocketAddr;
+use std::sync::Arc;
 
 use axum::body::{Body, Bytes};
 use axum::http::header::CONTENT_TYPE;
@@ -10,6 +11,9 @@ use axum::http::{HeaderMap, Method, Request, StatusCode};
 use axum::Router;
 use graspmap::api::http::{router, AppState, HttpSettings};
 use graspmap::compute::Pool;
+use graspmap::jobs::sqlite::SqliteStore;
+use graspmap::jobs::worker::{self, Workers};
+use graspmap::jobs::{JobSettings, Jobs};
 use graspmap::server::{self, Application, Config};
 use http_body_util::{BodyExt, Full};
 use hyper_util::rt::TokioIo;
@@ -74,6 +78,16 @@ impl Reply {
 pub struct TestApp {
     pub router: Router,
     pub state: AppState,
+    /// The job workers, when started (stopped when the app is dropped).
+    pub workers: Option<Workers>,
+}
+
+impl Drop for TestApp {
+    fn drop(&mut self) {
+        if self.workers.is_some() {
+            self.jobs().stop();
+        }
+    }
 }
 
 impl TestApp {
@@ -88,6 +102,79 @@ impl TestApp {
         Self {
             router: router(state.clone()),
             state,
+            workers: None,
+        }
+    }
+
+    /// Default HTTP settings, two CPU threads, a private in-memory job store
+    /// with `jobs` settings; the workers started when `run` is set.
+    pub async fn with_jobs(jobs: JobSettings, run: bool) -> Self {
+        let store = SqliteStore::memory().await.expect("an in-memory store");
+        let jobs = Arc::new(Jobs::new(Arc::new(store), jobs));
+        let settings = HttpSettings::default();
+        let limits = settings.limits.scenario;
+        let state = AppState::new(Pool::new(2).expect("a test pool"), settings)
+            .with_jobs(Arc::clone(&jobs));
+        let workers = run.then(|| {
+            worker::start(
+                jobs,
+                Arc::clone(state.compute.pool()),
+                limits,
+                tokio::runtime::Handle::current(),
+            )
+        });
+        Self {
+            router: router(state.clone()),
+            state,
+            workers,
+        }
+    }
+
+    /// The job service.
+    pub fn jobs(&self) -> &Arc<Jobs> {
+        self.state.jobs.as_ref().expect("an app with jobs")
+    }
+
+    /// `POST /v1/jobs` with `body` and, optionally, an idempotency key.
+    pub async fn submit(&self, body: &Value, key: Option<&str>) -> Reply {
+        let mut request = Request::builder()
+            .method(Method::POST)
+            .uri("/v1/jobs")
+            .header(CONTENT_TYPE, "application/json");
+        if let Some(key) = key {
+            request = request.header("idempotency-key", key);
+        }
+        self.send(
+            request
+                .body(Body::from(body.to_string()))
+                .expect("a request"),
+        )
+        .await
+    }
+
+    /// Polls `GET /v1/jobs/{id}` until the job has ended (a bounded number
+    /// of polls, yielding between them); every view seen, in order.
+    pub async fn until_ended(&self, id: &str) -> Vec<Value> {
+        let mut seen = Vec::new();
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+        loop {
+            let job = self.get(&format!("/v1/jobs/{id}")).await.json();
+            let status = job["status"].as_str().unwrap_or("?").to_owned();
+            seen.push(job);
+            if ["succeeded", "failed", "cancelled"].contains(&status.as_str()) {
+                return seen;
+            }
+            assert!(
+                std::time::Instant::now() < deadline,
+                "job {id} did not end: {seen:?}"
+            );
+            // Let the workers' store calls run (no sleep: a bounded poll).
+            tokio::task::yield_now().await;
+            let _ = tokio::time::timeout(
+                std::time::Duration::from_millis(20),
+                self.jobs().subscribe().changed(),
+            )
+            .await;
         }
     }
 
@@ -165,9 +252,24 @@ pub async fn bound(threads: usize) -> Application {
     let config = Config {
         addr: SocketAddr::from(([127, 0, 0, 1], 0)),
         threads,
-        http: HttpSettings::default(),
+        db: std::env::temp_dir()
+            .join(format!("graspmap-test-{}.db", uuid_like()))
+            .to_string_lossy()
+            .into_owned(),
+        ..Config::default()
     };
     server::build(config).await.expect("the server binds")
+}
+
+/// A name unique to this process and call, for scratch files.
+fn uuid_like() -> String {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static N: AtomicU64 = AtomicU64::new(0);
+    format!(
+        "{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    )
 }
 
 /// One HTTP/1.1 request over a new connection to `addr`.

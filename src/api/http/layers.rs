@@ -104,9 +104,13 @@ pub fn admission(router: Router<AppState>, state: &AppState) -> Router<AppState>
 /// CORS: the configured origins (`*`: any), GET and POST; none by default.
 fn cors(origins: &[String]) -> CorsLayer {
     let layer = CorsLayer::new()
-        .allow_methods([Method::GET, Method::POST])
-        .allow_headers([CONTENT_TYPE, REQUEST_ID])
-        .expose_headers([REQUEST_ID, RETRY_AFTER])
+        .allow_methods([Method::GET, Method::POST, Method::DELETE])
+        .allow_headers([
+            CONTENT_TYPE,
+            REQUEST_ID,
+            HeaderName::from_static(super::jobs::IDEMPOTENCY_KEY),
+        ])
+        .expose_headers([REQUEST_ID, RETRY_AFTER, axum::http::header::LOCATION])
         .max_age(Duration::from_secs(600));
     if origins.iter().any(|o| o == "*") {
         layer.allow_origin(AllowOrigin::any())

@@ -29,6 +29,14 @@ pub const QUEUE_DEPTH: &str = "graspmap_pool_queue_depth";
 pub const RUNNING: &str = "graspmap_pool_running";
 /// The pool's threads.
 pub const THREADS: &str = "graspmap_pool_threads";
+/// Job chunks whose results this process stored.
+pub const JOB_CHUNKS: &str = "graspmap_job_chunks_completed_total";
+/// Job chunk results this process computed after losing the lease (discarded).
+pub const JOB_CHUNKS_STALE: &str = "graspmap_job_chunks_stale_total";
+/// Configurations scored by this process's job chunks.
+pub const JOB_CONFIGURATIONS: &str = "graspmap_job_configurations_total";
+/// Jobs this process finished, by `outcome` (`succeeded`, `failed`).
+pub const JOBS_FINISHED: &str = "graspmap_jobs_finished_total";
 
 /// Latency buckets, s: from a health check to the longest synchronous request.
 const LATENCY_BUCKETS: [f64; 14] = [
@@ -61,6 +69,20 @@ impl Metrics {
     /// Counts `n` configurations scored by `endpoint`.
     pub fn configurations(&self, endpoint: &'static str, n: u64) {
         self.record(|| metrics::counter!(CONFIGURATIONS, "endpoint" => endpoint).increment(n));
+    }
+
+    /// Records the job counters of this process as they are now.
+    pub fn jobs(&self, stats: &crate::jobs::JobStats) {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.record(|| {
+            metrics::counter!(JOB_CHUNKS).absolute(stats.chunks_completed.load(Relaxed));
+            metrics::counter!(JOB_CHUNKS_STALE).absolute(stats.chunks_stale.load(Relaxed));
+            metrics::counter!(JOB_CONFIGURATIONS).absolute(stats.configurations.load(Relaxed));
+            metrics::counter!(JOBS_FINISHED, "outcome" => "succeeded")
+                .absolute(stats.succeeded.load(Relaxed));
+            metrics::counter!(JOBS_FINISHED, "outcome" => "failed")
+                .absolute(stats.failed.load(Relaxed));
+        });
     }
 
     /// The Prometheus text exposition, with the pool's gauges read now.

@@ -7,6 +7,7 @@
 //! (the middleware stack), [`metrics`], [`openapi`].
 
 pub mod handlers;
+pub mod jobs;
 pub mod layers;
 pub mod limits;
 pub mod metrics;
@@ -31,6 +32,13 @@ pub fn router(state: AppState) -> Router {
         // The current version's short twins (SPEC §6).
         .route("/evaluate", post(handlers::evaluate))
         .route("/pairs", post(handlers::pairs));
+    let jobs = Router::new()
+        .route("/v1/jobs", post(jobs::submit).get(jobs::list))
+        .route("/v1/jobs/{id}", get(jobs::get).delete(jobs::cancel))
+        .route("/v1/jobs/{id}/events", get(jobs::events))
+        .route("/jobs", post(jobs::submit).get(jobs::list))
+        .route("/jobs/{id}", get(jobs::get).delete(jobs::cancel))
+        .route("/jobs/{id}/events", get(jobs::events));
     let operations = Router::new()
         .route("/healthz", get(ops::healthz))
         .route("/readyz", get(ops::readyz))
@@ -38,6 +46,7 @@ pub fn router(state: AppState) -> Router {
         .route("/openapi.json", get(ops::openapi_json));
     let app = Router::new()
         .merge(layers::admission(work, &state))
+        .merge(jobs)
         .merge(operations)
         .merge(openapi::docs())
         .fallback(ops::not_found);

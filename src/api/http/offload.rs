@@ -73,6 +73,11 @@ impl Compute {
         }
     }
 
+    /// The pool itself (the job workers sweep on it too).
+    pub fn pool(&self) -> &Arc<Pool> {
+        &self.pool
+    }
+
     /// The pool's threads.
     pub fn threads(&self) -> usize {
         self.pool.threads()

@@ -8,7 +8,7 @@ use utoipa::OpenApi;
 use utoipa_swagger_ui::{Config, SwaggerUi};
 
 use super::state::AppState;
-use super::{handlers, ops};
+use super::{handlers, jobs, ops};
 
 /// The service's OpenAPI document.
 #[derive(OpenApi)]
@@ -19,12 +19,14 @@ use super::{handlers, ops};
             arms should grasp an object, and rank the candidate points of cooperating arms. SI units \
             throughout (m, kg, s, rad). Errors are RFC 9457 `application/problem+json` with an \
             `errors` list of `{pointer, detail}`. The unversioned paths `POST /evaluate` and \
-            `POST /pairs` answer exactly as their `/v1/` twins.",
+            `POST /pairs` answer exactly as their `/v1/` twins, and so do `/jobs…`.",
         license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0"),
     ),
-    paths(handlers::evaluate, handlers::pairs, ops::healthz, ops::readyz, ops::metrics, ops::openapi_json),
+    paths(handlers::evaluate, handlers::pairs, jobs::submit, jobs::list, jobs::get, jobs::cancel,
+        jobs::events, ops::healthz, ops::readyz, ops::metrics, ops::openapi_json),
     tags(
         (name = "grasps", description = "Evaluate grasp candidates and rank cooperative grasps."),
+        (name = "jobs", description = "Heavy sweeps as durable jobs: submit, follow, fetch, cancel."),
         (name = "operations", description = "Health, readiness, metrics and this document."),
     )
 )]

@@ -35,7 +35,7 @@ pub async fn healthz() -> Json<Status> {
 #[utoipa::path(get, path = "/readyz", tag = "operations", operation_id = "readyz",
     responses(
         (status = 200, description = "The service takes work.", body = Status),
-        (status = 503, description = "Shutting down, or every request slot is taken.", body = Problem,
+        (status = 503, description = "Shutting down, every request slot is taken, the job queue is full (saturated), or the job store is unreachable.", body = Problem,
             content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
     ))]
@@ -58,6 +58,21 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         let limit = state.settings.max_in_flight;
         return not_ready(format!("Every one of the {limit} request slots is taken."));
     }
+    if let Some(jobs) = &state.jobs {
+        match jobs.is_saturated().await {
+            Ok(false) => {}
+            Ok(true) => {
+                let limit = jobs.settings().max_active;
+                return not_ready(format!(
+                    "Saturated: the job queue is full ({limit} jobs queued or running)."
+                ));
+            }
+            Err(error) => {
+                tracing::warn!(%error, "readiness: the job store");
+                return not_ready("The job store cannot be reached.".to_owned());
+            }
+        }
+    }
     Json(Status {
         status: "ready".to_owned(),
     })
@@ -67,9 +82,12 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
 /// Prometheus metrics.
 #[utoipa::path(get, path = "/metrics", tag = "operations", operation_id = "metrics",
     responses((status = 200, description = "Prometheus text exposition: requests by route and status, \
-        latency histogram (s), configurations evaluated, pool queue depth.",
+        latency histogram (s), configurations evaluated, pool queue depth, job chunks and jobs.",
         body = String, content_type = "text/plain")))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
+    if let Some(jobs) = &state.jobs {
+        state.metrics.jobs(jobs.stats());
+    }
     let text = state.metrics.render(&state.compute);
     (
         [(CONTENT_TYPE, HeaderValue::from_static(PROMETHEUS_TEXT))],

@@ -12,6 +12,7 @@ use super::limits::ServiceLimits;
 use super::metrics::Metrics;
 use super::offload::Compute;
 use crate::compute::Pool;
+use crate::jobs::Jobs;
 
 /// Settings of the HTTP service that the router needs.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -75,6 +76,8 @@ pub struct AppState {
     pub lifecycle: Arc<Lifecycle>,
     /// The OpenAPI document, rendered once.
     pub openapi: Arc<str>,
+    /// The job service, when the service has a job store.
+    pub jobs: Option<Arc<Jobs>>,
 }
 
 impl AppState {
@@ -88,7 +91,14 @@ impl AppState {
             admission,
             lifecycle: Arc::new(Lifecycle::default()),
             openapi: super::openapi::to_json().into(),
+            jobs: None,
         }
+    }
+
+    /// The same state with the job service `jobs`.
+    pub fn with_jobs(mut self, jobs: Arc<Jobs>) -> Self {
+        self.jobs = Some(jobs);
+        self
     }
 
     /// No evaluate/pairs request can be admitted now.

@@ -7,10 +7,11 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::candidates::WireCandidates;
 use super::parse::{map_only, option_map, option_vec_of_maps, vec_of_maps};
 use super::wire::{
-    Pair, WireArm, WireBranch, WireCandidate, WireDexterity, WireNormalization, WireObject,
-    WirePower, WireTrajectory, WireWeights,
+    Pair, WireArm, WireBranch, WireDexterity, WireNormalization, WireObject, WirePower,
+    WireTrajectory, WireWeights,
 };
 
 /// Borrowed views of the scenario's fields, whichever request holds them.
@@ -18,7 +19,7 @@ pub(super) struct Fields<'a> {
     pub object: &'a WireObject,
     pub manipulators: &'a [WireArm],
     pub trajectory: &'a WireTrajectory,
-    pub candidates: &'a [WireCandidate],
+    pub candidates: &'a WireCandidates,
     pub weights: Option<&'a WireWeights>,
     pub normalization: Option<WireNormalization>,
     pub dexterity: Option<WireDexterity>,
@@ -86,11 +87,10 @@ macro_rules! scenario_struct {
             /// The object's CoM trajectory.
             #[serde(deserialize_with = "map_only")]
             pub trajectory: WireTrajectory,
-            /// The candidate contact points: at least 1, at most the service's
-            /// documented limit (10000 by default), with unique ids.
-            #[serde(deserialize_with = "vec_of_maps")]
-            #[schema(min_items = 1)]
-            pub candidates: Vec<WireCandidate>,
+            /// The candidate contact points: a list (at least 1, at most the
+            /// service's documented limit, 10000 by default, with unique ids)
+            /// or generated from the outline.
+            pub candidates: WireCandidates,
             /// The weights of the C, D and R terms. Absent: 1/3 each.
             #[serde(default, deserialize_with = "option_map", skip_serializing_if = "Option::is_none")]
             pub weights: Option<WireWeights>,

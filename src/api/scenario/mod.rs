@@ -11,6 +11,7 @@
 
 mod arms;
 mod body;
+mod candidates;
 mod parse;
 mod select;
 mod shape;
@@ -22,6 +23,7 @@ mod wire;
 mod tests;
 
 pub use body::{EvaluateRequest, PairsRequest, WireScenario, WireSeriesRequest};
+pub use candidates::{WireCandidates, WireGenerator, WireSpacing};
 pub use parse::{map_only, parse_json, ParseError};
 pub use select::{
     select_arms, select_manipulator, select_top, EvaluateWork, PairsWork, DEFAULT_TOP,

@@ -16,6 +16,7 @@
 
 use nalgebra::Vector2;
 
+use super::candidates::WireGenerator;
 use super::validate::{show, Report};
 use super::wire::{Pair, WireObject};
 use super::Limits;
@@ -260,4 +261,125 @@ pub(super) fn check_candidate(
 fn show_distance(distance: f64) -> String {
     const NANOMETRES_PER_METRE: f64 = 1e9;
     show((distance * NANOMETRES_PER_METRE).round() / NANOMETRES_PER_METRE)
+}
+
+/// Grid points examined at most for one `grid` generator (the bounding box
+/// of a thin, slanted outline holds many more points than the outline).
+const GRID_BUDGET: f64 = 4e6;
+
+/// Whether `p` may hold a candidate: inside the outline or on it, and not
+/// strictly inside a hole.
+fn admits(outline: &[Vector2<f64>], holes: &[Vec<Vector2<f64>>], p: Vector2<f64>) -> bool {
+    let inside = contains(outline, p) || distance_to_boundary(p, outline) <= BOUNDARY_TOLERANCE;
+    inside
+        && !holes
+            .iter()
+            .any(|h| contains(h, p) && distance_to_boundary(p, h) > BOUNDARY_TOLERANCE)
+}
+
+/// The points of a candidate generator (see `candidates.rs` for the order),
+/// or `None` with the problem reported at `pointer` (the `candidates` field).
+pub(super) fn generate(
+    report: &mut Report,
+    generator: &WireGenerator,
+    pointer: &str,
+    shape: Option<&Shape>,
+    limits: &Limits,
+) -> Option<Vec<Vector2<f64>>> {
+    let (kind, spacing) = match generator {
+        WireGenerator::Grid(s) => ("grid", s.spacing),
+        WireGenerator::AlongOutline(s) => ("along_outline", s.spacing),
+    };
+    let spacing = report.positive(&format!("{pointer}/{kind}/spacing"), spacing);
+    let shape = shape?;
+    let Some(outline) = &shape.outline else {
+        report.push(pointer, "generated candidates need the object's outline");
+        return None;
+    };
+    let s = spacing?;
+    let too_many = |report: &mut Report, n: f64| {
+        report.push(
+            pointer,
+            format!(
+                "generates {} candidates at spacing {} m, more than the service's limit of {}",
+                show(n.round()),
+                show(s),
+                limits.max_candidates
+            ),
+        );
+    };
+    let points = match generator {
+        WireGenerator::Grid(_) => {
+            let (lo, hi) = outline.iter().fold(
+                (
+                    Vector2::repeat(f64::INFINITY),
+                    Vector2::repeat(f64::NEG_INFINITY),
+                ),
+                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+            );
+            // The 1e-9 keeps an edge that is a whole number of spacings away
+            // (0.75 / 0.05 = 14.999…) in the grid.
+            let steps = |w: f64| (w / s + 1e-9).floor() + 1.0;
+            let (nx, ny) = (steps(hi.x - lo.x), steps(hi.y - lo.y));
+            if nx * ny > GRID_BUDGET {
+                report.push(
+                    pointer,
+                    format!(
+                        "spacing {} m puts {} grid points over the outline's bounding box; \
+                         at most {} are examined: use a larger spacing",
+                        show(s),
+                        show(nx * ny),
+                        show(GRID_BUDGET)
+                    ),
+                );
+                return None;
+            }
+            let mut points = vec![];
+            for j in 0..ny as usize {
+                for i in 0..nx as usize {
+                    let p = lo + Vector2::new(i as f64 * s, j as f64 * s);
+                    if admits(outline, &shape.holes, p) {
+                        points.push(p);
+                    }
+                }
+            }
+            points
+        }
+        WireGenerator::AlongOutline(_) => {
+            let edges: Vec<(Vector2<f64>, Vector2<f64>)> = (0..outline.len())
+                .map(|i| (outline[i], outline[(i + 1) % outline.len()]))
+                .collect();
+            let perimeter: f64 = edges.iter().map(|(a, b)| (b - a).norm()).sum();
+            let count = (perimeter / s).ceil();
+            if count > limits.max_candidates as f64 {
+                too_many(report, count);
+                return None;
+            }
+            let mut points = vec![];
+            let mut start = 0.0; // arc length at the current edge's start
+            let mut m = 0usize;
+            for (a, b) in edges {
+                let len = (b - a).norm();
+                while (m as f64) * s < start + len && (m as f64) * s < perimeter {
+                    let u = ((m as f64) * s - start) / len;
+                    points.push(a + (b - a) * u);
+                    m += 1;
+                }
+                start += len;
+            }
+            points
+        }
+    };
+    if points.is_empty() {
+        report.push(
+            pointer,
+            format!("generates no candidate at spacing {} m", show(s)),
+        );
+        return None;
+    }
+    if points.len() > limits.max_candidates {
+        too_many(report, points.len() as f64);
+        return None;
+    }
+    Some(points)
 }

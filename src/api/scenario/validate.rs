@@ -31,10 +31,9 @@ use std::collections::HashMap;
 use nalgebra::Vector2;
 
 use super::body::{Fields, WireScenario};
+use super::candidates::WireCandidates;
 use super::shape::{self, Shape};
-use super::wire::{
-    Pair, WireBranch, WireCandidate, WireDexterity, WireNormalization, WirePower, WireWeights,
-};
+use super::wire::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
 use super::{arms, trajectory, FieldError, Limits};
 use crate::engine::model::{
     Branch, Candidate, Dexterity, Normalization, Power, Scenario, Settings, Weights,
@@ -208,12 +207,24 @@ pub(super) fn id_text(report: &mut Report, pointer: &str, text: &str) -> Option<
 /// The candidates: their number, their ids and their points.
 fn candidates(
     report: &mut Report,
-    wire: &[WireCandidate],
+    wire: &WireCandidates,
     base: &str,
     limits: &Limits,
     shape: Option<&Shape>,
 ) -> Option<Vec<Candidate>> {
     let pointer = format!("{base}/candidates");
+    let wire = match wire {
+        WireCandidates::List(list) => list,
+        WireCandidates::Generated(generator) => {
+            let points = shape::generate(report, generator, &pointer, shape, limits)?;
+            let ids = (1..).map(|i: usize| i.to_string());
+            return Some(
+                ids.zip(points)
+                    .map(|(id, p)| Candidate::new(id, p))
+                    .collect(),
+            );
+        }
+    };
     if wire.is_empty() {
         report.push(&pointer, "must list at least one candidate");
         return None;

@@ -1,6 +1,7 @@
 //! Tests of parsing and validation, grouped by concern; the helpers edit the
 //! paper's scenario (`examples/paper.json`) one field at a time.
 
+mod generated;
 mod lists;
 mod parsing;
 mod requests;

@@ -1,0 +1,220 @@
+//! Jobs: heavy sweeps accepted at once, computed by a bounded pool of
+//! workers, observable while they run, cancellable, and durable.
+//!
+//! Reading order: [`store`] (the trait over the durable state: jobs,
+//! chunks under leases, idempotent chunk results, the reaper), [`sql`] (its
+//! statements, shared by the backends), [`sqlite`] (the embedded backend),
+//! [`codec`] (a chunk's [`Partial`](crate::engine::cooperate::Partial) as
+//! stored), [`plan`] (a valid request into its chunks), [`worker`] (the
+//! workers and the reaper). This layer knows the engine and the wire
+//! request, not axum.
+
+pub mod codec;
+pub mod plan;
+pub mod sql;
+pub mod sqlite;
+pub mod store;
+pub mod worker;
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use tokio::sync::{watch, Notify};
+use uuid::Uuid;
+
+use crate::api::job::JobWork;
+use store::{JobRecord, Kind, NewJob, Store, StoreError, Submitted};
+
+/// The job settings (defaults in [`JobSettings::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JobSettings {
+    /// Jobs computed at once by this process (each on the whole CPU pool).
+    pub workers: usize,
+    /// Jobs queued or running at most; one more is answered 503.
+    pub max_active: u64,
+    /// How long a finished job and its result are kept.
+    pub retention: Duration,
+    /// How long a chunk's lease lasts without renewal (renewed every third).
+    pub lease: Duration,
+    /// Claims of a chunk before it, and its job, fail.
+    pub max_attempts: u64,
+    /// Configurations per chunk (about: whole assignments per chunk).
+    pub chunk_configurations: u64,
+    /// Arm-configuration samples a job may need.
+    pub max_samples: u64,
+    /// Configurations a job may need.
+    pub max_configurations: u64,
+    /// The largest `top` of a job.
+    pub max_top: usize,
+}
+
+impl Default for JobSettings {
+    fn default() -> Self {
+        Self {
+            workers: 2,
+            max_active: 64,
+            retention: Duration::from_secs(7 * 24 * 3600),
+            lease: Duration::from_secs(15),
+            max_attempts: 3,
+            chunk_configurations: 1 << 20,
+            max_samples: 20_000_000,
+            max_configurations: 10_000_000_000,
+            max_top: 100_000,
+        }
+    }
+}
+
+/// Counters of this process's job work, for `/metrics`.
+#[derive(Debug, Default)]
+pub struct JobStats {
+    /// Chunks whose results this process stored.
+    pub chunks_completed: AtomicU64,
+    /// Chunk results this process computed but the store refused (lease lost).
+    pub chunks_stale: AtomicU64,
+    /// Configurations scored by the chunks this process completed.
+    pub configurations: AtomicU64,
+    /// Jobs this process finished, by outcome.
+    pub succeeded: AtomicU64,
+    pub failed: AtomicU64,
+}
+
+/// The job service: the store, the settings, and the signals between the
+/// handlers and the workers. Shared as an `Arc`.
+#[derive(Debug)]
+pub struct Jobs {
+    store: Arc<dyn Store>,
+    settings: JobSettings,
+    /// This process's name in the chunks' leases.
+    owner: String,
+    /// Wakes an idle worker when a job arrives.
+    wake: Notify,
+    /// Bumped whenever a job changes here (progress, end): wakes event streams.
+    changed: watch::Sender<u64>,
+    stopping: AtomicBool,
+    stats: JobStats,
+}
+
+/// The outcome of [`Jobs::submit`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Submission {
+    /// A new job (202).
+    Created(JobRecord),
+    /// The job already accepted for the same key and request (202, the same job).
+    Existing(JobRecord),
+    /// The key was used with another request (422).
+    KeyReused,
+    /// The queue is full (503).
+    Full { active: u64 },
+}
+
+/// Milliseconds since the Unix epoch, now.
+pub fn now_ms() -> i64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_millis()).unwrap_or(i64::MAX))
+}
+
+impl Jobs {
+    /// The service over `store`.
+    pub fn new(store: Arc<dyn Store>, settings: JobSettings) -> Self {
+        Self {
+            store,
+            settings,
+            owner: format!("graspmap-{}", Uuid::new_v4()),
+            wake: Notify::new(),
+            changed: watch::channel(0).0,
+            stopping: AtomicBool::new(false),
+            stats: JobStats::default(),
+        }
+    }
+
+    /// The store.
+    pub fn store(&self) -> &dyn Store {
+        self.store.as_ref()
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &JobSettings {
+        &self.settings
+    }
+
+    /// This process's counters.
+    pub fn stats(&self) -> &JobStats {
+        &self.stats
+    }
+
+    /// Accepts `work` (validated from `request`, the JSON text stored).
+    pub async fn submit(
+        &self,
+        work: &JobWork,
+        request: String,
+        idempotency_key: Option<String>,
+    ) -> Result<Submission, StoreError> {
+        let (total, chunks) = plan::chunks(work, self.settings.chunk_configurations);
+        let job = NewJob {
+            id: Uuid::new_v4(),
+            kind: plan::kind(work.kind),
+            request,
+            idempotency_key,
+            total,
+            chunks,
+            created_at: now_ms(),
+        };
+        let outcome = self.store.submit(job, self.settings.max_active).await?;
+        Ok(match outcome {
+            Submitted::Created(job) => {
+                self.wake.notify_one();
+                self.touch();
+                Submission::Created(job)
+            }
+            Submitted::Existing(job) => Submission::Existing(job),
+            Submitted::KeyReused => Submission::KeyReused,
+            Submitted::Full { active } => Submission::Full { active },
+        })
+    }
+
+    /// Cancels job `id` (a running sweep stops between engine chunks).
+    pub async fn cancel(&self, id: Uuid) -> Result<Option<JobRecord>, StoreError> {
+        let job = self.store.cancel(id, now_ms()).await?;
+        self.touch();
+        Ok(job)
+    }
+
+    /// Whether as many jobs as allowed are queued or running.
+    pub async fn is_saturated(&self) -> Result<bool, StoreError> {
+        Ok(self.store.active().await? >= self.settings.max_active)
+    }
+
+    /// A receiver that sees every local change of any job.
+    pub fn subscribe(&self) -> watch::Receiver<u64> {
+        self.changed.subscribe()
+    }
+
+    /// Tells the event streams that a job changed.
+    fn touch(&self) {
+        self.changed.send_modify(|n| *n = n.wrapping_add(1));
+    }
+
+    /// From now on the workers take no new chunk and leave the running ones
+    /// (their leases go back to the queue: the jobs resume on the next start).
+    pub fn stop(&self) {
+        self.stopping.store(true, Ordering::Relaxed);
+        self.wake.notify_waiters();
+        self.touch();
+    }
+
+    /// Whether [`Jobs::stop`] was called.
+    pub fn is_stopping(&self) -> bool {
+        self.stopping.load(Ordering::Relaxed)
+    }
+}
+
+/// Whether a stored kind and the wire kind agree (for views).
+pub fn wire_kind(kind: Kind) -> crate::api::job::JobKind {
+    match kind {
+        Kind::Evaluate => crate::api::job::JobKind::Evaluate,
+        Kind::Pairs => crate::api::job::JobKind::Pairs,
+        Kind::Cooperate => crate::api::job::JobKind::Cooperate,
+    }
+}

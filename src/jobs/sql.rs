@@ -1,0 +1,136 @@
+//! The store's statements, written once in the SQL that SQLite and
+//! PostgreSQL share (numbered `$n` parameters, `RETURNING`, portable types),
+//! for every backend of [`super::store::Store`]. The one place the backends
+//! differ is the row lock in [`CLAIM`]: PostgreSQL adds `FOR UPDATE SKIP
+//! LOCKED` to its sub-select (SQLite has one writer at a time and no row
+//! locks), through [`claim`].
+
+/// The columns of a job, in the order the backends decode them.
+macro_rules! job_columns {
+    () => {
+        "id, kind, status, request, total, done, chunk_count, result, error, created_at, \
+         started_at, finished_at"
+    };
+}
+
+/// The same without the result (for lists).
+macro_rules! job_summary_columns {
+    () => {
+        "id, kind, status, request, total, done, chunk_count, NULL AS result, error, \
+         created_at, started_at, finished_at"
+    };
+}
+
+pub const JOB: &str = concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = $1");
+
+pub const JOB_BY_KEY: &str = concat!(
+    "SELECT ",
+    job_columns!(),
+    " FROM jobs WHERE idempotency_key = $1"
+);
+
+/// The request stored for a job's idempotency key.
+pub const REQUEST_BY_KEY: &str = "SELECT id, request FROM jobs WHERE idempotency_key = $1";
+
+pub const LIST_ALL: &str = concat!(
+    "SELECT ",
+    job_summary_columns!(),
+    " FROM jobs ORDER BY created_at DESC, id DESC LIMIT $1 OFFSET $2"
+);
+
+pub const LIST_WITH_STATUS: &str = concat!(
+    "SELECT ",
+    job_summary_columns!(),
+    " FROM jobs WHERE status = $3 ORDER BY created_at DESC, id DESC LIMIT $1 OFFSET $2"
+);
+
+pub const INSERT_JOB: &str = "INSERT INTO jobs (id, kind, request, idempotency_key, status, \
+     total, done, chunk_count, created_at) VALUES ($1, $2, $3, $4, 'queued', $5, 0, $6, $7)";
+
+pub const INSERT_CHUNK: &str = "INSERT INTO chunks (job_id, seq, range_start, range_end, status) \
+     VALUES ($1, $2, $3, $4, 'pending')";
+
+pub const ACTIVE: &str = "SELECT COUNT(*) FROM jobs WHERE status IN ('queued', 'running')";
+
+pub const STATUS: &str = "SELECT status FROM jobs WHERE id = $1";
+
+pub const COUNT_ALL: &str = "SELECT COUNT(*) FROM jobs";
+
+pub const COUNT_WITH_STATUS: &str = "SELECT COUNT(*) FROM jobs WHERE status = $1";
+
+pub const CANCEL: &str = "UPDATE jobs SET status = 'cancelled', finished_at = $2 \
+     WHERE id = $1 AND status IN ('queued', 'running')";
+
+/// Queued or running jobs with a pending chunk, or with every chunk done
+/// but no answer yet (the process that completed the last one died before
+/// it stored the answer), oldest first.
+pub const NEXT_JOBS: &str = "SELECT id FROM jobs WHERE status IN ('queued', 'running') \
+     AND (EXISTS (SELECT 1 FROM chunks WHERE chunks.job_id = jobs.id AND chunks.status = 'pending') \
+       OR NOT EXISTS (SELECT 1 FROM chunks WHERE chunks.job_id = jobs.id AND chunks.status <> 'done')) \
+     ORDER BY created_at, id LIMIT $1";
+
+/// Leases the first pending chunk of a live job ($4); `{lock}` is the
+/// backend's row lock for the sub-select.
+pub const CLAIM: &str = "UPDATE chunks SET status = 'leased', lease = $1, owner = $2, \
+     lease_until = $3, attempts = attempts + 1 \
+     WHERE job_id = $4 AND status = 'pending' AND seq = (SELECT seq FROM chunks \
+       WHERE job_id = $4 AND status = 'pending' \
+       AND EXISTS (SELECT 1 FROM jobs WHERE jobs.id = $4 AND jobs.status IN ('queued', 'running')) \
+       ORDER BY seq LIMIT 1{lock}) \
+     RETURNING seq, range_start, range_end, attempts";
+
+/// [`CLAIM`] with the backend's row lock (`""` or `" FOR UPDATE SKIP LOCKED"`).
+pub fn claim(lock: &str) -> String {
+    CLAIM.replace("{lock}", lock)
+}
+
+pub const START_JOB: &str = "UPDATE jobs SET status = 'running', started_at = $2 \
+     WHERE id = $1 AND status = 'queued'";
+
+pub const RENEW: &str = "UPDATE chunks SET lease_until = $4 \
+     WHERE job_id = $1 AND seq = $2 AND lease = $3 AND status = 'leased'";
+
+pub const COMPLETE: &str = "UPDATE chunks SET status = 'done', evaluated = $4, result = $5, \
+     lease = NULL, owner = NULL, lease_until = NULL, error = NULL \
+     WHERE job_id = $1 AND seq = $2 AND lease = $3 AND status = 'leased'";
+
+pub const ADD_DONE: &str = "UPDATE jobs SET done = done + $2 WHERE id = $1";
+
+pub const REMAINING: &str = "SELECT COUNT(*) FROM chunks WHERE job_id = $1 AND status <> 'done'";
+
+/// Back to the queue; `$4` is 1 when the attempt counts, 0 when not.
+pub const RELEASE: &str = "UPDATE chunks SET status = 'pending', lease = NULL, owner = NULL, \
+     lease_until = NULL, attempts = attempts - 1 + $4, error = $5 \
+     WHERE job_id = $1 AND seq = $2 AND lease = $3 AND status = 'leased'";
+
+/// A chunk that failed for the last time.
+pub const FAIL_CHUNK: &str = "UPDATE chunks SET status = 'failed', lease = NULL, owner = NULL, \
+     lease_until = NULL, error = $4 \
+     WHERE job_id = $1 AND seq = $2 AND lease = $3 AND status = 'leased'";
+
+pub const RESULTS: &str = "SELECT result FROM chunks WHERE job_id = $1 AND status = 'done' \
+     ORDER BY seq";
+
+pub const FINISH: &str = "UPDATE jobs SET status = $2, result = $3, error = $4, finished_at = $5 \
+     WHERE id = $1 AND status IN ('queued', 'running')";
+
+/// Expired leases with attempts left go back to the queue.
+pub const RETURN_EXPIRED: &str =
+    "UPDATE chunks SET status = 'pending', lease = NULL, owner = NULL, \
+     lease_until = NULL, error = 'the lease expired' \
+     WHERE status = 'leased' AND lease_until < $1 AND attempts < $2";
+
+/// Expired leases without attempts left fail.
+pub const FAIL_EXPIRED: &str = "UPDATE chunks SET status = 'failed', lease = NULL, owner = NULL, \
+     lease_until = NULL, error = 'the lease expired on every attempt' \
+     WHERE status = 'leased' AND lease_until < $1 AND attempts >= $2";
+
+/// Live jobs with a failed chunk, and that chunk's error.
+pub const FAILED_CHUNKS: &str = "SELECT chunks.job_id, chunks.seq, chunks.attempts, chunks.error \
+     FROM chunks JOIN jobs ON jobs.id = chunks.job_id \
+     WHERE chunks.status = 'failed' AND jobs.status IN ('queued', 'running')";
+
+pub const PURGE_CHUNKS: &str = "DELETE FROM chunks WHERE job_id IN (SELECT id FROM jobs \
+     WHERE finished_at IS NOT NULL AND finished_at < $1)";
+
+pub const PURGE_JOBS: &str = "DELETE FROM jobs WHERE finished_at IS NOT NULL AND finished_at < $1";

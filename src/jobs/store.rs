@@ -1,0 +1,272 @@
+//! The job store: one small trait over the durable state of jobs and their
+//! chunks, so that the embedded SQLite file ([`super::sqlite`]) and, for
+//! several replicas, PostgreSQL serve the same workers and the same API.
+//!
+//! A job is split into chunks (ranges of its sweep's assignments). A worker
+//! *claims* a pending chunk under a lease (a fresh token, a holder and an
+//! expiry), renews it while it computes, and *completes* it with the chunk's
+//! serialised result. Completion is idempotent: only the current lease's
+//! token is accepted, once, so a late result from a lease that expired and
+//! was claimed again changes nothing. The *reaper* returns expired leases to
+//! the queue (a chunk that exhausted its attempts fails, and its job) and
+//! removes finished jobs past their retention. Times are milliseconds since
+//! the Unix epoch.
+
+use std::fmt::Debug;
+use std::future::Future;
+use std::ops::Range;
+use std::pin::Pin;
+
+use uuid::Uuid;
+
+/// A job's state. `queued` until a worker claims its first chunk, `running`
+/// until it ends: `succeeded`, `failed` or `cancelled`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl Status {
+    /// Every status, in the order of a job's life.
+    pub const ALL: [Status; 5] = [
+        Status::Queued,
+        Status::Running,
+        Status::Succeeded,
+        Status::Failed,
+        Status::Cancelled,
+    ];
+
+    /// The name stored and shown.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Queued => "queued",
+            Status::Running => "running",
+            Status::Succeeded => "succeeded",
+            Status::Failed => "failed",
+            Status::Cancelled => "cancelled",
+        }
+    }
+
+    /// The status named `name`.
+    pub fn parse(name: &str) -> Option<Status> {
+        Status::ALL.into_iter().find(|s| s.as_str() == name)
+    }
+
+    /// Whether the job has ended.
+    pub fn is_final(self) -> bool {
+        matches!(self, Status::Succeeded | Status::Failed | Status::Cancelled)
+    }
+}
+
+/// What a job computes (SPEC §5: `evaluate`, `pairs`, `cooperate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Kind {
+    /// One arm: every candidate × branch.
+    Evaluate,
+    /// Two cooperating arms: the ranking.
+    Pairs,
+    /// Two or more cooperating arms: the ranking.
+    Cooperate,
+}
+
+impl Kind {
+    /// The name stored and shown.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Evaluate => "evaluate",
+            Kind::Pairs => "pairs",
+            Kind::Cooperate => "cooperate",
+        }
+    }
+
+    /// The kind named `name`.
+    pub fn parse(name: &str) -> Option<Kind> {
+        [Kind::Evaluate, Kind::Pairs, Kind::Cooperate]
+            .into_iter()
+            .find(|k| k.as_str() == name)
+    }
+}
+
+/// A job to insert.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NewJob {
+    pub id: Uuid,
+    pub kind: Kind,
+    /// The request as accepted (JSON text).
+    pub request: String,
+    pub idempotency_key: Option<String>,
+    /// Configurations to score.
+    pub total: u64,
+    /// The chunks: ranges of the sweep's assignments, in order.
+    pub chunks: Vec<Range<u64>>,
+    pub created_at: i64,
+}
+
+/// A job as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobRecord {
+    pub id: Uuid,
+    pub kind: Kind,
+    pub status: Status,
+    pub request: String,
+    /// Configurations to score, and those scored by completed chunks.
+    pub total: u64,
+    pub done: u64,
+    pub chunk_count: u64,
+    /// The answer (JSON text) when succeeded.
+    pub result: Option<String>,
+    /// The reason when failed.
+    pub error: Option<String>,
+    pub created_at: i64,
+    pub started_at: Option<i64>,
+    pub finished_at: Option<i64>,
+}
+
+/// The outcome of [`Store::submit`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Submitted {
+    /// A new job.
+    Created(JobRecord),
+    /// The job already accepted for this idempotency key and request.
+    Existing(JobRecord),
+    /// The idempotency key belongs to a job with another request.
+    KeyReused,
+    /// As many jobs as allowed are queued or running.
+    Full { active: u64 },
+}
+
+/// A worker's hold on one chunk.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Lease {
+    pub job: Uuid,
+    pub seq: u64,
+    /// The chunk's assignments.
+    pub range: Range<u64>,
+    /// The lease's token: completion is accepted for it only.
+    pub token: String,
+    /// Claims of this chunk so far, this one included.
+    pub attempts: u64,
+}
+
+/// The outcome of [`Store::complete`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Completed {
+    /// The result was stored; so many chunks of the job are not done yet.
+    Accepted { remaining: u64 },
+    /// The lease was lost (expired and claimed again, or released): the
+    /// result was discarded.
+    Stale,
+}
+
+/// How a job ends.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Succeeded(String),
+    Failed(String),
+}
+
+/// What one pass of the reaper did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Reaped {
+    /// Expired leases returned to the queue.
+    pub returned: u64,
+    /// Jobs failed because a chunk ran out of attempts.
+    pub failed: u64,
+    /// Finished jobs removed after their retention.
+    pub purged: u64,
+}
+
+/// Why the store could not answer.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// The database failed (unreachable, full, corrupt).
+    #[error("the job database failed: {0}")]
+    Database(#[from] sqlx::Error),
+    /// The database's schema could not be brought up to date.
+    #[error("the job database's schema could not be migrated: {0}")]
+    Migrate(#[from] sqlx::migrate::MigrateError),
+    /// A stored value is not what this version writes.
+    #[error("the job database holds an unreadable value: {0}")]
+    Corrupt(String),
+}
+
+/// A store's answer, boxed so that the trait serves as `dyn Store`.
+pub type StoreFuture<'a, T> = Pin<Box<dyn Future<Output = Result<T, StoreError>> + Send + 'a>>;
+
+/// The durable state of jobs and chunks.
+pub trait Store: Send + Sync + Debug {
+    /// Inserts `job` and its chunks, unless its idempotency key is taken
+    /// (the same request: that job; another: [`Submitted::KeyReused`]) or
+    /// `max_active` jobs are queued or running.
+    fn submit(&self, job: NewJob, max_active: u64) -> StoreFuture<'_, Submitted>;
+
+    /// The job `id`.
+    fn job(&self, id: Uuid) -> StoreFuture<'_, Option<JobRecord>>;
+
+    /// The job `id`'s status only (a cheap poll for running workers).
+    fn status(&self, id: Uuid) -> StoreFuture<'_, Option<Status>>;
+
+    /// Jobs with `status` (any when `None`), newest first, without their
+    /// results; and how many there are in all.
+    fn list(
+        &self,
+        status: Option<Status>,
+        offset: u64,
+        limit: u64,
+    ) -> StoreFuture<'_, (Vec<JobRecord>, u64)>;
+
+    /// Cancels the job `id` if it is queued or running; the job as it is
+    /// afterwards.
+    fn cancel(&self, id: Uuid, now: i64) -> StoreFuture<'_, Option<JobRecord>>;
+
+    /// Jobs queued or running.
+    fn active(&self) -> StoreFuture<'_, u64>;
+
+    /// The oldest queued or running job with a pending chunk, other than
+    /// those in `skip`.
+    fn next_job(&self, skip: Vec<Uuid>) -> StoreFuture<'_, Option<JobRecord>>;
+
+    /// Leases the first pending chunk of job `job` to `owner` until `until`
+    /// (the job becomes `running`); `None` when none is pending or the job
+    /// has ended.
+    fn claim(
+        &self,
+        job: Uuid,
+        owner: String,
+        now: i64,
+        until: i64,
+    ) -> StoreFuture<'_, Option<Lease>>;
+
+    /// Extends `lease` to `until`; false when it was lost.
+    fn renew(&self, lease: Lease, until: i64) -> StoreFuture<'_, bool>;
+
+    /// Stores the chunk's result once, for the current lease only, and adds
+    /// `evaluated` to the job's progress.
+    fn complete(&self, lease: Lease, evaluated: u64, result: String) -> StoreFuture<'_, Completed>;
+
+    /// Gives `lease` up: back to the queue, not counted as an attempt when
+    /// `error` is `None` (shutdown, cancellation); with an error, counted,
+    /// and after `max_attempts` the chunk and its job fail with it.
+    fn release(
+        &self,
+        lease: Lease,
+        error: Option<String>,
+        max_attempts: u64,
+        now: i64,
+    ) -> StoreFuture<'_, ()>;
+
+    /// The results of the job's completed chunks, in chunk order.
+    fn results(&self, job: Uuid) -> StoreFuture<'_, Vec<String>>;
+
+    /// Ends a queued or running job; false when it had already ended.
+    fn finish(&self, job: Uuid, outcome: Outcome, now: i64) -> StoreFuture<'_, bool>;
+
+    /// Returns leases expired by `now` to the queue (failing the chunks
+    /// that ran out of `max_attempts`, and their jobs) and removes the jobs
+    /// that finished before `purge_before`.
+    fn reap(&self, now: i64, max_attempts: u64, purge_before: i64) -> StoreFuture<'_, Reaped>;
+}

@@ -1,0 +1,407 @@
+//! The workers and the reaper.
+//!
+//! A worker is a plain thread (it blocks on the CPU pool, never on the
+//! async runtime's threads) that reaches the store through the runtime's
+//! handle. It takes the oldest job with a pending chunk that no other local
+//! worker holds, follows the job's arm configurations once, then claims,
+//! computes and completes its chunks one after another, each swept on the
+//! whole CPU pool. While a chunk runs, a watcher on the runtime renews its
+//! lease and polls the job's status; a cancelled job, a lost lease or a
+//! shutdown raises the stop flag that the sweep polls between engine
+//! chunks. The worker that completes the last chunk merges the chunks'
+//! results and stores the answer.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use tokio::runtime::Handle;
+use uuid::Uuid;
+
+use super::store::{Completed, JobRecord, Lease, Outcome, StoreError};
+use super::{codec, now_ms, Jobs};
+use crate::api::answer::RankingResponse;
+use crate::api::job::{JobKind, JobRequest, JobWork};
+use crate::api::scenario::{parse_json, Limits};
+use crate::api::work;
+use crate::compute::Pool;
+use crate::engine::cooperate::{Partial, Sweep};
+
+/// How often an idle worker looks for work without being woken (another
+/// replica's jobs, leases returned by the reaper).
+const IDLE_POLL: Duration = Duration::from_millis(500);
+
+/// How often a running chunk's watcher polls its job's status: a cancelled
+/// sweep stops within this and one engine chunk (milliseconds).
+const STATUS_POLL: Duration = Duration::from_millis(200);
+
+/// The running workers and reaper.
+#[derive(Debug)]
+pub struct Workers {
+    threads: Vec<JoinHandle<()>>,
+    reaper: tokio::task::JoinHandle<()>,
+    jobs: Arc<Jobs>,
+}
+
+/// Starts `jobs.settings().workers` workers on `pool`, and the reaper, on
+/// the runtime of `handle`. `limits` are the scenario limits the requests
+/// were accepted under.
+pub fn start(jobs: Arc<Jobs>, pool: Arc<Pool>, limits: Limits, handle: Handle) -> Workers {
+    let busy: Arc<Mutex<Vec<Uuid>>> = Arc::default();
+    let threads = (0..jobs.settings().workers.max(1))
+        .map(|i| {
+            let worker = Worker {
+                jobs: Arc::clone(&jobs),
+                pool: Arc::clone(&pool),
+                limits,
+                handle: handle.clone(),
+                busy: Arc::clone(&busy),
+            };
+            std::thread::Builder::new()
+                .name(format!("graspmap-job-{i}"))
+                .spawn(move || worker.run())
+                .expect("a job worker thread starts")
+        })
+        .collect();
+    let reaper = handle.spawn(reap(Arc::clone(&jobs)));
+    Workers {
+        threads,
+        reaper,
+        jobs,
+    }
+}
+
+impl Workers {
+    /// Stops the workers (their chunks go back to the queue) and the reaper,
+    /// and waits for the threads.
+    pub async fn stop(self) {
+        self.jobs.stop();
+        self.reaper.abort();
+        let threads = self.threads;
+        let joined = tokio::task::spawn_blocking(move || {
+            for thread in threads {
+                // A worker that panicked has nothing left to stop.
+                let _ = thread.join();
+            }
+        })
+        .await;
+        if joined.is_err() {
+            tracing::error!("a job worker did not stop cleanly");
+        }
+    }
+}
+
+/// Returns expired leases and removes old jobs, every half lease.
+async fn reap(jobs: Arc<Jobs>) {
+    let every = (jobs.settings().lease / 2).max(Duration::from_millis(100));
+    let mut tick = tokio::time::interval(every);
+    loop {
+        tick.tick().await;
+        let now = now_ms();
+        let keep = i64::try_from(jobs.settings().retention.as_millis()).unwrap_or(i64::MAX);
+        match jobs
+            .store()
+            .reap(now, jobs.settings().max_attempts, now.saturating_sub(keep))
+            .await
+        {
+            Ok(reaped) if reaped != Default::default() => {
+                tracing::info!(?reaped, "reaper");
+                jobs.touch();
+            }
+            Ok(_) => {}
+            Err(error) => tracing::warn!(%error, "the reaper could not reach the job store"),
+        }
+    }
+}
+
+struct Worker {
+    jobs: Arc<Jobs>,
+    pool: Arc<Pool>,
+    limits: Limits,
+    handle: Handle,
+    busy: Arc<Mutex<Vec<Uuid>>>,
+}
+
+/// Why a job's run ended early.
+enum Stop {
+    /// The store failed: leave the job to the next attempt.
+    Store(StoreError),
+}
+
+impl From<StoreError> for Stop {
+    fn from(error: StoreError) -> Self {
+        Stop::Store(error)
+    }
+}
+
+impl Worker {
+    fn run(self) {
+        while !self.jobs.is_stopping() {
+            let skip = self.busy.lock().map(|b| b.clone()).unwrap_or_default();
+            match self.handle.block_on(self.jobs.store().next_job(skip)) {
+                Ok(Some(job)) => {
+                    let id = job.id;
+                    if let Ok(mut busy) = self.busy.lock() {
+                        busy.push(id);
+                    }
+                    if let Err(Stop::Store(error)) = self.run_job(&job) {
+                        tracing::warn!(job = %id, %error, "the job store failed; the job waits");
+                        self.idle();
+                    }
+                    if let Ok(mut busy) = self.busy.lock() {
+                        busy.retain(|b| *b != id);
+                    }
+                }
+                Ok(None) => self.idle(),
+                Err(error) => {
+                    tracing::warn!(%error, "the job store failed; retrying");
+                    self.idle();
+                }
+            }
+        }
+    }
+
+    /// Waits for a wake-up or the idle poll.
+    fn idle(&self) {
+        self.handle.block_on(async {
+            let _ = tokio::time::timeout(IDLE_POLL, self.jobs.wake.notified()).await;
+        });
+    }
+
+    fn lease_until(&self) -> i64 {
+        let lease = i64::try_from(self.jobs.settings().lease.as_millis()).unwrap_or(i64::MAX);
+        now_ms().saturating_add(lease)
+    }
+
+    fn claim(&self, job: Uuid) -> Result<Option<Lease>, StoreError> {
+        if self.jobs.is_stopping() {
+            return Ok(None);
+        }
+        let until = self.lease_until();
+        self.handle.block_on(
+            self.jobs
+                .store()
+                .claim(job, self.jobs.owner.clone(), now_ms(), until),
+        )
+    }
+
+    fn finish(&self, job: Uuid, outcome: Outcome) -> Result<(), StoreError> {
+        let failed = matches!(outcome, Outcome::Failed(_));
+        let ended = self
+            .handle
+            .block_on(self.jobs.store().finish(job, outcome, now_ms()))?;
+        if ended {
+            let counter = if failed {
+                &self.jobs.stats.failed
+            } else {
+                &self.jobs.stats.succeeded
+            };
+            counter.fetch_add(1, Ordering::Relaxed);
+        }
+        self.jobs.touch();
+        Ok(())
+    }
+
+    fn run_job(&self, job: &JobRecord) -> Result<(), Stop> {
+        let max_top = self.jobs.settings().max_top;
+        let work = parse_json::<JobRequest>(job.request.as_bytes())
+            .map_err(|e| format!("{e:?}"))
+            .and_then(|r| {
+                r.validate(&self.limits, max_top)
+                    .map_err(|e| format!("{e:?}"))
+            });
+        let work = match work {
+            Ok(work) => work,
+            Err(error) => {
+                // Accepted under other limits or by another version.
+                let reason = format!("the stored request is no longer valid here: {error}");
+                return Ok(self.finish(job.id, Outcome::Failed(reason))?);
+            }
+        };
+        match work.kind {
+            JobKind::Evaluate => self.run_evaluate(job, &work),
+            JobKind::Pairs | JobKind::Cooperate => self.run_sweep(job, &work),
+        }
+    }
+
+    fn run_evaluate(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
+        while let Some(lease) = self.claim(job.id)? {
+            let answer = catch_unwind(AssertUnwindSafe(|| {
+                serde_json::to_string(&work::evaluate(&self.pool, &work.scenario, work.arms[0]))
+            }));
+            match answer {
+                Ok(Ok(text)) => {
+                    if let Completed::Accepted { remaining: 0 } =
+                        self.complete(lease, job.total, text.clone())?
+                    {
+                        self.finish(job.id, Outcome::Succeeded(text))?;
+                    }
+                }
+                Ok(Err(error)) => self.release(lease, Some(error.to_string()))?,
+                Err(panic) => self.release(lease, Some(panic_message(&*panic)))?,
+            }
+        }
+        // Every chunk done, the answer not stored (its worker died between).
+        if let Some(texts) = self.settled(job)? {
+            if let Some(text) = texts.into_iter().next() {
+                self.finish(job.id, Outcome::Succeeded(text))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The chunks' results when every chunk of the still unfinished `job`
+    /// is done and the service is not stopping.
+    fn settled(&self, job: &JobRecord) -> Result<Option<Vec<String>>, Stop> {
+        if self.jobs.is_stopping() {
+            return Ok(None);
+        }
+        let store = self.jobs.store();
+        match self.handle.block_on(store.status(job.id))? {
+            Some(status) if !status.is_final() => {}
+            _ => return Ok(None),
+        }
+        let texts = self.handle.block_on(store.results(job.id))?;
+        Ok((texts.len() as u64 == job.chunk_count).then_some(texts))
+    }
+
+    fn run_sweep(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
+        let set = catch_unwind(AssertUnwindSafe(|| {
+            Sweep::new(self.pool.prepare(&work.scenario, &work.arms))
+        }));
+        let sweep = match set {
+            Ok(Ok(sweep)) => sweep,
+            Ok(Err(error)) => return Ok(self.finish(job.id, Outcome::Failed(error.to_string()))?),
+            Err(panic) => {
+                return Ok(self.finish(job.id, Outcome::Failed(panic_message(&*panic)))?);
+            }
+        };
+        while let Some(lease) = self.claim(job.id)? {
+            let stop = Arc::new(AtomicBool::new(false));
+            let watcher = self.handle.spawn(watch(
+                Arc::clone(&self.jobs),
+                lease.clone(),
+                Arc::clone(&stop),
+            ));
+            let part = catch_unwind(AssertUnwindSafe(|| {
+                self.pool
+                    .sweep_range(&sweep, lease.range.clone(), work.top, &stop)
+            }));
+            watcher.abort();
+            match part {
+                Ok(Ok(part)) => {
+                    let evaluated = part.evaluated;
+                    let text = codec::encode(part).map_err(|e| {
+                        StoreError::Corrupt(format!("cannot encode a chunk result: {e}"))
+                    })?;
+                    if let Completed::Accepted { remaining: 0 } =
+                        self.complete(lease, evaluated, text)?
+                    {
+                        self.finalise(job, work, &sweep)?;
+                    }
+                }
+                // Cancelled, lease lost or shutting down: not an attempt.
+                Ok(Err(_)) => {
+                    self.release(lease, None)?;
+                    break;
+                }
+                Err(panic) => self.release(lease, Some(panic_message(&*panic)))?,
+            }
+        }
+        if self.settled(job)?.is_some() {
+            self.finalise(job, work, &sweep)?;
+        }
+        Ok(())
+    }
+
+    fn complete(&self, lease: Lease, evaluated: u64, text: String) -> Result<Completed, Stop> {
+        let done = self
+            .handle
+            .block_on(self.jobs.store().complete(lease, evaluated, text))?;
+        let stats = &self.jobs.stats;
+        match done {
+            Completed::Accepted { .. } => {
+                stats.chunks_completed.fetch_add(1, Ordering::Relaxed);
+                stats.configurations.fetch_add(evaluated, Ordering::Relaxed);
+            }
+            Completed::Stale => {
+                stats.chunks_stale.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        self.jobs.touch();
+        Ok(done)
+    }
+
+    fn release(&self, lease: Lease, error: Option<String>) -> Result<(), Stop> {
+        if let Some(error) = &error {
+            tracing::warn!(job = %lease.job, chunk = lease.seq, %error, "a chunk failed");
+        }
+        let attempts = self.jobs.settings().max_attempts;
+        self.handle
+            .block_on(self.jobs.store().release(lease, error, attempts, now_ms()))?;
+        self.jobs.touch();
+        Ok(())
+    }
+
+    /// Merges the chunks' results into the answer and ends the job.
+    fn finalise(&self, job: &JobRecord, work: &JobWork, sweep: &Sweep) -> Result<(), Stop> {
+        let texts = self.handle.block_on(self.jobs.store().results(job.id))?;
+        let mut merged = Partial::new(work.top);
+        for text in &texts {
+            let part = codec::decode(text)
+                .map_err(|e| StoreError::Corrupt(format!("a chunk result: {e}")))?;
+            merged = merged.merge(part);
+        }
+        let (evaluated, feasible) = (merged.evaluated, merged.feasible);
+        let rows = merged.into_ranking();
+        let answer = RankingResponse::new(sweep, &work.arms, evaluated, feasible, &rows);
+        let outcome = match serde_json::to_string(&answer) {
+            Ok(text) => Outcome::Succeeded(text),
+            Err(error) => Outcome::Failed(format!("cannot serialise the answer: {error}")),
+        };
+        Ok(self.finish(job.id, outcome)?)
+    }
+}
+
+/// While a chunk runs: renews its lease every third of the lease, polls the
+/// job's status, and raises `stop` when the job ended, the lease was lost or
+/// the service stops.
+async fn watch(jobs: Arc<Jobs>, lease: Lease, stop: Arc<AtomicBool>) {
+    let renew_every = jobs.settings().lease / 3;
+    let mut last_renewal = tokio::time::Instant::now();
+    let mut tick = tokio::time::interval(STATUS_POLL);
+    loop {
+        tick.tick().await;
+        if jobs.is_stopping() {
+            break;
+        }
+        match jobs.store().status(lease.job).await {
+            Ok(Some(status)) if !status.is_final() => {}
+            Ok(_) => break,
+            Err(error) => tracing::warn!(%error, "cannot poll a job's status"),
+        }
+        if last_renewal.elapsed() >= renew_every {
+            let lease_ms = i64::try_from(jobs.settings().lease.as_millis()).unwrap_or(i64::MAX);
+            match jobs
+                .store()
+                .renew(lease.clone(), now_ms().saturating_add(lease_ms))
+                .await
+            {
+                Ok(true) => last_renewal = tokio::time::Instant::now(),
+                Ok(false) => break,
+                Err(error) => tracing::warn!(%error, "cannot renew a lease"),
+            }
+        }
+    }
+    stop.store(true, Ordering::Relaxed);
+}
+
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a non-string panic".to_owned())
+}

@@ -1,0 +1,322 @@
+//! What a grasp map draws, and how it is built from the service's answers:
+//! a single-arm evaluation ([`MapInput::from_evaluation`]) or a cooperative
+//! ranking ([`MapInput::from_ranking`]).
+//!
+//! Frames and units: points are in the object frame (origin at the object's
+//! centre of mass), m; values are the shown term's, dimensionless in
+//! `[0, 1]`.
+
+use std::collections::HashMap;
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use super::MapError;
+use crate::api::answer::{
+    CandidateOut, EvaluateResponse, FeasibleOut, Outcome, RankOut, RankingResponse,
+};
+use crate::api::scenario::WireBranch;
+use crate::engine::model::Scenario;
+
+/// The term a map shows (SPEC §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Term {
+    /// The MAG index.
+    #[default]
+    Mag,
+    /// The C-index (grasp isotropy).
+    C,
+    /// The D-index (dexterity).
+    D,
+    /// The R-index (power).
+    R,
+}
+
+impl Term {
+    /// The colour bar's caption.
+    pub fn label(self) -> &'static str {
+        match self {
+            Term::Mag => "MAG index",
+            Term::C => "C-index",
+            Term::D => "D-index",
+            Term::R => "R-index",
+        }
+    }
+
+    fn of(self, s: &FeasibleOut) -> f64 {
+        match self {
+            Term::Mag => s.mag,
+            Term::C => s.c,
+            Term::D => s.d,
+            Term::R => s.r,
+        }
+    }
+
+    fn of_row(self, row: &RankOut) -> f64 {
+        match self {
+            Term::Mag => row.mag,
+            Term::C => row.c,
+            Term::D => row.d,
+            Term::R => row.r,
+        }
+    }
+}
+
+/// Which branch's value a single-arm map shows per candidate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BranchChoice {
+    /// Each candidate's `best_branch` (the feasible one with the higher `mag`).
+    #[default]
+    Best,
+    /// The positive branch.
+    Positive,
+    /// The negative branch.
+    Negative,
+}
+
+/// A word that names no [`Term`] or [`BranchChoice`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{given:?} is not one of {expected}")]
+pub struct UnknownChoice {
+    pub given: String,
+    pub expected: &'static str,
+}
+
+impl FromStr for Term {
+    type Err = UnknownChoice;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "mag" => Ok(Term::Mag),
+            "c" => Ok(Term::C),
+            "d" => Ok(Term::D),
+            "r" => Ok(Term::R),
+            _ => Err(UnknownChoice {
+                given: s.to_owned(),
+                expected: "mag, c, d, r",
+            }),
+        }
+    }
+}
+
+impl FromStr for BranchChoice {
+    type Err = UnknownChoice;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "best" => Ok(BranchChoice::Best),
+            "positive" => Ok(BranchChoice::Positive),
+            "negative" => Ok(BranchChoice::Negative),
+            _ => Err(UnknownChoice {
+                given: s.to_owned(),
+                expected: "best, positive, negative",
+            }),
+        }
+    }
+}
+
+impl fmt::Display for BranchChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            BranchChoice::Best => "best",
+            BranchChoice::Positive => "positive",
+            BranchChoice::Negative => "negative",
+        })
+    }
+}
+
+/// One candidate on the map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapPoint {
+    /// Its label.
+    pub id: String,
+    /// The contact point in the object frame, m.
+    pub point: Vector2<f64>,
+    /// The shown value; `None` (infeasible) is drawn but takes no part in
+    /// the field.
+    pub value: Option<f64>,
+}
+
+/// Everything a grasp map draws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapInput {
+    /// The object's outline in the object frame, m; empty: the candidates'
+    /// convex hull.
+    pub outline: Vec<Vector2<f64>>,
+    /// The object's holes, m.
+    pub holes: Vec<Vec<Vector2<f64>>>,
+    /// The candidates.
+    pub points: Vec<MapPoint>,
+    /// Indices into `points` of the candidates marked best.
+    pub best: Vec<usize>,
+    /// Pairs of indices into `points` drawn as segments, best first.
+    pub segments: Vec<(usize, usize)>,
+    /// The map's title.
+    pub title: String,
+    /// What the colours show, for the colour bar (e.g. "MAG index").
+    pub label: String,
+}
+
+/// The scenario's outline and holes (empty outline: none given).
+fn shape(scenario: &Scenario) -> (Vec<Vector2<f64>>, Vec<Vec<Vector2<f64>>>) {
+    let object = scenario.object();
+    (
+        object.outline().map(<[_]>::to_vec).unwrap_or_default(),
+        object.holes().to_vec(),
+    )
+}
+
+fn feasible(o: Option<&Outcome>) -> Option<&FeasibleOut> {
+    match o {
+        Some(Outcome::Feasible(s)) => Some(s),
+        Some(Outcome::Infeasible(_)) | None => None,
+    }
+}
+
+fn branch_outcome(c: &CandidateOut, b: WireBranch) -> Option<&Outcome> {
+    match b {
+        WireBranch::Positive => c.branches.positive.as_ref(),
+        WireBranch::Negative => c.branches.negative.as_ref(),
+    }
+}
+
+/// The index of the greatest value (the first on a tie), if any.
+fn argmax(points: &[MapPoint]) -> Option<usize> {
+    points
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| p.value.map(|v| (i, v)))
+        .fold(None, |best: Option<(usize, f64)>, (i, v)| match best {
+            Some((_, b)) if b >= v => best,
+            _ => Some((i, v)),
+        })
+        .map(|(i, _)| i)
+}
+
+impl MapInput {
+    /// The map of a single-arm evaluation: per candidate, `term` of the
+    /// configuration `branch` chooses (`best`: its `best_branch`), infeasible
+    /// (or not evaluated) ones drawn without a value. The marked candidate is
+    /// the one with the highest shown value, so for `mag` on `best` it is the
+    /// answer's `best`.
+    pub fn from_evaluation(
+        scenario: &Scenario,
+        answer: &EvaluateResponse,
+        term: Term,
+        branch: BranchChoice,
+    ) -> Self {
+        let points: Vec<MapPoint> = answer
+            .results
+            .iter()
+            .map(|c| {
+                let outcome = match branch {
+                    BranchChoice::Best => c.best_branch.and_then(|b| branch_outcome(c, b)),
+                    BranchChoice::Positive => branch_outcome(c, WireBranch::Positive),
+                    BranchChoice::Negative => branch_outcome(c, WireBranch::Negative),
+                };
+                MapPoint {
+                    id: c.id.clone(),
+                    point: Vector2::new(c.point.0[0], c.point.0[1]),
+                    value: feasible(outcome).map(|s| term.of(s)),
+                }
+            })
+            .collect();
+        let (outline, holes) = shape(scenario);
+        let which = match branch {
+            BranchChoice::Best => "each candidate's best branch".to_owned(),
+            other => format!("{other} branch"),
+        };
+        Self {
+            outline,
+            holes,
+            best: argmax(&points).into_iter().collect(),
+            points,
+            segments: Vec::new(),
+            title: format!(
+                "Object Grasping Map: {} of arm {}, {which}",
+                term.label(),
+                answer.manipulator
+            ),
+            label: term.label().to_owned(),
+        }
+    }
+
+    /// The map of a cooperative ranking: per candidate, the best `term` of
+    /// any ranked configuration that uses it (in any arm's place; no value
+    /// when none does), the best `top_pairs` distinct candidate sets of the
+    /// ranking drawn as segments (consecutive arms' candidates joined), and
+    /// the best row's candidates marked. The field reads only the rows the
+    /// answer holds: rank every configuration (`top` = the set's size) for a
+    /// field over all of them.
+    pub fn from_ranking(
+        scenario: &Scenario,
+        answer: &RankingResponse,
+        term: Term,
+        top_pairs: usize,
+    ) -> Result<Self, MapError> {
+        let index: HashMap<&str, usize> = scenario
+            .candidates()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.id(), i))
+            .collect();
+        let mut points: Vec<MapPoint> = scenario
+            .candidates()
+            .iter()
+            .map(|c| MapPoint {
+                id: c.id().to_owned(),
+                point: c.point_in_object(),
+                value: None,
+            })
+            .collect();
+        let mut rows: Vec<Vec<usize>> = Vec::with_capacity(answer.ranking.len());
+        for row in &answer.ranking {
+            let members = row
+                .ids
+                .iter()
+                .map(|id| {
+                    index
+                        .get(id.as_str())
+                        .copied()
+                        .ok_or_else(|| MapError::UnknownCandidate { id: id.clone() })
+                })
+                .collect::<Result<Vec<usize>, MapError>>()?;
+            let value = term.of_row(row);
+            for &m in &members {
+                let v = &mut points[m].value;
+                *v = Some(v.map_or(value, |old: f64| old.max(value)));
+            }
+            rows.push(members);
+        }
+        let mut seen: Vec<Vec<usize>> = Vec::new();
+        let mut segments = Vec::new();
+        for members in &rows {
+            if seen.len() >= top_pairs {
+                break;
+            }
+            let mut set = members.clone();
+            set.sort_unstable();
+            if seen.contains(&set) {
+                continue;
+            }
+            seen.push(set);
+            segments.extend(members.windows(2).map(|w| (w[0], w[1])));
+        }
+        let (outline, holes) = shape(scenario);
+        Ok(Self {
+            outline,
+            holes,
+            best: rows.first().cloned().unwrap_or_default(),
+            points,
+            segments,
+            title: format!(
+                "Object Grasping Map: {} of arms {}, each candidate's best configuration",
+                term.label(),
+                answer.arms.join(" + "),
+            ),
+            label: term.label().to_owned(),
+        })
+    }
+}

@@ -5,6 +5,7 @@
 //! - [`compute`]: the bounded CPU pool that runs the engine's sweeps in parallel.
 //! - [`api`]: the HTTP/JSON edge: wire types, validation, handlers, errors.
 //! - [`jobs`]: heavy sweeps as durable jobs: the store, the workers, the reaper.
+//! - [`map`]: the Object Grasping Map (SVG, PNG) of an evaluation or ranking.
 //! - [`server`]: start-up of the HTTP service: bind, serve, shut down gracefully.
 //! - [`cli`]: the command line.
 
@@ -13,4 +14,5 @@ pub mod cli;
 pub mod compute;
 pub mod engine;
 pub mod jobs;
+pub mod map;
 pub mod server;

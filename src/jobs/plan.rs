@@ -29,14 +29,14 @@ pub fn chunks(work: &JobWork, chunk_configurations: u64) -> (u64, Vec<Range<u64>
     let k = work.scenario.candidates().len();
     let nb = work.scenario.settings().branches.len() as u64;
     match work.kind {
-        JobKind::Evaluate => (k as u64 * nb, vec![0..1]),
+        JobKind::Evaluate => (k as u64 * nb, std::iter::once(0..1).collect()),
         JobKind::Pairs | JobKind::Cooperate => {
             let n = work.arms.len();
             // The cost check ran before: both fit in 64 bits.
             let assignments = assignment_count(k, n).unwrap_or(0);
             let combos = nb.saturating_pow(n as u32).max(1);
             if assignments == 0 {
-                return (0, vec![0..0]);
+                return (0, std::iter::once(0..0).collect());
             }
             let len = (chunk_configurations / combos)
                 .max(assignments.div_ceil(MAX_CHUNKS))

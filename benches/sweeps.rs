@@ -103,3 +103,14 @@ fn pairs(bencher: divan::Bencher, (k, t): (usize, usize)) {
     let stop = AtomicBool::new(false);
     bencher.bench(|| work::rank(pool(), &w.scenario, &w.arms, 20, &stop, &|_| {}).expect("runs"));
 }
+
+/// The pair sweep keeping the Pareto front of every feasible configuration
+/// as well (about 4 million for k = 1,000).
+#[divan::bench(args = [(200, 101), (1000, 101)], sample_count = 5, sample_size = 1)]
+fn pairs_with_pareto(bencher: divan::Bencher, (k, t): (usize, usize)) {
+    let w = work(k, t);
+    let stop = AtomicBool::new(false);
+    bencher.bench(|| {
+        work::rank_with(pool(), &w.scenario, &w.arms, 20, true, &stop, &|_| {}).expect("runs")
+    });
+}

@@ -1,8 +1,9 @@
 //! The command line: `graspmap evaluate FILE`, `graspmap pairs FILE`,
-//! `graspmap serve`, `graspmap openapi`, `graspmap healthcheck`. Answers go
-//! to stdout as the JSON bodies of SPEC §6; bad input goes to stderr, one
-//! `pointer: detail` line per problem, with exit status 2. Every `serve`
-//! setting can also come from its `GRASPMAP_*` environment variable.
+//! `graspmap map FILE -o map.svg|map.png`, `graspmap serve`,
+//! `graspmap openapi`, `graspmap healthcheck`. Answers go to stdout as the
+//! JSON bodies of SPEC §6 (a map goes to its file); bad input goes to
+//! stderr, one `pointer: detail` line per problem, with exit status 2. Every
+//! `serve` setting can also come from its `GRASPMAP_*` environment variable.
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -57,6 +58,47 @@ enum Command {
         /// The cooperating arms, comma-separated (default: the first two).
         #[arg(long, value_delimiter = ',')]
         arms: Option<Vec<String>>,
+        /// CPU threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
+    /// The Object Grasping Map of an evaluation (or, with `--pairs`, of the
+    /// pair ranking), as SVG or PNG by the extension of `-o`.
+    Map {
+        /// A scenario file (JSON, SPEC §5), e.g. examples/paper.json.
+        file: PathBuf,
+        /// The picture to write: `map.svg` or `map.png`.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// The term shown: mag, c, d or r.
+        #[arg(long, default_value = "mag")]
+        term: crate::map::Term,
+        /// The branch shown per candidate: best, positive or negative.
+        #[arg(long, default_value = "best")]
+        branch: crate::map::BranchChoice,
+        /// The arm to evaluate (default: the request's, else the first).
+        #[arg(long)]
+        manipulator: Option<String>,
+        /// Map the cooperation of two arms instead: each candidate's best
+        /// value over the ranked configurations that use it, the best pairs
+        /// drawn as segments.
+        #[arg(long)]
+        pairs: bool,
+        /// With `--pairs`: the cooperating arms, comma-separated (default: the first two).
+        #[arg(long, value_delimiter = ',')]
+        arms: Option<Vec<String>>,
+        /// With `--pairs`: how many of the best pairs to draw.
+        #[arg(long, default_value_t = 5)]
+        top: usize,
+        /// The picture's width, px.
+        #[arg(long, default_value_t = crate::map::MapOptions::default().width)]
+        width: u32,
+        /// The picture's height, px.
+        #[arg(long, default_value_t = crate::map::MapOptions::default().height)]
+        height: u32,
+        /// Filled bands between the least and the greatest value.
+        #[arg(long, default_value_t = crate::map::MapOptions::default().bands)]
+        bands: usize,
         /// CPU threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -311,6 +353,68 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let answer = work::rank(&pool(threads)?, &w.scenario, &w.arms, w.top, &stop, &|_| {})
                 .map_err(|e| Failure::Other(e.to_string()))?;
             print(&answer)
+        }
+        Command::Map {
+            file,
+            output,
+            term,
+            branch,
+            manipulator,
+            pairs,
+            arms,
+            top,
+            width,
+            height,
+            bands,
+            threads,
+        } => {
+            use crate::map::{render_png, render_svg, MapInput, MapOptions};
+            let png = match output.extension().and_then(|e| e.to_str()) {
+                Some("svg") => false,
+                Some("png") => true,
+                _ => {
+                    return Err(Failure::Other(format!(
+                        "{}: the output must end in .svg or .png",
+                        output.display()
+                    )))
+                }
+            };
+            let input = if pairs {
+                let mut req: PairsRequest = read(&file)?;
+                // Every configuration: the field reads each candidate's best.
+                req.top = Some(CLI_MAX_TOP as u64);
+                if arms.is_some() {
+                    req.arms = arms;
+                }
+                let w = req.validate(&limits, CLI_MAX_TOP).map_err(Failure::Input)?;
+                let stop = AtomicBool::new(false);
+                let answer =
+                    work::rank(&pool(threads)?, &w.scenario, &w.arms, w.top, &stop, &|_| {})
+                        .map_err(|e| Failure::Other(e.to_string()))?;
+                MapInput::from_ranking(&w.scenario, &answer, term, top)
+                    .map_err(|e| Failure::Other(e.to_string()))?
+            } else {
+                let mut req: EvaluateRequest = read(&file)?;
+                if manipulator.is_some() {
+                    req.manipulator = manipulator;
+                }
+                let w = req.validate(&limits).map_err(Failure::Input)?;
+                let answer = work::evaluate(&pool(threads)?, &w.scenario, w.arm);
+                MapInput::from_evaluation(&w.scenario, &answer, term, branch)
+            };
+            let options = MapOptions {
+                width,
+                height,
+                bands,
+            };
+            let bytes = if png {
+                render_png(&input, &options)
+            } else {
+                render_svg(&input, &options).map(String::into_bytes)
+            }
+            .map_err(|e| Failure::Other(e.to_string()))?;
+            std::fs::write(&output, bytes)
+                .map_err(|e| Failure::Other(format!("cannot write {}: {e}", output.display())))
         }
         Command::Serve(args) => serve(&args),
         Command::Openapi => {

@@ -8,3 +8,4 @@ mod operations;
 mod robustness;
 mod socket;
 mod support;
+mod web;

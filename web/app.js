@@ -1,0 +1,457 @@
+// graspmap's web page: edit a scenario, run it against this service
+// (POST /v1/evaluate, /v1/pairs, /v1/map, /v1/jobs), and show the answers.
+// Plain JavaScript modules; every request goes to this origin.
+
+import { lineChart, scatter } from './charts.js';
+import { find, lineOf } from './pointer.js';
+
+const $ = (id) => document.getElementById(id);
+const COLOURS = { positive: '#1f6fb4', negative: '#d2601a', c: '#2a9d8f', d: '#7b4fb8', r: '#c23b5a', mag: '#222222' };
+const JOINTS = ['#1f6fb4', '#d2601a', '#2a9d8f'];
+const TERMS = ['c', 'd', 'r', 'mag'];
+const BRANCHES = ['positive', 'negative'];
+const num = (v, digits = 4) => (typeof v === 'number' ? v.toFixed(digits) : '—');
+
+/** An HTML element with attributes (`class`, `data-*`, …) and children. */
+function el(name, attrs = {}, ...children) {
+  const e = document.createElement(name);
+  for (const [k, v] of Object.entries(attrs)) if (v != null) e.setAttribute(k, String(v));
+  for (const c of children) e.append(c);
+  return e;
+}
+
+const state = { scenario: null, evaluation: null, ranking: null, job: null, events: null, mapUrl: null };
+
+// ---- the scenario and the settings form -------------------------------
+
+/** The editor's JSON, or null with the syntax error shown. */
+function readScenario() {
+  const text = $('editor').value;
+  try {
+    const value = JSON.parse(text);
+    if (value === null || typeof value !== 'object' || Array.isArray(value)) throw new SyntaxError('the scenario must be a JSON object');
+    $('editor-status').textContent = '';
+    $('editor').classList.remove('invalid');
+    return value;
+  } catch (e) {
+    const at = /position (\d+)/.exec(e.message);
+    const where = at ? ` (line ${lineOf(text, +at[1])})` : '';
+    $('editor-status').textContent = `Not valid JSON${where}: ${e.message}`;
+    $('editor').classList.add('invalid');
+    if (at) select(+at[1], +at[1] + 1);
+    return null;
+  }
+}
+
+/** Fills the form from the scenario's own values (blank: the default). */
+function fillForm(scenario) {
+  const w = scenario.weights ?? {};
+  $('w-c').value = w.c ?? '';
+  $('w-d').value = w.d ?? '';
+  $('w-r').value = w.r ?? '';
+  $('normalization').value = scenario.normalization ?? '';
+  $('samples').value = scenario.trajectory?.samples ?? '';
+  const names = (scenario.manipulators ?? []).map((m) => m.name).filter((n) => typeof n === 'string');
+  for (const [id, pick] of [['manipulator', 0], ['arm-a', 0], ['arm-b', 1]]) {
+    const select = $(id);
+    select.replaceChildren(...names.map((n) => el('option', { value: n }, n)));
+    if (names[pick] !== undefined) select.value = names[pick];
+  }
+}
+
+/** Writes the form's scenario settings into the JSON (and the editor). */
+function applyForm(scenario) {
+  const before = JSON.stringify(scenario);
+  const weights = ['c', 'd', 'r'].map((k) => $(`w-${k}`).value);
+  if (weights.some((v) => v !== '')) {
+    scenario.weights = Object.fromEntries(['c', 'd', 'r'].map((k, i) => [k, weights[i] === '' ? 0 : Number(weights[i])]));
+  }
+  if ($('normalization').value) scenario.normalization = $('normalization').value;
+  if ($('samples').value !== '' && scenario.trajectory && typeof scenario.trajectory === 'object') {
+    scenario.trajectory.samples = Number($('samples').value);
+  }
+  if (JSON.stringify(scenario) !== before) $('editor').value = JSON.stringify(scenario, null, 2);
+  return scenario;
+}
+
+function setScenario(text) {
+  $('editor').value = text;
+  clearErrors();
+  const scenario = readScenario();
+  if (scenario) fillForm(scenario);
+}
+
+// ---- errors next to the field they name --------------------------------
+
+function clearErrors() {
+  $('errors').replaceChildren();
+  for (const e of document.querySelectorAll('.field-error')) e.remove();
+  for (const e of document.querySelectorAll('.has-error')) e.classList.remove('has-error');
+  $('editor').classList.remove('invalid');
+}
+
+/** Selects characters [start, end) of the editor and scrolls to them. */
+function select(start, end) {
+  const editor = $('editor');
+  editor.focus();
+  editor.setSelectionRange(start, end);
+  const line = lineOf(editor.value, start);
+  const height = parseFloat(getComputedStyle(editor).lineHeight) || 16;
+  editor.scrollTop = Math.max(0, (line - 3) * height);
+}
+
+/** The form control a pointer names (pointers into the request body). */
+function controlsFor(pointer) {
+  return [...document.querySelectorAll('[data-pointer]')].filter((c) => {
+    const p = c.dataset.pointer;
+    return p === pointer || p.startsWith(`${pointer}/`);
+  });
+}
+
+/**
+ * Shows a problem's errors: listed under the editor with their pointers and
+ * lines (click: select that JSON path), and beside the form controls they
+ * name. `strip` is removed from the pointers first (a job's `/scenario`).
+ */
+function showProblem(what, problem, strip = '') {
+  const list = $('errors');
+  list.append(el('li', { class: 'problem-title' }, `${what}: ${problem.title ?? 'Error'} (${problem.status ?? '?'}) — ${problem.detail ?? ''}`));
+  const text = $('editor').value;
+  for (const error of problem.errors ?? []) {
+    const pointer = strip && error.pointer.startsWith(strip) ? error.pointer.slice(strip.length) : error.pointer;
+    const controls = controlsFor(pointer);
+    const found = find(text, pointer);
+    const where = found ? `line ${lineOf(text, found.start)}${found.exact ? '' : `, in ${found.pointer || 'the document'}`}` : '';
+    const item = el('li', { class: 'field', 'data-pointer': pointer },
+      el('code', {}, pointer || '(the whole body)'), ' ', error.detail, where ? el('span', { class: 'where' }, ` (${where})`) : '');
+    if (found) {
+      item.tabIndex = 0;
+      item.title = 'Show in the editor';
+      const show = () => select(found.start, found.end);
+      item.addEventListener('click', show);
+      item.addEventListener('keydown', (e) => { if (e.key === 'Enter') show(); });
+    }
+    list.append(item);
+    for (const control of controls) {
+      control.classList.add('has-error');
+      control.after(el('span', { class: 'field-error' }, error.detail));
+    }
+    if (found && !controls.length) $('editor').classList.add('invalid');
+  }
+  const first = (problem.errors ?? []).map((e) => find(text, strip && e.pointer.startsWith(strip) ? e.pointer.slice(strip.length) : e.pointer))
+    .find((f) => f && f.pointer !== '');
+  if (first) select(first.start, first.end);
+}
+
+// ---- talking to the service --------------------------------------------
+
+/** Sends `body` as JSON; {ok, status, data, problem, response}. */
+async function call(method, path, body, accept = 'application/json') {
+  let response;
+  try {
+    response = await fetch(path, {
+      method,
+      headers: body === undefined ? { accept } : { 'content-type': 'application/json', accept },
+      body: body === undefined ? undefined : JSON.stringify(body),
+    });
+  } catch (e) {
+    return { ok: false, status: 0, problem: { title: 'No answer', detail: String(e), errors: [] } };
+  }
+  const type = response.headers.get('content-type') ?? '';
+  if (response.ok && !type.includes('json')) return { ok: true, status: response.status, response };
+  let data = null;
+  try { data = await response.json(); } catch { data = null; }
+  if (response.ok) return { ok: true, status: response.status, data, response };
+  const problem = data && typeof data === 'object' ? data : { title: response.statusText, detail: `HTTP ${response.status}`, errors: [] };
+  return { ok: false, status: response.status, problem };
+}
+
+const withoutEndpointFields = ({ manipulator, arms, top, pareto, series, term, branch, ...scenario }) => scenario;
+
+function evaluateBody(scenario, extra = {}) {
+  return { ...withoutEndpointFields(scenario), manipulator: $('manipulator').value || undefined, ...extra };
+}
+
+function pairsBody(scenario, extra = {}) {
+  const arms = [$('arm-a').value, $('arm-b').value];
+  const top = $('top').value === '' ? undefined : Number($('top').value);
+  return { ...withoutEndpointFields(scenario), arms: arms.every(Boolean) ? arms : undefined, top, ...extra };
+}
+
+function prepare() {
+  clearErrors();
+  const scenario = readScenario();
+  if (!scenario) return null;
+  state.scenario = applyForm(scenario);
+  return state.scenario;
+}
+
+async function runEvaluate(scenario) {
+  $('summary').textContent = 'Evaluating…';
+  const reply = await call('POST', '/v1/evaluate', evaluateBody(scenario, { pareto: true }));
+  if (!reply.ok) {
+    $('summary').textContent = 'The evaluation failed: see the errors under the editor.';
+    showProblem('Evaluation', reply.problem);
+    return;
+  }
+  state.evaluation = reply.data;
+  showSummary(reply.data);
+  showEvaluation(reply.data);
+  showChart(reply.data);
+  showPareto();
+  await showMap();
+}
+
+async function runPairs(scenario) {
+  $('ranking-summary').textContent = 'Ranking pairs…';
+  const reply = await call('POST', '/v1/pairs', pairsBody(scenario, { pareto: true }));
+  if (!reply.ok) {
+    $('ranking-summary').textContent = 'The ranking failed: see the errors under the editor.';
+    showProblem('Pair ranking', reply.problem);
+    return;
+  }
+  state.ranking = reply.data;
+  showRanking(reply.data);
+  showPareto();
+}
+
+// ---- the answers --------------------------------------------------------
+
+function showSummary(answer) {
+  const parts = [`Arm ${answer.manipulator}: ${answer.results.length} candidates.`];
+  if (answer.best) parts.push(`Best: candidate ${answer.best.id} on the ${answer.best.branch} branch, MAG ${num(answer.best.mag)}.`);
+  else parts.push('No feasible configuration.');
+  if (answer.recommended_branch) parts.push(`Recommended branch: ${answer.recommended_branch}.`);
+  for (const b of BRANCHES) {
+    const s = answer.branch_summary?.[b];
+    if (s) parts.push(`${b}: ${s.feasible} feasible, mean MAG ${num(s.mean_mag)}, best ${num(s.best_mag)}.`);
+  }
+  $('summary').textContent = parts.join(' ');
+}
+
+function outcomeCells(outcome, id, branch) {
+  if (!outcome) return TERMS.map(() => el('td', { class: 'absent' }, ''));
+  if (!outcome.feasible) {
+    return [el('td', { colspan: 4, class: 'infeasible' }, `infeasible: ${outcome.reason} at t = ${num(outcome.at, 3)} s`)];
+  }
+  return ['mag', 'c', 'd', 'r'].map((k) => {
+    const cell = el('td', { class: 'num pick', 'data-id': id, 'data-branch': branch, title: `Time series of ${id}, ${branch}` }, num(outcome[k]));
+    cell.addEventListener('click', () => showSeries(id, branch));
+    return cell;
+  });
+}
+
+function showEvaluation(answer) {
+  const head = el('thead', {},
+    el('tr', {}, el('th', { rowspan: 2 }, 'id'), el('th', { rowspan: 2 }, 'point (m)'),
+      el('th', { colspan: 4, class: 'positive' }, 'positive branch'), el('th', { colspan: 4, class: 'negative' }, 'negative branch'),
+      el('th', { rowspan: 2 }, 'best')),
+    el('tr', {}, ...BRANCHES.flatMap(() => ['MAG', 'C', 'D', 'R'].map((t) => el('th', {}, t)))));
+  const best = answer.best;
+  const body = el('tbody', {}, ...answer.results.map((c) => {
+    const row = el('tr', { class: best && best.id === c.id ? 'best' : null },
+      el('td', {}, c.id), el('td', { class: 'num' }, c.point.map((v) => v.toFixed(3)).join(', ')),
+      ...outcomeCells(c.branches.positive, c.id, 'positive'), ...outcomeCells(c.branches.negative, c.id, 'negative'),
+      el('td', {}, c.best_branch ?? '—'));
+    return row;
+  }));
+  $('evaluation').replaceChildren(head, body);
+}
+
+function showChart(answer) {
+  const x = answer.results.map((_, i) => i);
+  const xTicks = answer.results.map((c, i) => ({ at: i, label: c.id }));
+  const value = (c, b, t) => {
+    const o = c.branches[b];
+    return o && o.feasible ? o[t] : null;
+  };
+  const charts = TERMS.map((t) => lineChart({
+    title: `${t === 'mag' ? 'MAG' : t.toUpperCase()} index`,
+    x, xTicks, markers: true, height: 170,
+    xLabel: t === 'mag' ? 'candidate' : undefined,
+    series: BRANCHES.filter((b) => answer.settings.branches.includes(b))
+      .map((b) => ({ name: b, color: COLOURS[b], dashed: b === 'negative', values: answer.results.map((c) => value(c, b, t)) })),
+  }));
+  $('chart').replaceChildren(...charts);
+}
+
+function showRanking(answer) {
+  $('ranking-summary').textContent = `Arms ${answer.arms.join(' and ')}: ${answer.feasible} of ${answer.evaluated} configurations feasible; the best ${answer.ranking.length}:`;
+  const head = el('thead', {}, el('tr', {}, ...['rank', 'ids', 'branches', 'MAG', 'C', 'D', 'R'].map((h) => el('th', {}, h))));
+  const body = el('tbody', {}, ...answer.ranking.map((row) => el('tr', {},
+    el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), el('td', {}, row.branches.join(' + ')),
+    ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))))));
+  $('ranking').replaceChildren(head, body);
+}
+
+function showPareto() {
+  const rows = [];
+  const points = [];
+  const evaluation = state.evaluation;
+  if (evaluation?.pareto) {
+    const front = new Set(evaluation.pareto.map((p) => `${p.id}/${p.branch}`));
+    for (const c of evaluation.results) {
+      for (const b of BRANCHES) {
+        const o = c.branches[b];
+        if (o?.feasible) points.push({ x: o.c, y: o.r, size: o.d, front: front.has(`${c.id}/${b}`), label: `arm ${evaluation.manipulator}: ${c.id} ${b}: C ${num(o.c)}, D ${num(o.d)}, R ${num(o.r)}` });
+      }
+    }
+    rows.push(...evaluation.pareto.map((p) => [`arm ${evaluation.manipulator}`, p.id, p.branch, p]));
+  }
+  if (state.ranking?.pareto) rows.push(...state.ranking.pareto.map((p) => [`pair ${state.ranking.arms.join('+')}`, p.ids.join(' + '), p.branches.join(' + '), p]));
+  const head = el('thead', {}, el('tr', {}, ...['set', 'ids', 'branches', 'MAG', 'C', 'D', 'R'].map((h) => el('th', {}, h))));
+  const body = el('tbody', {}, ...rows.map(([set, ids, branches, p]) => el('tr', {},
+    el('td', {}, set), el('td', {}, ids), el('td', {}, branches), ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(p[k]))))));
+  $('pareto').replaceChildren(head, body);
+  $('pareto-plot').replaceChildren(points.length
+    ? scatter({ title: 'One arm: R against C (size: D; filled: the front)', points, xLabel: 'C', yLabel: 'R' })
+    : '');
+}
+
+async function showMap() {
+  if (!state.scenario) return;
+  const body = evaluateBody(state.scenario, { term: $('map-term').value, branch: $('map-branch').value });
+  $('map-error').textContent = 'Drawing the map…';
+  const reply = await call('POST', '/v1/map', body, 'image/svg+xml');
+  const img = $('map');
+  if (!reply.ok || !reply.response) {
+    img.hidden = true;
+    const p = reply.problem ?? { title: 'Not an image', detail: '' };
+    const pointers = (p.errors ?? []).map((e) => `${e.pointer}: ${e.detail}`).join('; ');
+    $('map-error').textContent = `No map: ${p.title ?? ''} (${reply.status}) ${p.detail ?? ''}${pointers ? ` — ${pointers}` : ''}`;
+    if (reply.status !== 404) showProblem('Map', p);
+    return;
+  }
+  const blob = await reply.response.blob();
+  if (state.mapUrl) URL.revokeObjectURL(state.mapUrl);
+  state.mapUrl = URL.createObjectURL(blob);
+  img.src = state.mapUrl;
+  img.hidden = false;
+  $('map-error').textContent = '';
+}
+
+async function showSeries(id, branch) {
+  if (!state.scenario) return;
+  $('series-title').textContent = `— candidate ${id}, ${branch} branch (loading…)`;
+  const reply = await call('POST', '/v1/evaluate', evaluateBody(state.scenario, { series: [{ id, branch }] }));
+  if (!reply.ok) {
+    $('series-title').textContent = '';
+    showProblem('Time series', reply.problem);
+    return;
+  }
+  const s = reply.data.series?.[0];
+  $('series-title').textContent = `— arm ${reply.data.manipulator}, candidate ${id}, ${branch} branch`;
+  if (!s) { $('series').textContent = 'No series in the answer.'; return; }
+  if (!s.feasible) {
+    $('series').textContent = `This configuration is infeasible: ${s.reason} at t = ${num(s.at, 3)} s.`;
+    return;
+  }
+  const joints = (rows, name) => [0, 1, 2].map((j) => ({ name: `${name}${j + 1}`, color: JOINTS[j], values: rows.map((r) => r[j]) }));
+  $('series').replaceChildren(
+    lineChart({ width: 480, height: 220, title: 'Joint angles', x: s.t, series: joints(s.q, 'q'), yLabel: 'rad' }),
+    lineChart({ width: 480, height: 220, title: 'Joint torques', x: s.t, series: joints(s.tau, 'τ'), yLabel: 'N m' }),
+    lineChart({ width: 480, height: 220, title: 'Actuator power', x: s.t, series: [{ name: 'power', color: COLOURS.mag, values: s.power }], yLabel: 'W' }),
+    lineChart({ width: 480, height: 220, title: 'Terms along the task', x: s.t, xLabel: 't (s)', yLabel: '[0, 1]',
+      series: ['c', 'd', 'r'].map((k) => ({ name: k.toUpperCase(), color: COLOURS[k], values: s[k] })) }),
+  );
+}
+
+// ---- jobs: a pair ranking as a job, its progress from server-sent events
+
+function showJob(view) {
+  const { done, total, eta_seconds: eta } = view.progress;
+  const bar = $('job-progress');
+  bar.max = Math.max(total, 1);
+  bar.value = done;
+  const etaText = eta != null && view.status === 'running' ? `, about ${Math.ceil(eta)} s left` : '';
+  $('job-status').textContent = `Job ${view.id}: ${view.status}, ${done} of ${total} configurations${etaText}${view.error ? ` — ${view.error}` : ''}`;
+  $('job-cancel').disabled = ['succeeded', 'failed', 'cancelled'].includes(view.status);
+}
+
+async function submitJob() {
+  const scenario = prepare();
+  if (!scenario) return;
+  const { arms, top } = pairsBody(scenario);
+  const reply = await call('POST', '/v1/jobs', { kind: 'pairs', scenario: withoutEndpointFields(scenario), arms, top });
+  if (!reply.ok) {
+    $('job-status').textContent = `The job was not accepted: ${reply.problem.title ?? ''} ${reply.problem.detail ?? ''}`;
+    showProblem('Job', reply.problem, '/scenario');
+    return;
+  }
+  state.job = reply.data.id;
+  showJob(reply.data);
+  state.events?.close();
+  const events = new EventSource(`/v1/jobs/${encodeURIComponent(state.job)}/events`);
+  state.events = events;
+  events.addEventListener('progress', (e) => showJob(JSON.parse(e.data)));
+  events.addEventListener('end', async (e) => {
+    events.close();
+    const view = JSON.parse(e.data);
+    showJob(view);
+    if (view.status !== 'succeeded') return;
+    const done = await call('GET', `/v1/jobs/${encodeURIComponent(view.id)}`);
+    if (done.ok && done.data.result) {
+      state.ranking = done.data.result;
+      showRanking(done.data.result);
+    }
+  });
+  events.onerror = () => {
+    if (events.readyState === EventSource.CLOSED) $('job-status').textContent += ' (the event stream closed)';
+  };
+}
+
+async function cancelJob() {
+  if (!state.job) return;
+  const reply = await call('DELETE', `/v1/jobs/${encodeURIComponent(state.job)}`);
+  if (reply.ok) {
+    state.events?.close();
+    showJob(reply.data);
+  } else {
+    $('job-status').textContent += ` — cancel: ${reply.problem.detail ?? reply.problem.title}`;
+  }
+}
+
+// ---- wiring ---------------------------------------------------------------
+
+async function loadExample() {
+  const reply = await call('GET', '/examples/paper.json');
+  if (reply.ok) setScenario(JSON.stringify(reply.data, null, 2));
+  else $('editor-status').textContent = `Cannot load the example: ${reply.problem.detail ?? reply.status}`;
+}
+
+async function busy(button, work) {
+  const buttons = document.querySelectorAll('.actions button');
+  for (const b of buttons) b.disabled = true;
+  document.body.classList.add('busy');
+  try { await work(); } finally {
+    for (const b of buttons) b.disabled = false;
+    document.body.classList.remove('busy');
+  }
+}
+
+$('load-example').addEventListener('click', loadExample);
+$('upload').addEventListener('change', async (e) => {
+  const file = e.target.files?.[0];
+  if (file) setScenario(await file.text());
+});
+$('editor').addEventListener('change', () => {
+  const scenario = readScenario();
+  if (scenario) fillForm(scenario);
+});
+$('run').addEventListener('click', () => busy($('run'), async () => {
+  const scenario = prepare();
+  if (scenario) await Promise.all([runEvaluate(scenario), runPairs(scenario)]);
+}));
+$('run-evaluate').addEventListener('click', () => busy($('run-evaluate'), async () => {
+  const scenario = prepare();
+  if (scenario) await runEvaluate(scenario);
+}));
+$('run-pairs').addEventListener('click', () => busy($('run-pairs'), async () => {
+  const scenario = prepare();
+  if (scenario) await runPairs(scenario);
+}));
+$('map-term').addEventListener('change', showMap);
+$('map-branch').addEventListener('change', showMap);
+$('job-submit').addEventListener('click', submitJob);
+$('job-cancel').addEventListener('click', cancelJob);
+document.body.dataset.ready = 'true';

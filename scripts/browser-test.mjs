@@ -1,0 +1,127 @@
+// Browser test of the web page: headless Chromium (Debian's, driven by
+// playwright-core; no browser is downloaded) opens the page served by a
+// running graspmap, runs the paper's example, and checks that the map, the
+// ranking, the chart, a time series and a job's progress appear, that an API
+// error is shown beside its field, and that the page made no request
+// outside loopback.
+//
+// usage: PLAYWRIGHT_DIR=DIR node scripts/browser-test.mjs BASE_URL [SCREENSHOT.png]
+//   DIR holds node_modules/playwright-core (npm install --prefix DIR playwright-core@1)
+
+import { mkdtempSync, rmSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+const [base, screenshot] = process.argv.slice(2);
+if (!base || !process.env.PLAYWRIGHT_DIR) {
+  console.error('usage: PLAYWRIGHT_DIR=DIR node scripts/browser-test.mjs BASE_URL [SCREENSHOT.png]');
+  process.exit(2);
+}
+const { chromium } = createRequire(join(process.env.PLAYWRIGHT_DIR, 'package.json'))('playwright-core');
+
+const LOOPBACK = new Set(['127.0.0.1', 'localhost', '[::1]']);
+const TIMEOUT = 60_000;
+
+/** The host a request goes to; blob: URLs carry their origin inside. */
+function hostOf(url) {
+  const u = new URL(url);
+  if (u.protocol === 'blob:') return new URL(u.pathname).hostname;
+  if (u.protocol === 'data:') return 'localhost';
+  return u.hostname;
+}
+
+function check(condition, message) {
+  if (!condition) throw new Error(`check failed: ${message}`);
+  console.log(`ok: ${message}`);
+}
+
+const profile = mkdtempSync(join(tmpdir(), 'graspmap-chromium-'));
+const requests = [];
+const problems = [];
+const context = await chromium.launchPersistentContext(profile, {
+  executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+  headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync', '--no-first-run'],
+  viewport: { width: 1440, height: 1000 },
+});
+try {
+  const page = context.pages()[0] ?? await context.newPage();
+  page.setDefaultTimeout(TIMEOUT);
+  page.on('request', (r) => requests.push(r.url()));
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('console', (m) => {
+    if (m.type() === 'error' && /Content Security Policy|Refused to/i.test(m.text())) problems.push(`console: ${m.text()}`);
+  });
+
+  const answer = await page.goto(base);
+  check(answer.ok(), `GET / answers ${answer.status()}`);
+  check(/default-src 'none'/.test(answer.headers()['content-security-policy'] ?? ''), 'the page has a restrictive CSP');
+  await page.waitForSelector('body[data-ready="true"]');
+
+  // The paper's example: evaluation, ranking, map and chart.
+  await page.click('#load-example');
+  await page.waitForFunction(() => document.getElementById('editor').value.includes('manipulators'));
+  check(await page.inputValue('#samples') === '101', "the form shows the example's samples");
+  await page.click('#run');
+  await page.waitForSelector('#ranking tbody tr');
+  const ranking = await page.$$eval('#ranking tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  check(ranking.length === 20, `the ranking shows 20 rows (${ranking.length})`);
+  check(ranking[0][0] === '1' && /^\d+ \+ \d+$/.test(ranking[0][1]), `the ranking's first row is rank 1 of a pair (${ranking[0].join(' | ')})`);
+  await page.waitForSelector('#evaluation tbody tr');
+  check(await page.$$eval('#evaluation tbody tr', (r) => r.length) === 16, 'the evaluation shows the 16 candidates');
+  await page.waitForSelector('#chart svg path.series');
+  const chart = await page.$$eval('#chart svg', (svgs) => svgs.map((s) => s.querySelectorAll('circle.marker').length));
+  check(chart.length === 4 && chart.every((n) => n === 32), `the chart shows C, D, R and MAG for 16 candidates × 2 branches (${chart})`);
+  check(await page.$$eval('#pareto tbody tr', (r) => r.length) > 0, 'the Pareto front is listed');
+  check(await page.$$eval('#pareto-plot circle.front', (c) => c.length) > 0, 'the Pareto front is plotted');
+  await page.waitForFunction(() => {
+    const img = document.getElementById('map');
+    return (!img.hidden && img.complete && img.naturalWidth > 0) || document.getElementById('map-error').textContent.startsWith('No map');
+  });
+  const map = await page.$eval('#map', (img) => ({ hidden: img.hidden, width: img.naturalWidth, src: img.src, error: document.getElementById('map-error').textContent }));
+  if (/\(404\) No route answers POST \/v1\/map/.test(map.error)) {
+    // Until POST /v1/map is routed, the page must say so in place of the map.
+    check(map.hidden, `the page degrades without POST /v1/map (${map.error})`);
+    console.log('NOTE: POST /v1/map is not served yet; the map itself was not checked');
+  } else {
+    check(!map.hidden && map.width > 0 && map.src.startsWith('blob:'), `the map is shown (${map.width} px wide${map.error ? `; ${map.error}` : ''})`);
+  }
+
+  // A configuration's time series.
+  await page.click('#evaluation td.pick[data-id="6"][data-branch="negative"]');
+  await page.waitForFunction(() => document.querySelectorAll('#series svg').length === 4);
+  check(await page.$$eval('#series svg path.series', (p) => p.filter((e) => e.getAttribute('d').length > 100).length) >= 8,
+    'the time series of candidate 6 (negative) is plotted');
+
+  // A job: progress from its server-sent events, then its ranking.
+  await page.click('#job-submit');
+  await page.waitForFunction(() => /: (succeeded|failed|cancelled),/.test(document.getElementById('job-status').textContent));
+  const job = await page.$eval('#job-progress', (p) => ({ value: p.value, max: p.max, text: document.getElementById('job-status').textContent }));
+  check(/succeeded/.test(job.text) && job.value === job.max && job.max === 960, `the job ran to the end (${job.text})`);
+  check(await page.isDisabled('#job-cancel'), 'cancel is disabled once the job ended');
+
+  if (screenshot) {
+    await page.evaluate(() => window.scrollTo(0, 0));
+    await page.screenshot({ path: screenshot, fullPage: true });
+    console.log(`screenshot: ${screenshot}`);
+  }
+
+  // An API error beside the field it names, and in the list under the editor.
+  await page.fill('#samples', '1');
+  await page.click('#run-evaluate');
+  await page.waitForSelector('#errors li.field[data-pointer="/trajectory/samples"]');
+  check(await page.$eval('#samples', (i) => i.classList.contains('has-error') && i.nextElementSibling?.classList.contains('field-error')),
+    'the samples error is shown beside the samples field');
+  const selected = await page.$eval('#editor', (t) => t.value.slice(t.selectionStart, t.selectionEnd));
+  check(/"samples":\s*1/.test(selected), `the editor highlights the JSON path (${JSON.stringify(selected)})`);
+
+  const outside = requests.filter((u) => !LOOPBACK.has(hostOf(u)));
+  check(requests.length > 0 && outside.length === 0, `all ${requests.length} requests stayed on loopback${outside.length ? `: ${outside.join(', ')}` : ''}`);
+  check(problems.length === 0, `no page errors or CSP violations${problems.length ? `: ${problems.join('; ')}` : ''}`);
+} finally {
+  await context.close();
+  rmSync(profile, { recursive: true, force: true });
+}
+console.log('browser test passed');

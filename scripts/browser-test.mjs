@@ -87,6 +87,12 @@ try {
     console.log('NOTE: POST /v1/map is not served yet; the map itself was not checked');
   } else {
     check(!map.hidden && map.width > 0 && map.src.startsWith('blob:'), `the map is shown (${map.width} px wide${map.error ? `; ${map.error}` : ''})`);
+    await page.selectOption('#map-term', 'r');
+    await page.waitForFunction((before) => {
+      const img = document.getElementById('map');
+      return img.src !== before && img.complete && img.naturalWidth > 0;
+    }, map.src);
+    check(true, 'the map is redrawn for another term');
   }
 
   // A configuration's time series.
@@ -116,6 +122,21 @@ try {
     'the samples error is shown beside the samples field');
   const selected = await page.$eval('#editor', (t) => t.value.slice(t.selectionStart, t.selectionEnd));
   check(/"samples":\s*1/.test(selected), `the editor highlights the JSON path (${JSON.stringify(selected)})`);
+
+  // A large job (a dense grid of candidates), cancelled while it runs.
+  await page.fill('#samples', '101');
+  await page.evaluate(() => {
+    const editor = document.getElementById('editor');
+    const scenario = JSON.parse(editor.value);
+    scenario.candidates = { grid: { spacing: 0.005 } };
+    editor.value = JSON.stringify(scenario, null, 2);
+  });
+  await page.click('#job-submit');
+  await page.waitForFunction(() => /: (queued|running),/.test(document.getElementById('job-status').textContent));
+  await page.click('#job-cancel');
+  await page.waitForFunction(() => /: (cancelled|succeeded|failed),/.test(document.getElementById('job-status').textContent));
+  const cancelled = await page.textContent('#job-status');
+  check(/: cancelled,/.test(cancelled), `the large job is cancelled (${cancelled})`);
 
   const outside = requests.filter((u) => !LOOPBACK.has(hostOf(u)));
   check(requests.length > 0 && outside.length === 0, `all ${requests.length} requests stayed on loopback${outside.length ? `: ${outside.join(', ')}` : ''}`);

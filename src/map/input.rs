@@ -21,7 +21,7 @@ use crate::api::scenario::WireBranch;
 use crate::engine::model::Scenario;
 
 /// The term a map shows (SPEC §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Term {
     /// The MAG index.
@@ -66,7 +66,7 @@ impl Term {
 }
 
 /// Which branch's value a single-arm map shows per candidate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum BranchChoice {
     /// Each candidate's `best_branch` (the feasible one with the higher `mag`).

@@ -78,9 +78,9 @@ async fn a_body_over_the_limit_is_413_with_or_without_a_length() {
 }
 
 #[tokio::test]
-async fn an_unknown_route_is_404_and_the_later_endpoints_are_not_served() {
+async fn an_unknown_route_is_404() {
     let app = TestApp::new();
-    for path in ["/nowhere", "/v1/map", "/v2/evaluate"] {
+    for path in ["/nowhere", "/v1/nowhere", "/v2/evaluate"] {
         let reply = app.get(path).await;
         assert_eq!(reply.status, 404, "{path}");
         assert!(reply.problem()["detail"]

@@ -4,8 +4,8 @@
 mod answers;
 mod errors;
 mod jobs;
+mod map;
 mod operations;
 mod robustness;
 mod socket;
 mod support;
-mod web;

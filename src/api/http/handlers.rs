@@ -105,7 +105,7 @@ async fn answer(
 }
 
 /// Parses the body: 400 when it is not JSON, 422 when it has the wrong shape.
-fn parse<T: DeserializeOwned>(body: &[u8]) -> Result<T, Problem> {
+pub(super) fn parse<T: DeserializeOwned>(body: &[u8]) -> Result<T, Problem> {
     parse_json(body).map_err(|error| match error {
         ParseError::Syntax { detail } => Problem::malformed_json(&detail),
         ParseError::Data(errors) => Problem::invalid(errors),
@@ -119,7 +119,7 @@ fn to_json(answer: &impl Serialize) -> Result<Vec<u8>, Problem> {
 }
 
 /// The engine's refusals, each mapped on its own.
-fn engine_problem(error: engine::Error) -> Problem {
+pub(super) fn engine_problem(error: engine::Error) -> Problem {
     match error {
         engine::Error::Cancelled => Problem::new(
             StatusCode::SERVICE_UNAVAILABLE,

@@ -3,20 +3,20 @@
 //! Reading order: [`state`] (the shared [`AppState`]), [`problem`] (every
 //! error as problem+json), [`limits`] (the synchronous cost check),
 //! [`offload`] (async handlers to the CPU pool), [`handlers`] (evaluate,
-//! pairs), [`ops`] (health, readiness, metrics, the document), [`layers`]
+//! pairs), [`map`] (the grasp map), [`ops`] (health, readiness, metrics, the document), [`layers`]
 //! (the middleware stack), [`metrics`], [`openapi`].
 
 pub mod handlers;
 pub mod jobs;
 pub mod layers;
 pub mod limits;
+pub mod map;
 pub mod metrics;
 pub mod offload;
 pub mod openapi;
 pub mod ops;
 pub mod problem;
 pub mod state;
-pub mod web;
 
 use axum::routing::{get, post};
 use axum::Router;
@@ -30,6 +30,8 @@ pub fn router(state: AppState) -> Router {
     let work = Router::new()
         .route("/v1/evaluate", post(handlers::evaluate))
         .route("/v1/pairs", post(handlers::pairs))
+        .route("/v1/map", post(map::map))
+        .route("/map", post(map::map))
         // The current version's short twins (SPEC §6).
         .route("/evaluate", post(handlers::evaluate))
         .route("/pairs", post(handlers::pairs));
@@ -50,7 +52,6 @@ pub fn router(state: AppState) -> Router {
         .merge(jobs)
         .merge(operations)
         .merge(openapi::docs())
-        .merge(web::routes())
         .fallback(ops::not_found);
     layers::apply(app, &state).with_state(state)
 }

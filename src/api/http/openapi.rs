@@ -8,7 +8,7 @@ use utoipa::OpenApi;
 use utoipa_swagger_ui::{Config, SwaggerUi};
 
 use super::state::AppState;
-use super::{handlers, jobs, ops};
+use super::{handlers, jobs, map, ops};
 
 /// The service's OpenAPI document.
 #[derive(OpenApi)]
@@ -19,10 +19,10 @@ use super::{handlers, jobs, ops};
             arms should grasp an object, and rank the candidate points of cooperating arms. SI units \
             throughout (m, kg, s, rad). Errors are RFC 9457 `application/problem+json` with an \
             `errors` list of `{pointer, detail}`. The unversioned paths `POST /evaluate` and \
-            `POST /pairs` answer exactly as their `/v1/` twins, and so do `/jobs…`.",
+            `POST /pairs` answer exactly as their `/v1/` twins, and so do `POST /map` and `/jobs…`.",
         license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0"),
     ),
-    paths(handlers::evaluate, handlers::pairs, jobs::submit, jobs::list, jobs::get, jobs::cancel,
+    paths(handlers::evaluate, handlers::pairs, map::map, jobs::submit, jobs::list, jobs::get, jobs::cancel,
         jobs::events, ops::healthz, ops::readyz, ops::metrics, ops::openapi_json),
     tags(
         (name = "grasps", description = "Evaluate grasp candidates and rank cooperative grasps."),

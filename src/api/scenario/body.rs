@@ -199,3 +199,42 @@ scenario_struct! {
         pub pareto: Option<bool>,
     }
 }
+
+scenario_struct! {
+    /// The body of `POST /v1/map`: a scenario, what to show, and the image's
+    /// size. Without `arms`, the map of one arm's evaluation; with `arms`,
+    /// the map of their cooperation (each candidate's best value over the
+    /// configurations that use it) with the best pairs drawn.
+    pub struct MapRequest {
+        /// The arm of a one-arm map. Absent: the first manipulator.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub manipulator: Option<String>,
+        /// The cooperating arms of a cooperative map, at least two, each once.
+        /// Absent: a one-arm map.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(min_items = 2)]
+        pub arms: Option<Vec<String>>,
+        /// A cooperative map's best distinct pairs to draw, 1 to 50. Absent: 5.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(minimum = 1, maximum = 50)]
+        pub top: Option<u64>,
+        /// The term shown. Absent: `mag`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub term: Option<crate::map::Term>,
+        /// A one-arm map's branch per candidate. Absent: `best`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub branch: Option<crate::map::BranchChoice>,
+        /// Image width, px, 200 to 4096. Absent: 800.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(minimum = 200, maximum = 4096)]
+        pub width: Option<u32>,
+        /// Image height, px, 200 to 4096. Absent: 560.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(minimum = 200, maximum = 4096)]
+        pub height: Option<u32>,
+        /// Contour bands, 1 to 64. Absent: 10.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(minimum = 1, maximum = 64)]
+        pub bands: Option<u32>,
+    }
+}

@@ -22,11 +22,12 @@ mod wire;
 #[cfg(test)]
 mod tests;
 
-pub use body::{EvaluateRequest, PairsRequest, WireScenario, WireSeriesRequest};
+pub use body::{EvaluateRequest, MapRequest, PairsRequest, WireScenario, WireSeriesRequest};
 pub use candidates::{WireCandidates, WireGenerator, WireSpacing};
 pub use parse::{map_only, parse_json, ParseError};
 pub use select::{
-    select_arms, select_manipulator, select_top, EvaluateWork, PairsWork, DEFAULT_TOP,
+    select_arms, select_manipulator, select_top, EvaluateWork, MapWork, PairsWork, DEFAULT_TOP,
+    MAX_MAP_PAIRS,
 };
 pub use wire::{
     Pair, WireArm, WireAxis, WireBranch, WireCandidate, WireDexterity, WireInertia, WireLink,

@@ -11,7 +11,7 @@
 use std::collections::{HashMap, HashSet};
 
 use super::body::WireSeriesRequest;
-use super::body::{EvaluateRequest, PairsRequest};
+use super::body::{EvaluateRequest, MapRequest, PairsRequest};
 use super::validate::validate_fields;
 use super::wire::WireArm;
 use super::{FieldError, Limits};
@@ -289,5 +289,90 @@ pub fn select_series(
         Ok(out)
     } else {
         Err(errors)
+    }
+}
+
+/// A valid `/v1/map` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapWork {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// One arm (a one-arm map) or the cooperating arms, scenario indices.
+    pub arms: Vec<usize>,
+    /// A cooperative map's pairs to draw.
+    pub top: usize,
+    pub term: crate::map::Term,
+    pub branch: crate::map::BranchChoice,
+    pub options: crate::map::MapOptions,
+}
+
+/// The most pairs a cooperative map draws.
+pub const MAX_MAP_PAIRS: usize = 50;
+
+impl MapRequest {
+    /// Validates the scenario and the map's own fields, every problem at once.
+    pub fn validate(&self, limits: &Limits) -> Result<MapWork, Vec<FieldError>> {
+        let scenario = validate_fields(&self.fields(), limits, "");
+        let mut errors = vec![];
+        let arms = match &self.arms {
+            Some(names) => select_arms(&self.manipulators, Some(names), "/arms"),
+            None => select_manipulator(
+                &self.manipulators,
+                self.manipulator.as_deref(),
+                "/manipulator",
+            )
+            .map(|a| vec![a])
+            .map_err(|e| vec![e]),
+        };
+        let top = select_top(Some(self.top.unwrap_or(5)), MAX_MAP_PAIRS, "/top");
+        let defaults = crate::map::MapOptions::default();
+        let mut size = |value: Option<u32>, default: u32, pointer: &str| match value {
+            None => default,
+            Some(v) if crate::map::SIZE_RANGE.contains(&v) => v,
+            Some(v) => {
+                errors.push(FieldError {
+                    pointer: pointer.to_owned(),
+                    detail: format!(
+                        "must be from {} to {} pixels (got {v})",
+                        crate::map::SIZE_RANGE.start(),
+                        crate::map::SIZE_RANGE.end()
+                    ),
+                });
+                default
+            }
+        };
+        let width = size(self.width, defaults.width, "/width");
+        let height = size(self.height, defaults.height, "/height");
+        let bands = match self.bands {
+            None => defaults.bands,
+            Some(b) if (1..=crate::map::MAX_BANDS as u32).contains(&b) => b as usize,
+            Some(b) => {
+                errors.push(FieldError {
+                    pointer: "/bands".to_owned(),
+                    detail: format!("must be from 1 to {} (got {b})", crate::map::MAX_BANDS),
+                });
+                defaults.bands
+            }
+        };
+        match (scenario, arms, top) {
+            (Ok(scenario), Ok(arms), Ok(top)) if errors.is_empty() => Ok(MapWork {
+                scenario,
+                arms,
+                top,
+                term: self.term.unwrap_or_default(),
+                branch: self.branch.unwrap_or_default(),
+                options: crate::map::MapOptions {
+                    width,
+                    height,
+                    bands,
+                },
+            }),
+            (scenario, arms, top) => {
+                let mut all = errors_of(scenario.err(), arms.err());
+                all.extend(top.err());
+                all.extend(errors);
+                Err(all)
+            }
+        }
     }
 }

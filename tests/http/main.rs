@@ -9,3 +9,4 @@ mod operations;
 mod robustness;
 mod socket;
 mod support;
+mod web;

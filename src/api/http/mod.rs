@@ -17,6 +17,7 @@ pub mod openapi;
 pub mod ops;
 pub mod problem;
 pub mod state;
+pub mod web;
 
 use axum::routing::{get, post};
 use axum::Router;
@@ -52,6 +53,7 @@ pub fn router(state: AppState) -> Router {
         .merge(jobs)
         .merge(operations)
         .merge(openapi::docs())
+        .merge(web::routes())
         .fallback(ops::not_found);
     layers::apply(app, &state).with_state(state)
 }

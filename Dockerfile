@@ -7,14 +7,22 @@ COPY Cargo.toml Cargo.lock ./
 COPY src ./src
 COPY benches ./benches
 COPY examples ./examples
+# Compiled into the binary: the map's font, the web page, the job store's migrations.
+COPY assets ./assets
+COPY web ./web
+COPY migrations ./migrations
 RUN cargo build --release --locked --bin graspmap
 
 FROM debian:bookworm-slim
-RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin graspmap
+RUN useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin graspmap \
+    && mkdir -p /var/lib/graspmap && chown 10001 /var/lib/graspmap
 COPY --from=build /src/target/release/graspmap /usr/local/bin/graspmap
 COPY examples /usr/share/graspmap/examples
 USER 10001
+WORKDIR /var/lib/graspmap
+VOLUME ["/var/lib/graspmap"]
 ENV GRASPMAP_ADDR=0.0.0.0:8080 \
+    GRASPMAP_DB=/var/lib/graspmap/graspmap.db \
     GRASPMAP_LOG_FORMAT=json \
     RUST_LOG=info
 EXPOSE 8080

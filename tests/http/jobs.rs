@@ -50,7 +50,7 @@ async fn submitted(app: &TestApp, body: &Value) -> String {
     id
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_pairs_job_answers_the_synchronous_bytes_with_monotone_progress() {
     let app = TestApp::with_jobs(small_chunks(), true).await;
     let id = submitted(&app, &job("pairs", paper())).await;
@@ -73,7 +73,7 @@ async fn a_pairs_job_answers_the_synchronous_bytes_with_monotone_progress() {
     assert_eq!(raw_result(&twin.body), raw_result(&reply.body));
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_evaluate_job_answers_the_synchronous_bytes() {
     let app = TestApp::with_jobs(JobSettings::default(), true).await;
     let mut body = job("evaluate", paper());
@@ -104,7 +104,7 @@ fn three_arms() -> Value {
     s
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_three_arm_cooperate_job_equals_brute_force() {
     let app = TestApp::with_jobs(small_chunks(), true).await;
     let mut body = job("cooperate", three_arms());
@@ -196,7 +196,7 @@ async fn events(app: &TestApp, id: &str) -> Vec<(String, Value)> {
         .collect()
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn events_stream_progress_and_end_also_for_a_finished_job() {
     let app = TestApp::with_jobs(small_chunks(), true).await;
     let id = submitted(&app, &job("pairs", paper())).await;
@@ -227,7 +227,7 @@ async fn delete(app: &TestApp, path: &str) -> crate::support::Reply {
     .await
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_queued_job_is_cancelled_and_never_runs() {
     let app = TestApp::with_jobs(JobSettings::default(), false).await;
     let id = submitted(&app, &job("pairs", paper())).await;
@@ -254,7 +254,7 @@ fn large_three_arms() -> Value {
     s
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_running_sweep_is_cancelled_between_chunks() {
     let settings = JobSettings {
         chunk_configurations: 1 << 16,
@@ -291,7 +291,7 @@ async fn a_running_sweep_is_cancelled_between_chunks() {
     );
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_idempotency_key_returns_the_same_job_and_refuses_another_body() {
     let app = TestApp::with_jobs(JobSettings::default(), false).await;
     let body = job("pairs", paper());
@@ -310,7 +310,7 @@ async fn an_idempotency_key_returns_the_same_job_and_refuses_another_body() {
     assert_eq!(list["total"], 1);
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_full_queue_answers_503_with_retry_after_and_readyz_says_saturated() {
     let settings = JobSettings {
         max_active: 1,
@@ -331,7 +331,7 @@ async fn a_full_queue_answers_503_with_retry_after_and_readyz_says_saturated() {
         .contains("Saturated"));
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn jobs_are_listed_by_status_and_paged() {
     let app = TestApp::with_jobs(JobSettings::default(), false).await;
     let mut ids = HashSet::new();
@@ -352,7 +352,7 @@ async fn jobs_are_listed_by_status_and_paged() {
     bad.problem();
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_large_ranking_is_paged() {
     let app = TestApp::with_jobs(small_chunks(), true).await;
     let mut body = job("pairs", paper());
@@ -377,7 +377,7 @@ async fn a_large_ranking_is_paged() {
     );
 }
 
-#[tokio::test]
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_job_is_checked_against_the_job_limits_and_its_own_fields() {
     let settings = JobSettings {
         max_configurations: 100,

@@ -106,10 +106,13 @@ impl TestApp {
         }
     }
 
-    /// Default HTTP settings, two CPU threads, a private in-memory job store
+    /// Default HTTP settings, two CPU threads, a scratch job store file
     /// with `jobs` settings; the workers started when `run` is set.
     pub async fn with_jobs(jobs: JobSettings, run: bool) -> Self {
-        let store = SqliteStore::memory().await.expect("an in-memory store");
+        let db = std::env::temp_dir().join(format!("graspmap-test-{}.db", uuid_like()));
+        let store = SqliteStore::open(&db.to_string_lossy())
+            .await
+            .expect("a scratch job store");
         let jobs = Arc::new(Jobs::new(Arc::new(store), jobs));
         let settings = HttpSettings::default();
         let limits = settings.limits.scenario;

@@ -448,8 +448,13 @@ pub async fn events(
                         }
                         match jobs.store().job(uuid).await {
                             Ok(Some(j)) => j,
-                            // Removed, or the store is gone: the stream ends.
-                            Ok(None) | Err(_) => return None,
+                            // Removed after its retention: the stream ends.
+                            Ok(None) => return None,
+                            // The store is busy or away: look again later.
+                            Err(error) => {
+                                tracing::warn!(%error, "event stream: the job store");
+                                continue;
+                            }
                         }
                     }
                 };

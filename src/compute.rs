@@ -119,6 +119,18 @@ impl Pool {
         keep: usize,
         stop: &AtomicBool,
     ) -> Result<Partial, Error> {
+        self.sweep_range_into(sweep, range, &Partial::new(keep), stop)
+    }
+
+    /// As [`Pool::sweep_range`], each engine chunk filling a copy of `empty`
+    /// (which says what to keep: the top rows, and the Pareto front when asked).
+    pub fn sweep_range_into(
+        &self,
+        sweep: &Sweep,
+        range: std::ops::Range<u64>,
+        empty: &Partial,
+        stop: &AtomicBool,
+    ) -> Result<Partial, Error> {
         let len = Self::chunk_len(sweep);
         let ranges: Vec<_> = (range.start..range.end)
             .step_by(usize::try_from(len).unwrap_or(usize::MAX))
@@ -131,9 +143,9 @@ impl Pool {
                     if stop.load(Ordering::Relaxed) {
                         return Err(Error::Cancelled);
                     }
-                    Ok(sweep.chunk(r, keep))
+                    Ok(sweep.fill(r, empty.empty_like()))
                 })
-                .try_reduce(|| Partial::new(keep), |a, b| Ok(a.merge(b)))
+                .try_reduce(|| empty.empty_like(), |a, b| Ok(a.merge(b)))
         })
     }
 }

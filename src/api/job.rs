@@ -47,6 +47,10 @@ pub struct JobRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 1)]
     pub top: Option<u64>,
+    /// `true` adds `pareto` to the answer: the feasible configurations that no
+    /// other beats on all of `c`, `d`, `r`. Absent: false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<bool>,
 }
 
 /// A valid job request.
@@ -58,6 +62,8 @@ pub struct JobWork {
     pub arms: Vec<usize>,
     /// Ranking rows to keep (unused by `evaluate`).
     pub top: usize,
+    /// Whether the answer holds the Pareto front.
+    pub pareto: bool,
 }
 
 impl JobRequest {
@@ -121,6 +127,7 @@ impl JobRequest {
                 scenario,
                 arms,
                 top,
+                pareto: self.pareto.unwrap_or(false),
             }),
             (scenario, arms, top) => {
                 let mut all = scenario.err().unwrap_or_default();

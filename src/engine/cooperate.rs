@@ -169,7 +169,23 @@ impl Partial {
         if self.keep > 0 && self.rows.len() > self.keep {
             self.prune();
         }
+        self.pareto = self.pareto.map(pareto_front);
         self
+    }
+
+    /// The rows kept for the Pareto front (a superset of the front of the
+    /// rows pushed), when it was asked for.
+    pub fn pareto_rows(&self) -> Option<&[Row]> {
+        self.pareto.as_deref()
+    }
+
+    /// The same result keeping `rows` for the Pareto front (for a store
+    /// that persists chunk results; `None`: no front asked for).
+    pub fn with_pareto_rows(self, rows: Option<Vec<Row>>) -> Self {
+        Self {
+            pareto: rows,
+            ..self
+        }
     }
 
     /// Offers a feasible row.

@@ -17,7 +17,36 @@ struct Stored {
     /// `f64::to_bits` of the floor.
     floor: u64,
     /// `[mag, c, d, r]` as bits, then the assignment and the branch combination.
-    rows: Vec<(u64, u64, u64, u64, u64, u32)>,
+    rows: Vec<StoredRow>,
+    /// The rows kept for the Pareto front, when the job asked for it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pareto: Option<Vec<StoredRow>>,
+}
+
+type StoredRow = (u64, u64, u64, u64, u64, u32);
+
+fn store_row(r: &Row) -> StoredRow {
+    (
+        r.scores.mag.to_bits(),
+        r.scores.c.to_bits(),
+        r.scores.d.to_bits(),
+        r.scores.r.to_bits(),
+        r.assignment,
+        r.combo,
+    )
+}
+
+fn load_row((mag, c, d, r, assignment, combo): StoredRow) -> Row {
+    Row {
+        scores: Scores {
+            mag: f64::from_bits(mag),
+            c: f64::from_bits(c),
+            d: f64::from_bits(d),
+            r: f64::from_bits(r),
+        },
+        assignment,
+        combo,
+    }
 }
 
 /// The JSON text of `partial`, compacted to the rows that can still rank.
@@ -28,20 +57,10 @@ pub fn encode(partial: Partial) -> Result<String, serde_json::Error> {
         feasible: partial.feasible,
         keep: partial.keep() as u64,
         floor: partial.floor().to_bits(),
-        rows: partial
-            .rows()
-            .iter()
-            .map(|r| {
-                (
-                    r.scores.mag.to_bits(),
-                    r.scores.c.to_bits(),
-                    r.scores.d.to_bits(),
-                    r.scores.r.to_bits(),
-                    r.assignment,
-                    r.combo,
-                )
-            })
-            .collect(),
+        rows: partial.rows().iter().map(store_row).collect(),
+        pareto: partial
+            .pareto_rows()
+            .map(|p| p.iter().map(store_row).collect()),
     };
     serde_json::to_string(&stored)
 }
@@ -49,27 +68,16 @@ pub fn encode(partial: Partial) -> Result<String, serde_json::Error> {
 /// The [`Partial`] that [`encode`] wrote.
 pub fn decode(text: &str) -> Result<Partial, serde_json::Error> {
     let stored: Stored = serde_json::from_str(text)?;
-    let rows = stored
-        .rows
-        .into_iter()
-        .map(|(mag, c, d, r, assignment, combo)| Row {
-            scores: Scores {
-                mag: f64::from_bits(mag),
-                c: f64::from_bits(c),
-                d: f64::from_bits(d),
-                r: f64::from_bits(r),
-            },
-            assignment,
-            combo,
-        })
-        .collect();
+    let rows = stored.rows.into_iter().map(load_row).collect();
+    let pareto = stored.pareto.map(|p| p.into_iter().map(load_row).collect());
     Ok(Partial::from_parts(
         stored.evaluated,
         stored.feasible,
         usize::try_from(stored.keep).unwrap_or(usize::MAX),
         f64::from_bits(stored.floor),
         rows,
-    ))
+    )
+    .with_pareto_rows(pareto))
 }
 
 #[cfg(test)]

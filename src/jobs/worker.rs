@@ -229,7 +229,12 @@ impl Worker {
     fn run_evaluate(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
         while let Some(lease) = self.claim(job.id)? {
             let answer = catch_unwind(AssertUnwindSafe(|| {
-                serde_json::to_string(&work::evaluate(&self.pool, &work.scenario, work.arms[0]))
+                let extras = work::Extras {
+                    pareto: work.pareto,
+                    series: vec![],
+                };
+                let answer = work::evaluate_with(&self.pool, &work.scenario, work.arms[0], &extras);
+                serde_json::to_string(&answer)
             }));
             match answer {
                 Ok(Ok(text)) => {
@@ -278,6 +283,11 @@ impl Worker {
                 return Ok(self.finish(job.id, Outcome::Failed(panic_message(&*panic)))?);
             }
         };
+        let empty = if work.pareto {
+            Partial::with_pareto(work.top)
+        } else {
+            Partial::new(work.top)
+        };
         while let Some(lease) = self.claim(job.id)? {
             let stop = Arc::new(AtomicBool::new(false));
             let watcher = self.handle.spawn(watch(
@@ -287,7 +297,7 @@ impl Worker {
             ));
             let part = catch_unwind(AssertUnwindSafe(|| {
                 self.pool
-                    .sweep_range(&sweep, lease.range.clone(), work.top, &stop)
+                    .sweep_range_into(&sweep, lease.range.clone(), &empty, &stop)
             }));
             watcher.abort();
             match part {
@@ -348,15 +358,23 @@ impl Worker {
     /// Merges the chunks' results into the answer and ends the job.
     fn finalise(&self, job: &JobRecord, work: &JobWork, sweep: &Sweep) -> Result<(), Stop> {
         let texts = self.handle.block_on(self.jobs.store().results(job.id))?;
-        let mut merged = Partial::new(work.top);
+        let mut merged = if work.pareto {
+            Partial::with_pareto(work.top)
+        } else {
+            Partial::new(work.top)
+        };
         for text in &texts {
             let part = codec::decode(text)
                 .map_err(|e| StoreError::Corrupt(format!("a chunk result: {e}")))?;
             merged = merged.merge(part);
         }
         let (evaluated, feasible) = (merged.evaluated, merged.feasible);
-        let rows = merged.into_ranking();
+        let (rows, front) = merged.into_ranking_and_front();
         let answer = RankingResponse::new(sweep, &work.arms, evaluated, feasible, &rows);
+        let answer = match front {
+            Some(front) => answer.with_pareto(sweep, &front),
+            None => answer,
+        };
         let outcome = match serde_json::to_string(&answer) {
             Ok(text) => Outcome::Succeeded(text),
             Err(error) => Outcome::Failed(format!("cannot serialise the answer: {error}")),

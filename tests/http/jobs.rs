@@ -89,6 +89,31 @@ async fn an_evaluate_job_answers_the_synchronous_bytes() {
     assert_eq!(raw_result(&reply.body).as_bytes(), &sync.body[..]);
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn jobs_with_pareto_answer_the_synchronous_front_across_many_chunks() {
+    // 960 configurations in chunks of 64: every chunk's front is stored and
+    // merged, and the answer is the synchronous one, front included.
+    let app = TestApp::with_jobs(small_chunks(), true).await;
+    for kind in ["pairs", "evaluate"] {
+        let mut body = job(kind, paper());
+        body["pareto"] = true.into();
+        let id = submitted(&app, &body).await;
+        let last = app.until_ended(&id).await.pop().expect("a view");
+        assert_eq!(last["status"], "succeeded", "{last}");
+        let mut sync = paper();
+        sync["pareto"] = true.into();
+        let sync = if kind == "pairs" {
+            app.pairs(&sync).await
+        } else {
+            app.evaluate(&sync).await
+        };
+        let reply = app.get(&format!("/v1/jobs/{id}")).await;
+        assert_eq!(raw_result(&reply.body).as_bytes(), &sync.body[..], "{kind}");
+        let answer: Value = serde_json::from_slice(&sync.body).expect("json");
+        assert!(answer["pareto"].as_array().is_some_and(|f| !f.is_empty()));
+    }
+}
+
 /// The paper's scenario with six candidates, 21 samples and a third arm of
 /// the same build below the object.
 fn three_arms() -> Value {

@@ -8,7 +8,6 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use crate::engine::cooperate::{Partial, Sweep};
-use crate::engine::evaluate::{evaluation, Evaluation};
 use crate::engine::mag::{ConfigSet, Plan};
 use crate::engine::model::Scenario;
 use crate::engine::Error;
@@ -40,7 +39,7 @@ impl Pool {
     }
 
     /// Runs `job` on one of the pool's threads and returns at once. The job's
-    /// own parallel work (`prepare`, `sweep`) then stays on this pool. A
+    /// own parallel work (`prepare`, `sweep_into`) then stays on this pool. A
     /// panic in `job` aborts the process (rayon's rule): catch it inside.
     pub fn spawn(&self, job: impl FnOnce() + Send + 'static) {
         self.pool.spawn(job);
@@ -58,31 +57,15 @@ impl Pool {
         ConfigSet::from_tracks(plan, tracks)
     }
 
-    /// The one-arm evaluation (SPEC §3) of scenario arm `arm`.
-    pub fn evaluate(&self, scenario: &Scenario, arm: usize) -> Evaluation {
-        evaluation(&self.prepare(scenario, &[arm]))
-    }
-
     /// The number of assignments per chunk for `sweep`.
     pub fn chunk_len(sweep: &Sweep) -> u64 {
         (CHUNK_CONFIGS / u64::from(sweep.combos().max(1))).max(1)
     }
 
-    /// The whole sweep, chunks in parallel, keeping the best `keep` rows.
-    /// Polls `stop` before each chunk and calls `progress` with the
-    /// configurations done so far (from any pool thread).
-    pub fn sweep(
-        &self,
-        sweep: &Sweep,
-        keep: usize,
-        stop: &AtomicBool,
-        progress: &(dyn Fn(u64) + Sync),
-    ) -> Result<Partial, Error> {
-        self.sweep_into(sweep, &Partial::new(keep), stop, progress)
-    }
-
-    /// As [`Pool::sweep`], each chunk filling a copy of `empty` (which says
-    /// what to keep: the top rows, and the Pareto front when asked for).
+    /// The whole sweep, chunks in parallel, each chunk filling a copy of
+    /// `empty` (which says what to keep: the top rows, and the Pareto front
+    /// when asked for). Polls `stop` before each chunk and calls `progress`
+    /// with the configurations done so far (from any pool thread).
     pub fn sweep_into(
         &self,
         sweep: &Sweep,
@@ -110,20 +93,9 @@ impl Pool {
     }
 
     /// The assignments in `range` of `sweep` (a job's chunk), in engine
-    /// chunks in parallel, keeping the best `keep` rows; polls `stop` before
-    /// each engine chunk, so a cancelled job leaves within milliseconds.
-    pub fn sweep_range(
-        &self,
-        sweep: &Sweep,
-        range: std::ops::Range<u64>,
-        keep: usize,
-        stop: &AtomicBool,
-    ) -> Result<Partial, Error> {
-        self.sweep_range_into(sweep, range, &Partial::new(keep), stop)
-    }
-
-    /// As [`Pool::sweep_range`], each engine chunk filling a copy of `empty`
-    /// (which says what to keep: the top rows, and the Pareto front when asked).
+    /// chunks in parallel, each filling a copy of `empty`; polls `stop`
+    /// before each engine chunk, so a cancelled job leaves within
+    /// milliseconds.
     pub fn sweep_range_into(
         &self,
         sweep: &Sweep,

@@ -10,7 +10,6 @@
 //! same code serves one thread, many threads and many machines.
 
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::mag::{ConfigSet, Scores};
 use super::model::Branch;
@@ -406,26 +405,6 @@ impl<'s> Sweep<'s> {
         let len = len.max(1);
         (0..self.assignments.div_ceil(len))
             .map(move |i| i * len..((i + 1) * len).min(self.assignments))
-    }
-
-    /// The whole sweep on this thread, polling `stop` between chunks and
-    /// reporting the configurations done after each.
-    pub fn run(
-        &self,
-        keep: usize,
-        chunk_len: u64,
-        stop: &AtomicBool,
-        progress: &mut dyn FnMut(u64),
-    ) -> Result<Partial, Error> {
-        let mut total = Partial::new(keep);
-        for range in self.chunks(chunk_len) {
-            if stop.load(Ordering::Relaxed) {
-                return Err(Error::Cancelled);
-            }
-            total = total.merge(self.chunk(range, keep));
-            progress(total.evaluated);
-        }
-        Ok(total)
     }
 
     /// Every infeasible arm configuration once, by slot, candidate, branch.

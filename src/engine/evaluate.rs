@@ -4,7 +4,7 @@
 
 use super::cooperate::{Partial, Row, RANK_TIE};
 use super::mag::{ConfigSet, Scores};
-use super::model::{Branch, Scenario};
+use super::model::Branch;
 use super::track::Infeasible;
 
 /// One candidate's result.
@@ -49,11 +49,6 @@ pub struct Evaluation {
     /// The feasible configurations no other dominates on `(c, d, r)`,
     /// ordered as a ranking (`mag` descending).
     pub pareto: Vec<Best>,
-}
-
-/// Evaluates arm `arm` (scenario index) alone, on this thread.
-pub fn evaluate(scenario: &Scenario, arm: usize) -> Evaluation {
-    evaluation(&ConfigSet::new(scenario, &[arm]))
 }
 
 /// `a` beats `b` by more than the tie tolerance.

@@ -47,14 +47,33 @@ impl Pool {
 
     /// Follows every arm configuration of the set in parallel and normalises.
     pub fn prepare<'s>(&self, scenario: &'s Scenario, arms: &[usize]) -> ConfigSet<'s> {
+        let never = AtomicBool::new(false);
+        self.prepare_until(scenario, arms, &never)
+            .expect("a stop flag that is never raised does not stop")
+    }
+
+    /// As [`Pool::prepare`], polling `stop` before each arm configuration:
+    /// a caller that has gone leaves the pool within one configuration's
+    /// pass over the samples.
+    pub fn prepare_until<'s>(
+        &self,
+        scenario: &'s Scenario,
+        arms: &[usize],
+        stop: &AtomicBool,
+    ) -> Result<ConfigSet<'s>, Error> {
         let plan = Plan::new(scenario, arms);
         let tracks = self.pool.install(|| {
             (0..plan.len())
                 .into_par_iter()
-                .map(|i| plan.follow(i))
-                .collect()
-        });
-        ConfigSet::from_tracks(plan, tracks)
+                .map(|i| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Err(Error::Cancelled);
+                    }
+                    Ok(plan.follow(i))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })?;
+        Ok(ConfigSet::from_tracks(plan, tracks))
     }
 
     /// The number of assignments per chunk for `sweep`.

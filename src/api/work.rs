@@ -31,7 +31,21 @@ pub fn evaluate_with(
     arm: usize,
     extras: &Extras,
 ) -> EvaluateResponse {
-    let set = pool.prepare(scenario, &[arm]);
+    let never = AtomicBool::new(false);
+    evaluate_until(pool, scenario, arm, extras, &never)
+        .expect("a stop flag that is never raised does not stop")
+}
+
+/// As [`evaluate_with`], polling `stop` while the arm configurations are
+/// followed (nearly all of the work): [`Error::Cancelled`] once it is raised.
+pub fn evaluate_until(
+    pool: &Pool,
+    scenario: &Scenario,
+    arm: usize,
+    extras: &Extras,
+    stop: &AtomicBool,
+) -> Result<EvaluateResponse, Error> {
+    let set = pool.prepare_until(scenario, &[arm], stop)?;
     let ev = evaluation(&set);
     let mut answer = EvaluateResponse::new(scenario, arm, &ev);
     let cands = scenario.candidates();
@@ -55,7 +69,7 @@ pub fn evaluate_with(
         });
         answer.series = Some(series.collect());
     }
-    answer
+    Ok(answer)
 }
 
 /// The ranking of the cooperation of `arms` (scenario indices), the best
@@ -82,7 +96,7 @@ pub fn rank_with(
     stop: &AtomicBool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<RankingResponse, Error> {
-    let sweep = Sweep::new(pool.prepare(scenario, arms))?;
+    let sweep = Sweep::new(pool.prepare_until(scenario, arms, stop)?)?;
     let empty = if pareto {
         Partial::with_pareto(top)
     } else {

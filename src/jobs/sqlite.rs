@@ -7,9 +7,11 @@
 //! from their last completed chunk (several replicas share work through
 //! PostgreSQL instead).
 
+use std::path::Path;
 use std::str::FromStr;
 use std::time::Duration;
 
+use sqlx::migrate::MigrateError;
 use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow,
     SqliteSynchronous,
@@ -35,8 +37,15 @@ pub struct SqliteStore {
 impl SqliteStore {
     /// Opens (creating it if missing) the database file at `path`, brings
     /// its schema up to date and returns the leases of a previous process
-    /// to the queue. Fails at once on an unwritable or corrupt file.
+    /// to the queue. Fails at once on an unwritable or corrupt file, with
+    /// [`StoreError::Unusable`] saying what is wrong in one line.
     pub async fn open(path: &str) -> Result<Self, StoreError> {
+        Self::open_file(path)
+            .await
+            .map_err(|e| StoreError::Unusable(unusable(Path::new(path), &e)))
+    }
+
+    async fn open_file(path: &str) -> Result<Self, StoreError> {
         let options = SqliteConnectOptions::new()
             .filename(path)
             .create_if_missing(true)
@@ -86,6 +95,75 @@ impl SqliteStore {
     pub fn pool(&self) -> &SqlitePool {
         &self.pool
     }
+}
+
+/// Why the file at `path` cannot hold the job store, in one line: what the
+/// file system says first (SQLite calls each of these "unable to open
+/// database file"), else SQLite's verdict, with its own words after it.
+fn unusable(path: &Path, error: &StoreError) -> String {
+    if path.is_dir() {
+        return "is a directory, not a database file".to_owned();
+    }
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    match std::fs::metadata(dir) {
+        Ok(meta) if !meta.is_dir() => {
+            return format!("cannot be created: {} is not a directory", dir.display());
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return format!(
+                "cannot be created: the directory {} does not exist",
+                dir.display()
+            );
+        }
+        Err(e) => return format!("cannot be created in {}: {e}", dir.display()),
+        Ok(_) => {}
+    }
+    let said = one_line(&error.to_string());
+    let code = match error {
+        StoreError::Database(sqlx::Error::Database(e))
+        | StoreError::Migrate(
+            MigrateError::Execute(sqlx::Error::Database(e))
+            | MigrateError::ExecuteMigration(sqlx::Error::Database(e), _),
+        ) => e.code().and_then(|c| c.parse::<i32>().ok()),
+        _ => None,
+    };
+    // SQLite's primary result codes (the low byte of the extended ones).
+    match code.map(|c| c & 0xff) {
+        Some(8) => format!("is read-only: the service must write to it ({said})"),
+        Some(11) => format!("is damaged ({said})"),
+        Some(26) => {
+            format!("is not a SQLite database: another kind of file, or a damaged header ({said})")
+        }
+        Some(14) => match std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+        {
+            Err(e) if path.exists() => format!("cannot be opened for writing: {e} ({said})"),
+            _ => format!("cannot be opened or created ({said})"),
+        },
+        _ => match error {
+            StoreError::Corrupt(detail) => format!("is damaged: {}", one_line(detail)),
+            _ => said,
+        },
+    }
+}
+
+/// `text` on one line: its first three lines, joined, and how many more.
+fn one_line(text: &str) -> String {
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    let mut shown = lines.iter().take(3).copied().collect::<Vec<_>>().join("; ");
+    if lines.len() > 3 {
+        shown.push_str(&format!("; and {} more lines", lines.len() - 3));
+    }
+    shown
 }
 
 fn to_i64(n: u64) -> i64 {

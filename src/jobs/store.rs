@@ -192,6 +192,9 @@ pub enum StoreError {
     /// A stored value is not what this version writes.
     #[error("the job database holds an unreadable value: {0}")]
     Corrupt(String),
+    /// The database file cannot be used at all (opening it): why, in one line.
+    #[error("{0}")]
+    Unusable(String),
 }
 
 /// A store's answer, boxed so that the trait serves as `dyn Store`.

@@ -140,7 +140,7 @@ fn evaluate_job(
     body: &[u8],
     limits: &ServiceLimits,
     pool: &Pool,
-    _stop: &AtomicBool,
+    stop: &AtomicBool,
 ) -> Result<Answer, Problem> {
     let request: EvaluateRequest = parse(body)?;
     let valid = request
@@ -151,7 +151,8 @@ fn evaluate_job(
         pareto: valid.pareto,
         series: valid.series,
     };
-    let answer = work::evaluate_with(pool, &valid.scenario, valid.arm, &extras);
+    let answer = work::evaluate_until(pool, &valid.scenario, valid.arm, &extras, stop)
+        .map_err(engine_problem)?;
     Ok(Answer {
         body: to_json(&answer)?,
         configurations: cost.configurations,

@@ -70,7 +70,9 @@ fn map_job(
         .map_err(Problem::invalid)?;
     let cost = limits.check(&valid.scenario, valid.arms.len())?;
     let input = if valid.arms.len() == 1 {
-        let answer = work::evaluate(pool, &valid.scenario, valid.arms[0]);
+        let extras = work::Extras::default();
+        let answer = work::evaluate_until(pool, &valid.scenario, valid.arms[0], &extras, stop)
+            .map_err(engine_problem)?;
         MapInput::from_evaluation(&valid.scenario, &answer, valid.term, valid.branch)
     } else {
         if cost.configurations > MAX_MAP_CONFIGURATIONS {

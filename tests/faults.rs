@@ -1,0 +1,608 @@
+//! Faults, through the real binary on loopback: a database file that cannot
+//! be used stops start-up at once with one clear line; SIGTERM during a
+//! sweep stops intake, answers the request in flight and leaves the job to
+//! resume on the next start with the uninterrupted answer; a client that
+//! disconnects frees its pool thread.
+
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::value::RawValue;
+use serde_json::{json, Value};
+
+const BIN: &str = env!("CARGO_BIN_EXE_graspmap");
+const PAPER: &str = include_str!("../examples/paper.json");
+
+/// A scratch directory, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static N: AtomicU64 = AtomicU64::new(0);
+        let n = N.fetch_add(1, Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("graspmap-faults-{name}-{}-{n}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a scratch directory");
+        Self(dir)
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Waits for `child` to exit, at most `limit`; kills it past that.
+fn exit_within(child: &mut Child, limit: Duration) -> ExitStatus {
+    let end = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().expect("waits") {
+            return status;
+        }
+        if Instant::now() > end {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("the process did not exit within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// `graspmap serve` on a loopback port chosen by the system, JSON logs to
+/// a file; killed when dropped if still running.
+struct Server {
+    child: Child,
+    port: u16,
+    log: PathBuf,
+}
+
+impl Server {
+    fn start(db: &Path, log: PathBuf, args: &[&str]) -> Self {
+        let mut child = Command::new(BIN)
+            .args([
+                "serve",
+                "--addr",
+                "127.0.0.1:0",
+                "--log-format",
+                "json",
+                "--db",
+            ])
+            .arg(db)
+            .args(args)
+            .env("RUST_LOG", "info")
+            .stdout(Stdio::null())
+            .stderr(std::fs::File::create(&log).expect("a log file"))
+            .spawn()
+            .expect("the binary starts");
+        let end = Instant::now() + Duration::from_secs(60);
+        loop {
+            let text = std::fs::read_to_string(&log).unwrap_or_default();
+            let addr = text
+                .lines()
+                .filter_map(|l| serde_json::from_str::<Value>(l).ok())
+                .find(|l| l["fields"]["message"] == "graspmap serving")
+                .and_then(|l| l["fields"]["addr"].as_str().map(str::to_owned));
+            if let Some(addr) = addr {
+                let port = addr.rsplit(':').next().and_then(|p| p.parse().ok());
+                return Self {
+                    child,
+                    port: port.expect("a port in the log"),
+                    log,
+                };
+            }
+            if let Some(status) = child.try_wait().expect("waits") {
+                panic!("the server exited with {status} before serving: {text}");
+            }
+            assert!(Instant::now() < end, "the server did not start: {text}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn terminate(&self) {
+        let status = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .expect("kill runs");
+        assert!(status.success(), "SIGTERM was not delivered");
+    }
+
+    fn call(&self, method: &str, path: &str, body: Option<&str>) -> Reply {
+        http(self.port, method, path, body).expect("the server answers")
+    }
+
+    /// A gauge or counter of `/metrics` (without labels).
+    fn metric(&self, name: &str) -> f64 {
+        let reply = self.call("GET", "/metrics", None);
+        assert_eq!(reply.status, 200);
+        let text = String::from_utf8(reply.body).expect("UTF-8 metrics");
+        text.lines()
+            .find_map(|l| l.strip_prefix(name)?.strip_prefix(' ')?.parse().ok())
+            .unwrap_or_else(|| panic!("no {name} in /metrics:\n{text}"))
+    }
+
+    fn job(&self, id: &str) -> (Value, Vec<u8>) {
+        let reply = self.call("GET", &format!("/v1/jobs/{id}"), None);
+        assert_eq!(reply.status, 200, "{}", reply.text());
+        (reply.json(), reply.body)
+    }
+
+    /// Polls the job until `until` holds (bounded).
+    fn job_until(&self, id: &str, until: impl Fn(&Value) -> bool) -> (Value, Vec<u8>) {
+        let end = Instant::now() + Duration::from_secs(240);
+        loop {
+            let (view, body) = self.job(id);
+            if until(&view) {
+                return (view, body);
+            }
+            assert!(Instant::now() < end, "job {id} never got there: {view}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    fn submit(&self, body: &str) -> String {
+        let reply = self.call("POST", "/v1/jobs", Some(body));
+        assert_eq!(reply.status, 202, "{}", reply.text());
+        reply.json()["id"].as_str().expect("an id").to_owned()
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+        if std::thread::panicking() {
+            eprintln!(
+                "server log:\n{}",
+                std::fs::read_to_string(&self.log).unwrap_or_default()
+            );
+        }
+    }
+}
+
+struct Reply {
+    status: u16,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+
+    fn json(&self) -> Value {
+        serde_json::from_slice(&self.body).unwrap_or_else(|e| panic!("{e}: {}", self.text()))
+    }
+}
+
+/// Writes one HTTP/1.1 request (`Connection: close`) on `stream`.
+fn send(
+    stream: &mut TcpStream,
+    method: &str,
+    path: &str,
+    body: Option<&str>,
+) -> std::io::Result<()> {
+    let body = body.unwrap_or("");
+    write!(
+        stream,
+        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\
+         Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+}
+
+/// One request on a new connection; the whole answer (to the close).
+fn http(port: u16, method: &str, path: &str, body: Option<&str>) -> std::io::Result<Reply> {
+    let mut stream = TcpStream::connect(("127.0.0.1", port))?;
+    stream.set_read_timeout(Some(Duration::from_secs(240)))?;
+    send(&mut stream, method, path, body)?;
+    let mut raw = Vec::new();
+    stream.read_to_end(&mut raw)?;
+    let split = raw
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .ok_or_else(|| std::io::Error::other("no end of headers"))?;
+    let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| std::io::Error::other(format!("no status in {head:?}")))?;
+    let mut body = raw[split + 4..].to_vec();
+    if head.contains("transfer-encoding: chunked") {
+        body = dechunk(&body);
+    }
+    Ok(Reply { status, body })
+}
+
+fn dechunk(mut raw: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    while let Some(eol) = raw.windows(2).position(|w| w == b"\r\n") {
+        let size = std::str::from_utf8(&raw[..eol])
+            .ok()
+            .and_then(|s| usize::from_str_radix(s.trim(), 16).ok())
+            .expect("a chunk size");
+        if size == 0 {
+            break;
+        }
+        out.extend_from_slice(&raw[eol + 2..eol + 2 + size]);
+        raw = &raw[eol + 4 + size..];
+    }
+    out
+}
+
+/// The raw text of a job view's `result`: the stored bytes.
+fn raw_result(body: &[u8]) -> String {
+    #[derive(serde::Deserialize)]
+    struct View<'a> {
+        #[serde(borrow)]
+        result: &'a RawValue,
+    }
+    let view: View = serde_json::from_slice(body).expect("a job with a result");
+    view.result.get().to_owned()
+}
+
+/// The paper's scenario with candidates on a grid of `spacing` metres.
+fn gridded(spacing: f64) -> Value {
+    let mut scenario: Value = serde_json::from_str(PAPER).expect("JSON");
+    scenario["candidates"] = json!({ "grid": { "spacing": spacing } });
+    scenario
+}
+
+// --- start-up on a database file that cannot be used ---
+
+/// Starts `serve` on `db`; it must exit non-zero within a bound, before
+/// serving, with one stderr line naming the file and containing `problem`.
+fn refuses(db: &Path, problem: &str) {
+    let scratch = Scratch::new("refuses");
+    let log = scratch.path("stderr");
+    let started = Instant::now();
+    let mut child = Command::new(BIN)
+        .args(["serve", "--addr", "127.0.0.1:0", "--db"])
+        .arg(db)
+        .env_remove("RUST_LOG")
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).expect("a log file"))
+        .spawn()
+        .expect("the binary starts");
+    let status = exit_within(&mut child, Duration::from_secs(20));
+    let stderr = std::fs::read_to_string(&log).expect("stderr");
+    let at = format!("{db:?} ({:.1} s)", started.elapsed().as_secs_f64());
+    assert_eq!(status.code(), Some(1), "{at}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{at}: not one line: {stderr}");
+    let line = lines[0];
+    assert!(line.starts_with("graspmap: cannot start: "), "{at}: {line}");
+    assert!(
+        line.contains(&format!("{:?}", db.to_string_lossy())),
+        "{at}: the file is not named: {line}"
+    );
+    assert!(
+        line.contains(problem),
+        "{at}: expected {problem:?} in {line}"
+    );
+    assert!(!line.contains("serving"), "{at}: {line}");
+}
+
+/// Runs `statement` on the SQLite file `db` with a connection of its own
+/// (not the service's start-up, which would return leases) and answers
+/// the first column of the first row as an integer (0 when there is none).
+fn sql(db: &Path, statement: &str) -> i64 {
+    use sqlx::sqlite::SqliteConnectOptions;
+    use sqlx::{ConnectOptions, Connection};
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("a runtime");
+    runtime.block_on(async {
+        let mut conn = SqliteConnectOptions::new()
+            .filename(db)
+            .connect()
+            .await
+            .expect("opens the database");
+        let n: Option<i64> = sqlx::query_scalar(sqlx::AssertSqlSafe(statement.to_owned()))
+            .fetch_optional(&mut conn)
+            .await
+            .unwrap_or_else(|e| panic!("{statement}: {e}"));
+        conn.close().await.expect("closes");
+        n.unwrap_or(0)
+    })
+}
+
+/// A valid job database of many pages (the service's own schema and rows),
+/// whole in its main file.
+fn a_real_database(path: &Path) {
+    let mut server = Server::start(path, path.with_extension("log"), &[]);
+    for _ in 0..40 {
+        server.submit(&json!({ "kind": "evaluate", "scenario": gridded(0.05) }).to_string());
+    }
+    server.terminate();
+    let status = exit_within(&mut server.child, Duration::from_secs(60));
+    assert!(status.success(), "{status}");
+    sql(path, "PRAGMA wal_checkpoint(TRUNCATE)");
+}
+
+#[test]
+fn a_database_that_cannot_be_used_stops_start_up_with_one_clear_line() {
+    let scratch = Scratch::new("startup");
+    // Random bytes (a fixed xorshift stream) where a database should be.
+    let random = scratch.path("random.db");
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let bytes: Vec<u8> = (0..16_384)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x.to_le_bytes()[0]
+        })
+        .collect();
+    std::fs::write(&random, &bytes).expect("writes");
+    refuses(&random, "is not a SQLite database");
+    // The magic string and then nothing: a header cut short.
+    let header = scratch.path("header.db");
+    std::fs::write(&header, b"SQLite format 3\0\x10\x00").expect("writes");
+    refuses(&header, "is not a SQLite database");
+    // A real database cut in half, and one with pages overwritten.
+    let real = scratch.path("real.db");
+    a_real_database(&real);
+    for side in ["real.db-wal", "real.db-shm"] {
+        let _ = std::fs::remove_file(scratch.path(side));
+    }
+    let original = std::fs::read(&real).expect("reads");
+    assert!(
+        original.len() > 16 * 4096,
+        "a database of many pages: {}",
+        original.len()
+    );
+    let cut = scratch.path("cut.db");
+    std::fs::write(&cut, &original[..original.len() / 2]).expect("writes");
+    refuses(&cut, "is damaged");
+    let mut damaged = original.clone();
+    damaged[4096 * 2..4096 * 6].copy_from_slice(&bytes[..4096 * 4]);
+    let overwritten = scratch.path("overwritten.db");
+    std::fs::write(&overwritten, &damaged).expect("writes");
+    refuses(&overwritten, "is damaged");
+    // Paths that cannot hold a file, even for root.
+    let file = scratch.path("file");
+    std::fs::write(&file, b"").expect("writes");
+    refuses(&file.join("jobs.db"), "is not a directory");
+    refuses(&file.join("sub").join("jobs.db"), "Not a directory");
+    refuses(&scratch.path("missing").join("jobs.db"), "does not exist");
+    refuses(&scratch.0, "is a directory");
+    refuses(
+        Path::new("/proc/graspmap-jobs.db"),
+        "cannot be opened or created",
+    );
+    // A valid database that cannot be written: immutable (chattr +i stops
+    // root too); where the file system has no such flag and we are not
+    // root, its mode bits.
+    let locked = scratch.path("locked.db");
+    std::fs::copy(&real, &locked).expect("copies");
+    let immutable = Command::new("chattr")
+        .arg("+i")
+        .arg(&locked)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !immutable {
+        let root = Command::new("id")
+            .arg("-u")
+            .output()
+            .map(|o| o.stdout == b"0\n");
+        assert_eq!(
+            root.ok(),
+            Some(false),
+            "chattr +i is not available here and root ignores mode bits: no read-only file to test"
+        );
+        let mut mode = std::fs::metadata(&locked).expect("meta").permissions();
+        mode.set_readonly(true);
+        std::fs::set_permissions(&locked, mode).expect("chmod");
+    }
+    refuses(&locked, "is read-only");
+    if immutable {
+        let _ = Command::new("chattr").arg("-i").arg(&locked).status();
+    }
+    // The good file still opens: the refusals were about the files.
+    let reopened = Server::start(&real, scratch.path("reopened.log"), &[]);
+    assert_eq!(reopened.call("GET", "/healthz", None).status, 200);
+}
+
+// --- SIGTERM during a sweep ---
+
+#[test]
+fn sigterm_during_a_sweep_answers_the_request_in_flight_and_the_job_resumes_exactly() {
+    let scratch = Scratch::new("sigterm");
+    let db = scratch.path("jobs.db");
+    // A pairs job of about 70 million configurations in chunks of 2 million.
+    let job = json!({ "kind": "pairs", "scenario": gridded(0.007), "top": 20 }).to_string();
+    let args = [
+        "--threads",
+        "2",
+        "--job-workers",
+        "1",
+        "--job-chunk",
+        "2000000",
+    ];
+    let mut first = Server::start(&db, scratch.path("first.log"), &args);
+    let id = first.submit(&job);
+    first.job_until(&id, |v| v["progress"]["done"].as_u64() > Some(0));
+    // A synchronous ranking of about 18 million configurations, in flight.
+    let mut sync = gridded(0.01);
+    sync["top"] = json!(5);
+    let sync_file = scratch.path("sync.json");
+    std::fs::write(&sync_file, sync.to_string()).expect("writes");
+    let port = first.port;
+    let in_flight = std::thread::spawn(move || {
+        http(port, "POST", "/v1/pairs", Some(&sync.to_string())).expect("an answer")
+    });
+    let end = Instant::now() + Duration::from_secs(60);
+    while first.metric("graspmap_pool_running") < 1.0 {
+        assert!(
+            !in_flight.is_finished(),
+            "the request ended before it was seen running"
+        );
+        assert!(Instant::now() < end, "the request never ran");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    first.terminate();
+    // Intake stops while the request is still being answered.
+    let end = Instant::now() + Duration::from_secs(20);
+    while TcpStream::connect(("127.0.0.1", port)).is_ok() {
+        assert!(
+            Instant::now() < end,
+            "still accepting connections after SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(
+        !in_flight.is_finished(),
+        "the request in flight ended before intake stopped"
+    );
+    let answer = in_flight.join().expect("the client thread");
+    assert_eq!(answer.status, 200, "{}", answer.text());
+    let status = exit_within(&mut first.child, Duration::from_secs(60));
+    assert_eq!(status.code(), Some(0), "{status}");
+    // The job is left unfinished, its lease returned.
+    let quoted = format!("'{id}'");
+    let chunks = sql(
+        &db,
+        &format!("SELECT chunk_count FROM jobs WHERE id = {quoted}"),
+    );
+    let done_before = sql(
+        &db,
+        &format!("SELECT COUNT(*) FROM chunks WHERE job_id = {quoted} AND status = 'done'"),
+    );
+    let status_of = sql(
+        &db,
+        &format!("SELECT status IN ('queued', 'running') FROM jobs WHERE id = {quoted}"),
+    );
+    let leased = sql(
+        &db,
+        &format!("SELECT COUNT(*) FROM chunks WHERE job_id = {quoted} AND status = 'leased'"),
+    );
+    assert!(chunks > 10, "{chunks} chunks");
+    assert!(
+        done_before > 0 && done_before < chunks,
+        "{done_before} of {chunks} chunks done at SIGTERM; make the job larger"
+    );
+    assert_eq!(
+        (status_of, leased),
+        (1, 0),
+        "the job is left to resume, with no lease held"
+    );
+    let counted = sql(
+        &db,
+        &format!("SELECT SUM(attempts) FROM chunks WHERE job_id = {quoted}"),
+    );
+    assert_eq!(
+        counted, done_before,
+        "only completed chunks count an attempt"
+    );
+    // The next start resumes it from its completed chunks.
+    let mut second = Server::start(&db, scratch.path("second.log"), &args);
+    let (view, resumed) =
+        second.job_until(&id, |v| v["status"] != "queued" && v["status"] != "running");
+    assert_eq!(view["status"], "succeeded", "{view}");
+    let computed_again = second.metric("graspmap_job_chunks_completed_total");
+    assert_eq!(
+        computed_again as i64,
+        chunks - done_before,
+        "chunks computed after the restart"
+    );
+    assert_eq!(second.metric("graspmap_job_chunks_stale_total"), 0.0);
+    let total = view["progress"]["total"].as_i64().expect("a total");
+    let evaluated = sql(
+        &db,
+        &format!("SELECT SUM(evaluated) FROM chunks WHERE job_id = {quoted} AND status = 'done'"),
+    );
+    assert_eq!(evaluated, total, "every configuration scored exactly once");
+    // The same job in one go answers the same bytes.
+    let again = second.submit(&job);
+    let (_, clean) = second.job_until(&again, |v| v["status"] == "succeeded");
+    assert_eq!(
+        raw_result(&resumed),
+        raw_result(&clean),
+        "the resumed job's answer differs"
+    );
+    second.terminate();
+    assert_eq!(
+        exit_within(&mut second.child, Duration::from_secs(60)).code(),
+        Some(0)
+    );
+    // The answer in flight was the full ranking (the command line's).
+    let cli = Command::new(BIN)
+        .args(["pairs", "--threads", "2"])
+        .arg(&sync_file)
+        .output()
+        .expect("the command line runs");
+    assert!(cli.status.success());
+    let expected: Value = serde_json::from_slice(&cli.stdout).expect("JSON");
+    assert_eq!(
+        answer.json(),
+        expected,
+        "the answer in flight is not the full ranking"
+    );
+}
+
+// --- a client that disconnects ---
+
+#[test]
+fn a_client_that_disconnects_frees_its_pool_thread() {
+    let scratch = Scratch::new("disconnect");
+    let server = Server::start(
+        &scratch.path("jobs.db"),
+        scratch.path("server.log"),
+        &[
+            "--threads",
+            "1",
+            "--max-sync-samples",
+            "1000000000",
+            "--max-sync-configurations",
+            "10000000000",
+            "--request-timeout",
+            "600",
+        ],
+    );
+    // Each alone would keep the only pool thread for many seconds (an
+    // evaluation of 40 million arm-configuration samples; a ranking of
+    // about 290 million configurations).
+    let mut evaluate = gridded(0.01);
+    evaluate["trajectory"]["samples"] = json!(10_001);
+    let mut pairs = gridded(0.005);
+    pairs["top"] = json!(5);
+    for (path, body) in [("/v1/evaluate", evaluate), ("/v1/pairs", pairs)] {
+        let mut stream = TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
+        send(&mut stream, "POST", path, Some(&body.to_string())).expect("sends");
+        let end = Instant::now() + Duration::from_secs(60);
+        while server.metric("graspmap_pool_running") < 1.0 {
+            assert!(Instant::now() < end, "{path}: the request never ran");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let gone = Instant::now();
+        drop(stream);
+        let end = gone + Duration::from_secs(10);
+        while server.metric("graspmap_pool_running") > 0.0 {
+            assert!(
+                Instant::now() < end,
+                "{path}: the pool thread is still busy 10 s after the client left"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        let freed = gone.elapsed();
+        // The one thread answers a small request now.
+        let small = server.call("POST", "/v1/evaluate", Some(PAPER));
+        assert_eq!(small.status, 200, "{}", small.text());
+        eprintln!("{path}: the pool thread was free {freed:?} after the client left");
+    }
+    assert_eq!(server.metric("graspmap_pool_queue_depth"), 0.0);
+}

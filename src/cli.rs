@@ -15,7 +15,8 @@ use std::time::Duration;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde::Serialize;
 
-use crate::api::http::{HttpSettings, ServiceLimits};
+use crate::api::http::auth::{keys_in_file, DEFAULT_OPEN_ROUTES};
+use crate::api::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
 use crate::api::scenario::{
     parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError,
 };
@@ -159,6 +160,19 @@ struct ServeArgs {
     /// Browser origins allowed by CORS, comma-separated (`*`: any; default none).
     #[arg(long, env = "GRASPMAP_CORS_ORIGINS", value_delimiter = ',')]
     cors_origins: Vec<String>,
+    /// API keys, comma-separated: every route but the open ones then needs
+    /// `Authorization: Bearer <key>` (default none: every route is open).
+    #[arg(long, env = "GRASPMAP_API_KEYS", hide_env_values = true)]
+    api_keys: Option<Secret>,
+    /// A file of API keys, one per line (blank lines and `#` comments
+    /// skipped), used with --api-keys if both are given.
+    #[arg(long, env = "GRASPMAP_API_KEYS_FILE")]
+    api_keys_file: Option<PathBuf>,
+    /// Route groups that need no key when keys are configured,
+    /// comma-separated: health, readiness, metrics, docs, web, or none.
+    #[arg(long, env = "GRASPMAP_OPEN_ROUTES", value_delimiter = ',',
+          default_value = DEFAULT_OPEN_ROUTES)]
+    open_routes: Vec<String>,
     /// Seconds a shed client is told to wait (Retry-After).
     #[arg(long, env = "GRASPMAP_RETRY_AFTER", default_value_t = 1)]
     retry_after: u64,
@@ -198,8 +212,60 @@ struct ServeArgs {
     log_format: LogFormat,
 }
 
+/// A secret from the command line or the environment: `Debug` hides it.
+#[derive(Clone)]
+struct Secret(String);
+
+impl std::fmt::Debug for Secret {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Secret(..)")
+    }
+}
+
+impl std::str::FromStr for Secret {
+    type Err = std::convert::Infallible;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(Self(s.to_owned()))
+    }
+}
+
 impl ServeArgs {
-    fn config(&self) -> Config {
+    /// The keys of --api-keys and --api-keys-file, checked; a file that
+    /// cannot be read or holds no key is an error.
+    fn api_keys(&self) -> Result<ApiKeys, Failure> {
+        let mut keys: Vec<(String, String)> = Vec::new();
+        if let Some(Secret(list)) = &self.api_keys {
+            if !list.trim().is_empty() {
+                for (i, key) in list.split(',').enumerate() {
+                    let place = format!("number {} of --api-keys (GRASPMAP_API_KEYS)", i + 1);
+                    keys.push((place, key.trim().to_owned()));
+                }
+            }
+        }
+        if let Some(path) = &self.api_keys_file {
+            let file = path.display();
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                Failure::Other(format!("cannot read the API keys file {file}: {e}"))
+            })?;
+            let found = keys_in_file(&text);
+            if found.is_empty() {
+                return Err(Failure::Other(format!(
+                    "the API keys file {file} holds no key (one per line; blank lines and # comments are skipped)"
+                )));
+            }
+            for (line, key) in found {
+                keys.push((format!("on line {line} of {file}"), key.to_owned()));
+            }
+        }
+        ApiKeys::new(
+            keys.iter()
+                .map(|(place, key)| (place.clone(), key.as_str())),
+        )
+        .map_err(Failure::Other)
+    }
+
+    fn config(&self) -> Result<Config, Failure> {
         let limits = ServiceLimits {
             max_sync_samples: self.max_sync_samples,
             max_sync_configurations: self.max_sync_configurations,
@@ -207,7 +273,7 @@ impl ServeArgs {
             max_body_bytes: self.body_limit,
             ..ServiceLimits::default()
         };
-        Config {
+        Ok(Config {
             addr: self.addr,
             threads: self.threads,
             http: HttpSettings {
@@ -221,6 +287,10 @@ impl ServeArgs {
                     .filter(|o| !o.is_empty())
                     .cloned()
                     .collect(),
+                api_keys: self.api_keys()?,
+                open_routes: OpenRoutes::parse(&self.open_routes).map_err(|e| {
+                    Failure::Other(format!("--open-routes (GRASPMAP_OPEN_ROUTES): {e}"))
+                })?,
             },
             db: self.db.clone(),
             jobs: JobSettings {
@@ -234,7 +304,7 @@ impl ServeArgs {
                 max_configurations: self.max_job_configurations,
                 max_top: self.max_job_top,
             },
-        }
+        })
     }
 }
 
@@ -252,12 +322,13 @@ fn init_logging(format: LogFormat) {
 
 fn serve(args: &ServeArgs) -> Result<(), Failure> {
     init_logging(args.log_format);
+    let config = args.config()?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .map_err(|e| Failure::Other(format!("cannot start the async runtime: {e}")))?;
     runtime.block_on(async {
-        let app = server::build(args.config())
+        let app = server::build(config)
             .await
             .map_err(|e| Failure::Other(format!("cannot start: {e}")))?;
         let addr = app

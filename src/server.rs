@@ -66,6 +66,7 @@ pub async fn build(config: Config) -> io::Result<Application> {
             ));
         }
     }
+    log_access(&config.http);
     let store = SqliteStore::open(&config.db).await.map_err(|e| {
         io::Error::other(format!("cannot open the job database {:?}: {e}", config.db))
     })?;
@@ -86,6 +87,21 @@ pub async fn build(config: Config) -> io::Result<Application> {
         state,
         workers,
     })
+}
+
+/// Says at start-up whether requests need an API key, and which routes do not.
+fn log_access(settings: &HttpSettings) {
+    if settings.api_keys.is_empty() {
+        tracing::warn!(
+            "authentication is off: no API keys configured (--api-keys, --api-keys-file); every route is open"
+        );
+    } else {
+        tracing::info!(
+            keys = settings.api_keys.len(),
+            open_routes = %settings.open_routes.names(),
+            "authentication is on: every route but the open ones needs Authorization: Bearer <key>"
+        );
+    }
 }
 
 impl Application {

@@ -2,6 +2,7 @@
 //! `tower::ServiceExt::oneshot`, and a few tests over a real socket.
 
 mod answers;
+mod auth;
 mod errors;
 mod jobs;
 mod map;

@@ -275,11 +275,89 @@ fn uuid_like() -> String {
     )
 }
 
+/// A real server on a loopback port 0 with `http` settings, serving until
+/// [`Running::stop`] (or until dropped).
+pub struct Running {
+    pub addr: SocketAddr,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<std::io::Result<()>>>,
+}
+
+impl Running {
+    /// Starts the server.
+    pub async fn start(http: HttpSettings) -> Self {
+        let config = Config {
+            addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+            threads: 1,
+            http,
+            db: std::env::temp_dir()
+                .join(format!("graspmap-test-{}.db", uuid_like()))
+                .to_string_lossy()
+                .into_owned(),
+            ..Config::default()
+        };
+        let app = server::build(config).await.expect("the server binds");
+        let addr = app.local_addr().expect("bound");
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let task = tokio::spawn(app.run_until(async move {
+            let _ = stopped.await;
+        }));
+        Self {
+            addr,
+            stop: Some(stop),
+            task: Some(task),
+        }
+    }
+
+    /// `method path` with `headers` (and `body` as JSON when not empty).
+    pub async fn call(
+        &self,
+        method: Method,
+        path: &str,
+        headers: &[(&str, &str)],
+        body: &str,
+    ) -> (StatusCode, HeaderMap, Bytes) {
+        over_socket_with(self.addr, method, path, headers, body).await
+    }
+
+    /// Stops taking connections and waits for a clean shutdown.
+    pub async fn stop(mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(task) = self.task.take() {
+            task.await
+                .expect("the server task")
+                .expect("a clean shutdown");
+        }
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+    }
+}
+
 /// One HTTP/1.1 request over a new connection to `addr`.
 pub async fn over_socket(
     addr: SocketAddr,
     method: Method,
     path: &str,
+    body: &str,
+) -> (StatusCode, HeaderMap, Bytes) {
+    over_socket_with(addr, method, path, &[], body).await
+}
+
+/// One HTTP/1.1 request with extra `headers` over a new connection to
+/// `addr`; a non-empty `body` is sent as `application/json`.
+pub async fn over_socket_with(
+    addr: SocketAddr,
+    method: Method,
+    path: &str,
+    headers: &[(&str, &str)],
     body: &str,
 ) -> (StatusCode, HeaderMap, Bytes) {
     let stream = tokio::net::TcpStream::connect(addr)
@@ -289,11 +367,17 @@ pub async fn over_socket(
         .await
         .expect("an HTTP/1.1 handshake");
     tokio::spawn(connection);
-    let request = Request::builder()
+    let mut request = Request::builder()
         .method(method)
         .uri(path)
-        .header("host", addr.to_string())
-        .header(CONTENT_TYPE, "application/json")
+        .header("host", addr.to_string());
+    if !body.is_empty() {
+        request = request.header(CONTENT_TYPE, "application/json");
+    }
+    for &(name, value) in headers {
+        request = request.header(name, value);
+    }
+    let request = request
         .body(Full::new(Bytes::from(body.to_owned())))
         .expect("a request");
     let response = sender.send_request(request).await.expect("an answer");

@@ -1,6 +1,7 @@
 //! The middleware stack, outermost first: request id (accepted or made,
 //! echoed as `x-request-id`), a tracing span per request with its latency
-//! and status, CORS (closed unless origins are configured), metrics, gzip,
+//! and status, CORS (closed unless origins are configured; it answers the
+//! preflights), metrics, the API key check (when keys are configured), gzip,
 //! problem+json for every bare error a layer answers, catch-panic as the
 //! last resort, the request timeout and the body limit. The evaluate/pairs
 //! routes add admission: a concurrency limit that sheds with 503 and
@@ -11,7 +12,9 @@ use std::time::Duration;
 
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::{DefaultBodyLimit, Request, State};
-use axum::http::header::{HeaderName, HeaderValue, CONTENT_TYPE, RETRY_AFTER};
+use axum::http::header::{
+    HeaderName, HeaderValue, AUTHORIZATION, CONTENT_TYPE, RETRY_AFTER, WWW_AUTHENTICATE,
+};
 use axum::http::{Method, StatusCode};
 use axum::middleware::{from_fn_with_state, map_response_with_state};
 use axum::response::{IntoResponse, Response};
@@ -30,6 +33,7 @@ use tower_http::trace::{DefaultOnFailure, DefaultOnResponse, TraceLayer};
 use tower_http::LatencyUnit;
 use tracing::Level;
 
+use super::auth;
 use super::metrics::track;
 use super::problem::{Problem, PROBLEM_JSON};
 use super::state::AppState;
@@ -68,6 +72,7 @@ pub fn apply(router: Router<AppState>, state: &AppState) -> Router<AppState> {
         .layer(PropagateRequestIdLayer::new(REQUEST_ID))
         .layer(cors(&settings.cors_origins))
         .layer(from_fn_with_state(state.clone(), track))
+        .layer(from_fn_with_state(state.clone(), auth::require_key))
         .layer(CompressionLayer::new())
         .layer(map_response_with_state(state.clone(), problemify))
         .layer(CatchPanicLayer::custom(panic_problem))
@@ -101,16 +106,23 @@ pub fn admission(router: Router<AppState>, state: &AppState) -> Router<AppState>
     )
 }
 
-/// CORS: the configured origins (`*`: any), GET and POST; none by default.
+/// CORS: the configured origins (`*`: any), GET, POST and DELETE, the
+/// `Authorization` header among those allowed; no origin by default.
 fn cors(origins: &[String]) -> CorsLayer {
     let layer = CorsLayer::new()
         .allow_methods([Method::GET, Method::POST, Method::DELETE])
         .allow_headers([
             CONTENT_TYPE,
+            AUTHORIZATION,
             REQUEST_ID,
             HeaderName::from_static(super::jobs::IDEMPOTENCY_KEY),
         ])
-        .expose_headers([REQUEST_ID, RETRY_AFTER, axum::http::header::LOCATION])
+        .expose_headers([
+            REQUEST_ID,
+            RETRY_AFTER,
+            WWW_AUTHENTICATE,
+            axum::http::header::LOCATION,
+        ])
         .max_age(Duration::from_secs(600));
     if origins.iter().any(|o| o == "*") {
         layer.allow_origin(AllowOrigin::any())

@@ -2,10 +2,11 @@
 //!
 //! Reading order: [`state`] (the shared [`AppState`]), [`problem`] (every
 //! error as problem+json), [`limits`] (the synchronous cost check),
-//! [`offload`] (async handlers to the CPU pool), [`handlers`] (evaluate,
+//! [`auth`] (optional API keys), [`offload`] (async handlers to the CPU pool), [`handlers`] (evaluate,
 //! pairs), [`map`] (the grasp map), [`ops`] (health, readiness, metrics, the document), [`layers`]
 //! (the middleware stack), [`metrics`], [`openapi`].
 
+pub mod auth;
 pub mod handlers;
 pub mod jobs;
 pub mod layers;
@@ -22,6 +23,7 @@ pub mod web;
 use axum::routing::{get, post};
 use axum::Router;
 
+pub use auth::{ApiKeys, OpenRoutes, RouteGroup};
 pub use limits::ServiceLimits;
 pub use problem::Problem;
 pub use state::{AppState, HttpSettings};

@@ -112,6 +112,16 @@ impl Problem {
         )
     }
 
+    /// 401: the route needs an API key and the request has no valid one.
+    pub fn unauthorized(detail: &str) -> Self {
+        Self::new(
+            StatusCode::UNAUTHORIZED,
+            "unauthorized",
+            "Unauthorized",
+            detail,
+        )
+    }
+
     /// 503: too much work in flight; retry after `seconds`.
     pub fn overloaded(seconds: u64) -> Self {
         let mut p = Self::new(

@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use tokio::sync::Semaphore;
 
+use super::auth::{ApiKeys, OpenRoutes};
 use super::limits::ServiceLimits;
 use super::metrics::Metrics;
 use super::offload::Compute;
@@ -28,6 +29,10 @@ pub struct HttpSettings {
     pub retry_after_secs: u64,
     /// Origins allowed to call from a browser (CORS); empty: none; `*`: any.
     pub cors_origins: Vec<String>,
+    /// The API keys; none: every route is open.
+    pub api_keys: ApiKeys,
+    /// The routes that need no key when keys are configured.
+    pub open_routes: OpenRoutes,
 }
 
 impl Default for HttpSettings {
@@ -38,6 +43,8 @@ impl Default for HttpSettings {
             request_timeout: Duration::from_secs(30),
             retry_after_secs: 1,
             cors_origins: Vec::new(),
+            api_keys: ApiKeys::default(),
+            open_routes: OpenRoutes::default(),
         }
     }
 }

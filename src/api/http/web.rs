@@ -49,6 +49,11 @@ const HTML: &str = "text/html; charset=utf-8";
 const JAVASCRIPT: &str = "text/javascript; charset=utf-8";
 const CSS: &str = "text/css; charset=utf-8";
 
+/// Whether `path` is one of the page's files (the `web` group of open routes).
+pub fn is_page(path: &str) -> bool {
+    FILES.iter().any(|&(file, _, _)| file == path)
+}
+
 /// The page's routes: `/`, its scripts and style sheet, and the example.
 pub fn routes() -> Router<AppState> {
     FILES

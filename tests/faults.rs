@@ -606,3 +606,75 @@ fn a_client_that_disconnects_frees_its_pool_thread() {
     }
     assert_eq!(server.metric("graspmap_pool_queue_depth"), 0.0);
 }
+
+// --- keep-alive after an answer that did not read the body ---
+
+/// One request on a kept-alive `stream` (`content_type` as given); the
+/// status, the lower-cased head and the body (by Content-Length).
+fn exchange(stream: &mut TcpStream, path: &str, content_type: &str, body: &str) -> (u16, String) {
+    write!(
+        stream,
+        "POST {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: {content_type}\r\n\
+         Content-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .expect("sends");
+    let mut head = Vec::new();
+    let mut byte = [0u8; 1];
+    while !head.ends_with(b"\r\n\r\n") {
+        stream.read_exact(&mut byte).expect("an answer");
+        head.push(byte[0]);
+    }
+    let head = String::from_utf8_lossy(&head).to_ascii_lowercase();
+    let length: usize = head
+        .lines()
+        .find_map(|l| l.strip_prefix("content-length: "))
+        .and_then(|n| n.trim().parse().ok())
+        .expect("a content length");
+    let mut rest = vec![0u8; length];
+    stream.read_exact(&mut rest).expect("the body");
+    let status = head
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .expect("a status");
+    (status, head)
+}
+
+#[test]
+fn an_answer_given_before_the_body_was_read_closes_the_connection_and_says_so() {
+    let scratch = Scratch::new("keepalive");
+    let server = Server::start(&scratch.path("jobs.db"), scratch.path("server.log"), &[]);
+    let mut stream = TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
+    stream
+        .set_read_timeout(Some(Duration::from_secs(60)))
+        .expect("a timeout");
+    // Read bodies keep the connection: a 200 and a 422 on the same one.
+    let (status, head) = exchange(&mut stream, "/v1/evaluate", "application/json", PAPER);
+    assert_eq!(status, 200, "{head}");
+    assert!(!head.contains("connection: close"), "{head}");
+    let (status, head) = exchange(
+        &mut stream,
+        "/v1/evaluate",
+        "application/json",
+        "{\"a\": 1}",
+    );
+    assert_eq!(status, 422, "{head}");
+    assert!(!head.contains("connection: close"), "{head}");
+    // Answers given without reading the body: the server closes, and says so.
+    for (path, content_type) in [
+        ("/v1/evaluate", "text/plain"),
+        ("/v1/nowhere", "application/json"),
+    ] {
+        let (status, head) = exchange(&mut stream, path, content_type, PAPER);
+        assert!((400..500).contains(&status), "{head}");
+        assert!(head.contains("connection: close"), "{path}: {head}");
+        let mut rest = Vec::new();
+        stream.read_to_end(&mut rest).expect("the server closes");
+        assert!(rest.is_empty(), "bytes after the answer: {rest:?}");
+        stream = TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
+        stream
+            .set_read_timeout(Some(Duration::from_secs(60)))
+            .expect("a timeout");
+    }
+}

@@ -270,7 +270,9 @@ fn refuses(db: &Path, problem: &str) {
     let mut child = Command::new(BIN)
         .args(["serve", "--addr", "127.0.0.1:0", "--db"])
         .arg(db)
-        .env_remove("RUST_LOG")
+        // Start-up warnings (authentication off, …) are log lines; at
+        // `error` only the failure itself is left.
+        .env("RUST_LOG", "error")
         .stdout(Stdio::null())
         .stderr(std::fs::File::create(&log).expect("a log file"))
         .spawn()

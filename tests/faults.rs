@@ -556,6 +556,41 @@ fn sigterm_during_a_sweep_answers_the_request_in_flight_and_the_job_resumes_exac
     );
 }
 
+#[test]
+fn sigterm_while_a_job_follows_its_arm_configurations_exits_at_once() {
+    let scratch = Scratch::new("prepare");
+    let db = scratch.path("jobs.db");
+    let mut server = Server::start(
+        &db,
+        scratch.path("server.log"),
+        &["--threads", "1", "--max-job-samples", "1000000000"],
+    );
+    // About 170 million arm-configuration samples to follow before the
+    // first chunk: a minute or more of the one pool thread.
+    let mut scenario = gridded(0.01);
+    scenario["trajectory"]["samples"] = json!(20_001);
+    let id = server.submit(&json!({ "kind": "pairs", "scenario": scenario }).to_string());
+    // A worker takes a new job at once; give it a moment to start following.
+    std::thread::sleep(Duration::from_secs(1));
+    server.terminate();
+    let status = exit_within(&mut server.child, Duration::from_secs(20));
+    assert_eq!(status.code(), Some(0), "{status}");
+    let quoted = format!("'{id}'");
+    let waiting = sql(
+        &db,
+        &format!("SELECT status = 'queued' FROM jobs WHERE id = {quoted}"),
+    );
+    let leased = sql(
+        &db,
+        &format!("SELECT COUNT(*) FROM chunks WHERE job_id = {quoted} AND status <> 'pending'"),
+    );
+    assert_eq!(
+        (waiting, leased),
+        (1, 0),
+        "the job waits for the next start, untouched"
+    );
+}
+
 // --- a client that disconnects ---
 
 #[test]

@@ -28,6 +28,7 @@ use crate::api::scenario::{parse_json, Limits};
 use crate::api::work;
 use crate::compute::Pool;
 use crate::engine::cooperate::{Partial, Sweep};
+use crate::engine::Error as EngineError;
 
 /// How often an idle worker looks for work without being woken (another
 /// replica's jobs, leases returned by the reaper).
@@ -233,18 +234,31 @@ impl Worker {
                     pareto: work.pareto,
                     series: vec![],
                 };
-                let answer = work::evaluate_with(&self.pool, &work.scenario, work.arms[0], &extras);
-                serde_json::to_string(&answer)
+                // Its only error: the service is stopping.
+                work::evaluate_until(
+                    &self.pool,
+                    &work.scenario,
+                    work.arms[0],
+                    &extras,
+                    &self.jobs.stopping,
+                )
+                .ok()
+                .map(|answer| serde_json::to_string(&answer))
             }));
             match answer {
-                Ok(Ok(text)) => {
+                // Shutting down: the chunk goes back to the queue, not an attempt.
+                Ok(None) => {
+                    self.release(lease, None)?;
+                    break;
+                }
+                Ok(Some(Ok(text))) => {
                     if let Completed::Accepted { remaining: 0 } =
                         self.complete(lease, job.total, text.clone())?
                     {
                         self.finish(job.id, Outcome::Succeeded(text))?;
                     }
                 }
-                Ok(Err(error)) => self.release(lease, Some(error.to_string()))?,
+                Ok(Some(Err(error))) => self.release(lease, Some(error.to_string()))?,
                 Err(panic) => self.release(lease, Some(panic_message(&*panic)))?,
             }
         }
@@ -274,10 +288,15 @@ impl Worker {
 
     fn run_sweep(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
         let set = catch_unwind(AssertUnwindSafe(|| {
-            Sweep::new(self.pool.prepare(&work.scenario, &work.arms))
+            self.pool
+                .prepare_until(&work.scenario, &work.arms, &self.jobs.stopping)
+                .and_then(Sweep::new)
         }));
         let sweep = match set {
             Ok(Ok(sweep)) => sweep,
+            // Shutting down while the arm configurations were followed (up
+            // to seconds of work): the job waits for the next start.
+            Ok(Err(EngineError::Cancelled)) => return Ok(()),
             Ok(Err(error)) => return Ok(self.finish(job.id, Outcome::Failed(error.to_string()))?),
             Err(panic) => {
                 return Ok(self.finish(job.id, Outcome::Failed(panic_message(&*panic)))?);

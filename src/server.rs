@@ -66,7 +66,6 @@ pub async fn build(config: Config) -> io::Result<Application> {
             ));
         }
     }
-    log_access(&config.http);
     let store = SqliteStore::open(&config.db).await.map_err(|e| {
         io::Error::other(format!("cannot open the job database {:?}: {e}", config.db))
     })?;
@@ -75,6 +74,7 @@ pub async fn build(config: Config) -> io::Result<Application> {
     let limits = config.http.limits.scenario;
     let state = AppState::new(pool, config.http).with_jobs(Arc::clone(&jobs));
     let listener = TcpListener::bind(config.addr).await?;
+    log_access(&state.settings);
     let workers = worker::start(
         jobs,
         Arc::clone(state.compute.pool()),

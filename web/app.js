@@ -145,11 +145,84 @@ function showProblem(what, problem, strip = '') {
 
 // ---- talking to the service --------------------------------------------
 
+// ---- the API key: asked for when the service answers 401, kept in this
+// tab's sessionStorage only, sent as `Authorization: Bearer` on every call.
+
+const KEY_STORE = 'graspmap.api-key';
+const auth = { waiting: null };
+
+function apiKey() {
+  try { return sessionStorage.getItem(KEY_STORE) ?? ''; } catch { return ''; }
+}
+
+/** `headers` with the API key, when there is one. */
+function withKey(headers) {
+  const key = apiKey();
+  return key ? { ...headers, authorization: `Bearer ${key}` } : headers;
+}
+
+function showKeyState() {
+  $('auth-set').hidden = apiKey() === '' || !$('auth').hidden;
+}
+
+/**
+ * Shows the key form; resolves to true once a key is entered, false when
+ * the form is cancelled. Every call refused meanwhile waits on the same form.
+ * `rejected`: a key was sent and refused.
+ */
+function askForKey(rejected) {
+  $('auth-status').textContent = rejected
+    ? 'The service did not accept this API key; enter another.'
+    : 'This service needs an API key.';
+  $('auth').hidden = false;
+  showKeyState();
+  $('api-key').focus();
+  if (!auth.waiting) {
+    let resolve;
+    const promise = new Promise((r) => { resolve = r; });
+    auth.waiting = { promise, resolve };
+  }
+  return auth.waiting.promise;
+}
+
+function settleKey(entered) {
+  const waiting = auth.waiting;
+  auth.waiting = null;
+  $('auth').hidden = true;
+  showKeyState();
+  waiting?.resolve(entered);
+}
+
+$('auth').addEventListener('submit', (e) => {
+  e.preventDefault();
+  const key = $('api-key').value.trim();
+  if (!key) return;
+  try { sessionStorage.setItem(KEY_STORE, key); } catch { /* storage off: nothing to keep */ }
+  $('api-key').value = '';
+  settleKey(true);
+});
+$('auth-cancel').addEventListener('click', () => settleKey(false));
+$('auth-forget').addEventListener('click', () => {
+  try { sessionStorage.removeItem(KEY_STORE); } catch { /* nothing kept */ }
+  showKeyState();
+});
+
+/** `fetch`, with the API key; on a 401, asks for a key and tries again. */
+async function fetchWithKey(path, options) {
+  for (;;) {
+    const sent = apiKey() !== '';
+    const response = await fetch(path, { ...options, headers: withKey(options.headers ?? {}) });
+    if (response.status !== 401 || !(await askForKey(sent))) return response;
+  }
+}
+
+// ---- talking to the service --------------------------------------------
+
 /** Sends `body` as JSON; {ok, status, data, problem, response}. */
 async function call(method, path, body, accept = 'application/json') {
   let response;
   try {
-    response = await fetch(path, {
+    response = await fetchWithKey(path, {
       method,
       headers: body === undefined ? { accept } : { 'content-type': 'application/json', accept },
       body: body === undefined ? undefined : JSON.stringify(body),
@@ -164,6 +237,66 @@ async function call(method, path, body, accept = 'application/json') {
   if (response.ok) return { ok: true, status: response.status, data, response };
   const problem = data && typeof data === 'object' ? data : { title: response.statusText, detail: `HTTP ${response.status}`, errors: [] };
   return { ok: false, status: response.status, problem };
+}
+
+/** Calls `on(event, data)` for each server-sent event of `body` (LF or CRLF lines). */
+async function readEvents(body, on) {
+  const reader = body.pipeThrough(new TextDecoderStream()).getReader();
+  let buffer = '';
+  let event = 'message';
+  let data = [];
+  for (;;) {
+    const { value, done } = await reader.read();
+    if (done) return;
+    buffer += value;
+    let at;
+    while ((at = buffer.indexOf('\n')) >= 0) {
+      const line = buffer.slice(0, at).replace(/\r$/, '');
+      buffer = buffer.slice(at + 1);
+      if (line === '') {
+        if (data.length) on(event, data.join('\n'));
+        event = 'message';
+        data = [];
+      } else if (!line.startsWith(':')) {
+        const colon = line.indexOf(':');
+        const field = colon < 0 ? line : line.slice(0, colon);
+        const text = colon < 0 ? '' : line.slice(colon + 1).replace(/^ /, '');
+        if (field === 'event') event = text;
+        else if (field === 'data') data.push(text);
+      }
+    }
+  }
+}
+
+/**
+ * Follows the server-sent events at `path` with `fetch` (an EventSource
+ * cannot send the Authorization header), calling `on(event, data)`; a
+ * dropped stream is reopened, up to 5 times in a row 1 s apart, until
+ * `close()`. `onEnd(why)` tells why it stopped on its own.
+ */
+function followEvents(path, on, onEnd) {
+  const controller = new AbortController();
+  let closed = false;
+  const stop = (why) => { if (!closed) { closed = true; onEnd(why); } };
+  (async () => {
+    for (let failures = 0; !closed;) {
+      try {
+        const response = await fetchWithKey(path, { headers: { accept: 'text/event-stream' }, cache: 'no-store', signal: controller.signal });
+        if (!response.ok || !response.body) {
+          stop(`the event stream answered ${response.status}`);
+          return;
+        }
+        failures = 0;
+        await readEvents(response.body, on);
+      } catch (e) {
+        if (closed) return;
+      }
+      if (closed) return;
+      if (++failures > 5) { stop('the event stream closed'); return; }
+      await new Promise((resolve) => { setTimeout(resolve, 1000); });
+    }
+  })();
+  return { close() { closed = true; controller.abort(); } };
 }
 
 const withoutEndpointFields = ({ manipulator, arms, top, pareto, series, term, branch, ...scenario }) => scenario;
@@ -381,12 +514,14 @@ async function submitJob() {
   state.job = reply.data.id;
   showJob(reply.data);
   state.events?.close();
-  const events = new EventSource(`/v1/jobs/${encodeURIComponent(state.job)}/events`);
-  state.events = events;
-  events.addEventListener('progress', (e) => showJob(JSON.parse(e.data)));
-  events.addEventListener('end', async (e) => {
+  const events = followEvents(`/v1/jobs/${encodeURIComponent(state.job)}/events`, async (event, data) => {
+    if (event === 'progress') {
+      showJob(JSON.parse(data));
+      return;
+    }
+    if (event !== 'end') return;
     events.close();
-    const view = JSON.parse(e.data);
+    const view = JSON.parse(data);
     showJob(view);
     if (view.status !== 'succeeded') return;
     const done = await call('GET', `/v1/jobs/${encodeURIComponent(view.id)}`);
@@ -394,10 +529,8 @@ async function submitJob() {
       state.ranking = done.data.result;
       showRanking(done.data.result);
     }
-  });
-  events.onerror = () => {
-    if (events.readyState === EventSource.CLOSED) $('job-status').textContent += ' (the event stream closed)';
-  };
+  }, (why) => { $('job-status').textContent += ` (${why})`; });
+  state.events = events;
 }
 
 async function cancelJob() {
@@ -454,4 +587,5 @@ $('map-term').addEventListener('change', showMap);
 $('map-branch').addEventListener('change', showMap);
 $('job-submit').addEventListener('click', submitJob);
 $('job-cancel').addEventListener('click', cancelJob);
+showKeyState();
 document.body.dataset.ready = 'true';

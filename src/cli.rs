@@ -126,37 +126,80 @@ enum LogFormat {
     Json,
 }
 
+/// A `usize` flag accepted only within `range` (clap rejects the rest at
+/// start-up with the flag, the value and the range).
+fn within(range: std::ops::RangeInclusive<u64>) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(range)
+}
+
+/// A `u64` flag accepted only within `range`.
+fn within_u64(range: std::ops::RangeInclusive<u64>) -> clap::builder::RangedU64ValueParser<u64> {
+    clap::builder::RangedU64ValueParser::<u64>::new().range(range)
+}
+
 /// The settings of `graspmap serve`; each also from its environment variable.
+/// Every limit is checked at start-up: zero, and values far beyond what the
+/// service can honour (the upper ends of the ranges, in the README's table),
+/// are refused with a message naming the flag.
 #[derive(Debug, Args)]
 struct ServeArgs {
     /// The address to listen on.
     #[arg(long, env = "GRASPMAP_ADDR", default_value = "127.0.0.1:8080")]
     addr: SocketAddr,
     /// CPU threads for the engine (0: one per core).
-    #[arg(long, env = "GRASPMAP_THREADS", default_value_t = 0)]
+    #[arg(long, env = "GRASPMAP_THREADS", default_value_t = 0, value_parser = within(0..=1024))]
     threads: usize,
     /// Evaluate/pairs requests admitted at once (running or queued); the
     /// next one is shed with 503 and Retry-After.
-    #[arg(long, env = "GRASPMAP_MAX_IN_FLIGHT", default_value_t = 64)]
+    #[arg(long, env = "GRASPMAP_MAX_IN_FLIGHT", default_value_t = 64, value_parser = within(1..=100_000))]
     max_in_flight: usize,
     /// Seconds a request may take before it is answered 503.
-    #[arg(long, env = "GRASPMAP_REQUEST_TIMEOUT", default_value_t = 30)]
+    #[arg(long, env = "GRASPMAP_REQUEST_TIMEOUT", default_value_t = 30, value_parser = within_u64(1..=3_600))]
     request_timeout: u64,
     /// The largest request body accepted, bytes.
-    #[arg(long, env = "GRASPMAP_BODY_LIMIT", default_value_t = ServiceLimits::default().max_body_bytes)]
+    #[arg(long, env = "GRASPMAP_BODY_LIMIT", default_value_t = ServiceLimits::default().max_body_bytes,
+          value_parser = within(1_024..=1 << 30))]
     body_limit: usize,
+    /// Candidates a scenario may list or generate.
+    #[arg(long, env = "GRASPMAP_MAX_CANDIDATES", default_value_t = Limits::default().max_candidates,
+          value_parser = within(1..=1_000_000))]
+    max_candidates: usize,
+    /// Trajectory samples a scenario may ask for.
+    #[arg(long, env = "GRASPMAP_MAX_SAMPLES", default_value_t = Limits::default().max_samples,
+          value_parser = within(2..=10_000_000))]
+    max_samples: usize,
+    /// Manipulators a scenario may list.
+    #[arg(long, env = "GRASPMAP_MAX_ARMS", default_value_t = Limits::default().max_arms,
+          value_parser = within(1..=64))]
+    max_arms: usize,
+    /// Vertices of the outline and its holes together.
+    #[arg(long, env = "GRASPMAP_MAX_OUTLINE_VERTICES", default_value_t = Limits::default().max_outline_vertices,
+          value_parser = within(3..=100_000))]
+    max_outline_vertices: usize,
+    /// Time series (`series`) one evaluation may ask for.
+    #[arg(long, env = "GRASPMAP_MAX_SERIES", default_value_t = Limits::default().max_series,
+          value_parser = within(1..=1_000))]
+    max_series: usize,
     /// Arm-configuration samples (arms × candidates × branches × samples)
     /// a synchronous request may need.
-    #[arg(long, env = "GRASPMAP_MAX_SYNC_SAMPLES", default_value_t = ServiceLimits::default().max_sync_samples)]
+    #[arg(long, env = "GRASPMAP_MAX_SYNC_SAMPLES", default_value_t = ServiceLimits::default().max_sync_samples,
+          value_parser = within_u64(1..=100_000_000_000))]
     max_sync_samples: u64,
     /// Configurations (assignments × branch combinations) a synchronous
     /// request may need.
     #[arg(long, env = "GRASPMAP_MAX_SYNC_CONFIGURATIONS",
-          default_value_t = ServiceLimits::default().max_sync_configurations)]
+          default_value_t = ServiceLimits::default().max_sync_configurations,
+          value_parser = within_u64(1..=1_000_000_000_000))]
     max_sync_configurations: u64,
     /// The largest `top` of `/v1/pairs`.
-    #[arg(long, env = "GRASPMAP_MAX_TOP", default_value_t = ServiceLimits::default().max_top)]
+    #[arg(long, env = "GRASPMAP_MAX_TOP", default_value_t = ServiceLimits::default().max_top,
+          value_parser = within(1..=1_000_000))]
     max_top: usize,
+    /// Configurations a cooperative `/v1/map` may score (it keeps them all).
+    #[arg(long, env = "GRASPMAP_MAX_MAP_CONFIGURATIONS",
+          default_value_t = ServiceLimits::default().max_map_configurations,
+          value_parser = within_u64(1..=100_000_000))]
+    max_map_configurations: u64,
     /// Browser origins allowed by CORS, comma-separated (`*`: any; default none).
     #[arg(long, env = "GRASPMAP_CORS_ORIGINS", value_delimiter = ',')]
     cors_origins: Vec<String>,
@@ -174,38 +217,47 @@ struct ServeArgs {
           default_value = DEFAULT_OPEN_ROUTES)]
     open_routes: Vec<String>,
     /// Seconds a shed client is told to wait (Retry-After).
-    #[arg(long, env = "GRASPMAP_RETRY_AFTER", default_value_t = 1)]
+    #[arg(long, env = "GRASPMAP_RETRY_AFTER", default_value_t = 1, value_parser = within_u64(1..=3_600))]
     retry_after: u64,
     /// The job database: a SQLite file, created if missing.
     #[arg(long, env = "GRASPMAP_DB", default_value = "graspmap.db")]
     db: String,
     /// Jobs computed at once (each sweeps on the whole CPU pool).
-    #[arg(long, env = "GRASPMAP_JOB_WORKERS", default_value_t = JobSettings::default().workers)]
+    #[arg(long, env = "GRASPMAP_JOB_WORKERS", default_value_t = JobSettings::default().workers,
+          value_parser = within(1..=64))]
     job_workers: usize,
     /// Jobs queued or running at most; the next submission is answered 503.
-    #[arg(long, env = "GRASPMAP_JOB_QUEUE", default_value_t = JobSettings::default().max_active)]
+    #[arg(long, env = "GRASPMAP_JOB_QUEUE", default_value_t = JobSettings::default().max_active,
+          value_parser = within_u64(1..=100_000))]
     job_queue: u64,
     /// Seconds a finished job and its result are kept (default 7 days).
-    #[arg(long, env = "GRASPMAP_JOB_RETENTION", default_value_t = JobSettings::default().retention.as_secs())]
+    #[arg(long, env = "GRASPMAP_JOB_RETENTION", default_value_t = JobSettings::default().retention.as_secs(),
+          value_parser = within_u64(1..=10 * 365 * 24 * 3600))]
     job_retention: u64,
     /// Seconds a chunk's lease lasts without renewal.
-    #[arg(long, env = "GRASPMAP_JOB_LEASE", default_value_t = JobSettings::default().lease.as_secs())]
+    #[arg(long, env = "GRASPMAP_JOB_LEASE", default_value_t = JobSettings::default().lease.as_secs(),
+          value_parser = within_u64(1..=3_600))]
     job_lease: u64,
     /// Claims of a chunk before it and its job fail.
-    #[arg(long, env = "GRASPMAP_JOB_ATTEMPTS", default_value_t = JobSettings::default().max_attempts)]
+    #[arg(long, env = "GRASPMAP_JOB_ATTEMPTS", default_value_t = JobSettings::default().max_attempts,
+          value_parser = within_u64(1..=100))]
     job_attempts: u64,
     /// Configurations per job chunk (the unit of work that is stored and resumed).
-    #[arg(long, env = "GRASPMAP_JOB_CHUNK", default_value_t = JobSettings::default().chunk_configurations)]
+    #[arg(long, env = "GRASPMAP_JOB_CHUNK", default_value_t = JobSettings::default().chunk_configurations,
+          value_parser = within_u64(1..=1_000_000_000_000))]
     job_chunk: u64,
     /// Arm-configuration samples a job may need.
-    #[arg(long, env = "GRASPMAP_MAX_JOB_SAMPLES", default_value_t = JobSettings::default().max_samples)]
+    #[arg(long, env = "GRASPMAP_MAX_JOB_SAMPLES", default_value_t = JobSettings::default().max_samples,
+          value_parser = within_u64(1..=1_000_000_000_000))]
     max_job_samples: u64,
     /// Configurations a job may need.
     #[arg(long, env = "GRASPMAP_MAX_JOB_CONFIGURATIONS",
-          default_value_t = JobSettings::default().max_configurations)]
+          default_value_t = JobSettings::default().max_configurations,
+          value_parser = within_u64(1..=1_000_000_000_000_000))]
     max_job_configurations: u64,
     /// The largest `top` of a job.
-    #[arg(long, env = "GRASPMAP_MAX_JOB_TOP", default_value_t = JobSettings::default().max_top)]
+    #[arg(long, env = "GRASPMAP_MAX_JOB_TOP", default_value_t = JobSettings::default().max_top,
+          value_parser = within(1..=1_000_000))]
     max_job_top: usize,
     /// Log format; the level comes from RUST_LOG (default `info`).
     #[arg(long, env = "GRASPMAP_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
@@ -267,11 +319,18 @@ impl ServeArgs {
 
     fn config(&self) -> Result<Config, Failure> {
         let limits = ServiceLimits {
+            scenario: Limits {
+                max_candidates: self.max_candidates,
+                max_samples: self.max_samples,
+                max_arms: self.max_arms,
+                max_outline_vertices: self.max_outline_vertices,
+                max_series: self.max_series,
+            },
             max_sync_samples: self.max_sync_samples,
             max_sync_configurations: self.max_sync_configurations,
             max_top: self.max_top,
             max_body_bytes: self.body_limit,
-            ..ServiceLimits::default()
+            max_map_configurations: self.max_map_configurations,
         };
         Ok(Config {
             addr: self.addr,
@@ -297,9 +356,9 @@ impl ServeArgs {
                 workers: self.job_workers,
                 max_active: self.job_queue,
                 retention: Duration::from_secs(self.job_retention),
-                lease: Duration::from_secs(self.job_lease.max(1)),
-                max_attempts: self.job_attempts.max(1),
-                chunk_configurations: self.job_chunk.max(1),
+                lease: Duration::from_secs(self.job_lease),
+                max_attempts: self.job_attempts,
+                chunk_configurations: self.job_chunk,
                 max_samples: self.max_job_samples,
                 max_configurations: self.max_job_configurations,
                 max_top: self.max_job_top,

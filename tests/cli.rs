@@ -62,3 +62,152 @@ fn an_unknown_manipulator_is_a_clear_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/manipulator"));
 }
+
+/// Every limit flag of `graspmap serve`, its variable and its accepted range
+/// (the README's *Limits* table).
+const LIMIT_FLAGS: &[(&str, &str, u64, u64)] = &[
+    ("--max-in-flight", "GRASPMAP_MAX_IN_FLIGHT", 1, 100_000),
+    ("--request-timeout", "GRASPMAP_REQUEST_TIMEOUT", 1, 3_600),
+    ("--body-limit", "GRASPMAP_BODY_LIMIT", 1_024, 1 << 30),
+    ("--max-candidates", "GRASPMAP_MAX_CANDIDATES", 1, 1_000_000),
+    ("--max-samples", "GRASPMAP_MAX_SAMPLES", 2, 10_000_000),
+    ("--max-arms", "GRASPMAP_MAX_ARMS", 1, 64),
+    (
+        "--max-outline-vertices",
+        "GRASPMAP_MAX_OUTLINE_VERTICES",
+        3,
+        100_000,
+    ),
+    ("--max-series", "GRASPMAP_MAX_SERIES", 1, 1_000),
+    (
+        "--max-sync-samples",
+        "GRASPMAP_MAX_SYNC_SAMPLES",
+        1,
+        100_000_000_000,
+    ),
+    (
+        "--max-sync-configurations",
+        "GRASPMAP_MAX_SYNC_CONFIGURATIONS",
+        1,
+        1_000_000_000_000,
+    ),
+    ("--max-top", "GRASPMAP_MAX_TOP", 1, 1_000_000),
+    (
+        "--max-map-configurations",
+        "GRASPMAP_MAX_MAP_CONFIGURATIONS",
+        1,
+        100_000_000,
+    ),
+    ("--retry-after", "GRASPMAP_RETRY_AFTER", 1, 3_600),
+    ("--job-workers", "GRASPMAP_JOB_WORKERS", 1, 64),
+    ("--job-queue", "GRASPMAP_JOB_QUEUE", 1, 100_000),
+    (
+        "--job-retention",
+        "GRASPMAP_JOB_RETENTION",
+        1,
+        10 * 365 * 24 * 3600,
+    ),
+    ("--job-lease", "GRASPMAP_JOB_LEASE", 1, 3_600),
+    ("--job-attempts", "GRASPMAP_JOB_ATTEMPTS", 1, 100),
+    ("--job-chunk", "GRASPMAP_JOB_CHUNK", 1, 1_000_000_000_000),
+    (
+        "--max-job-samples",
+        "GRASPMAP_MAX_JOB_SAMPLES",
+        1,
+        1_000_000_000_000,
+    ),
+    (
+        "--max-job-configurations",
+        "GRASPMAP_MAX_JOB_CONFIGURATIONS",
+        1,
+        1_000_000_000_000_000,
+    ),
+    ("--max-job-top", "GRASPMAP_MAX_JOB_TOP", 1, 1_000_000),
+];
+
+/// `graspmap serve` with `args` and `envs` on a loopback port 0 and a
+/// scratch store: its exit status and stderr if it exits within 10 s, or
+/// `None` (and it is killed) once it says it is serving.
+fn serve(args: &[String], envs: &[(&str, String)]) -> Option<(Option<i32>, String)> {
+    use std::io::{BufRead, BufReader};
+    static RUN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let run = RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let db = std::env::temp_dir().join(format!("graspmap-cli-{}-{run}.db", std::process::id()));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_graspmap"))
+        .arg("serve")
+        .args(["--addr", "127.0.0.1:0", "--threads", "1", "--db"])
+        .arg(&db)
+        .args(args)
+        .envs(envs.iter().map(|(k, v)| (k, v)))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("starts");
+    let stderr = child.stderr.take().expect("stderr");
+    let (lines, seen) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if lines.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut text = String::new();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    loop {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match seen.recv_timeout(left) {
+            Ok(line) if line.contains("graspmap serving") => {
+                child.kill().expect("stops");
+                child.wait().expect("reaped");
+                std::fs::remove_file(&db).ok();
+                return None;
+            }
+            Ok(line) => {
+                text.push_str(&line);
+                text.push('\n');
+            }
+            // stderr closed: the process is exiting.
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                child.kill().expect("stops");
+                child.wait().expect("reaped");
+                panic!("serve neither started nor exited within 10 s: {text}");
+            }
+        }
+    }
+    let status = child.wait().expect("an exit status");
+    std::fs::remove_file(&db).ok();
+    Some((status.code(), text))
+}
+
+#[test]
+fn serve_refuses_a_zero_or_absurd_limit_at_start_naming_the_flag() {
+    for &(flag, variable, low, high) in LIMIT_FLAGS {
+        for bad in [low - 1, high + 1] {
+            let by_flag = serve(&[flag.to_owned(), bad.to_string()], &[]);
+            let (code, err) = by_flag.unwrap_or_else(|| panic!("{flag} {bad} was accepted"));
+            assert_eq!(code, Some(2), "{flag} {bad}: {err}");
+            assert!(
+                err.contains(flag) && err.contains(&format!("{low}..={high}")),
+                "{flag} {bad}: {err}"
+            );
+        }
+        let by_variable = serve(&[], &[(variable, (high + 1).to_string())]);
+        let (code, err) = by_variable.unwrap_or_else(|| panic!("{variable} was accepted"));
+        assert_eq!(code, Some(2), "{variable}: {err}");
+        assert!(err.contains(flag), "{variable}: {err}");
+    }
+}
+
+#[test]
+fn serve_starts_with_every_limit_at_either_end_of_its_range() {
+    for end in [0, 1] {
+        let args: Vec<String> = LIMIT_FLAGS
+            .iter()
+            .flat_map(|&(flag, _, low, high)| [flag.to_owned(), [low, high][end].to_string()])
+            .collect();
+        if let Some((code, err)) = serve(&args, &[]) {
+            panic!("serve refused the range's ends ({code:?}): {err}");
+        }
+    }
+}

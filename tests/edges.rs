@@ -196,3 +196,91 @@ fn a_pair_sweep_of_two_candidates_has_eight_configurations() {
         .iter()
         .all(|x| (x.c - r.ranking[0].c).abs() < 1e-15));
 }
+
+#[test]
+fn just_past_the_boundary_is_unreachable_and_the_inner_boundary_is_singular() {
+    // x = 1.75 + e, e = 3·2⁻⁴⁰ (exact in binary): the wrist at X = 1.5 + e,
+    // X² - c² = -(X² - 2.25)/2 - (X² - 2.25)²/4 < 0: strictly outside.
+    let e = 3.0 * 2f64.powi(-40);
+    let ev = evaluate(&straight_arm(json!({ "constant": 1.75 + e }), 2));
+    for o in [
+        &ev.results[0].branches.positive,
+        &ev.results[0].branches.negative,
+    ] {
+        assert_eq!(reason(o), Some((WireReason::Unreachable, 0.0)));
+    }
+    // x = 0.75: the wrist at X = 0.5 = L1 - L2, the arm folded (q2 = pi):
+    // c = (0.25 + 1 - 0.25) / 2 = 0.5, X² - c² = 0 exactly, so reachable,
+    // and sin q2 = 0, so singular, on both branches alike.
+    let ev = evaluate(&straight_arm(json!({ "constant": 0.75 }), 2));
+    let centre = &ev.results[0];
+    assert_eq!(
+        reason(&centre.branches.positive),
+        Some((WireReason::Singular, 0.0))
+    );
+    assert_eq!(
+        reason(&centre.branches.negative),
+        Some((WireReason::Singular, 0.0))
+    );
+    // The other candidate puts the wrist at 0.25 m, inside the folded reach
+    // 0.5 m: c = (0.0625 + 0.75) / 2 = 0.40625 > 0.25, unreachable.
+    let left = &ev.results[1];
+    assert_eq!(
+        reason(&left.branches.positive),
+        Some((WireReason::Unreachable, 0.0))
+    );
+    assert!(ev.best.is_none());
+}
+
+#[test]
+fn at_the_boundary_mid_trajectory_both_branches_meet_and_fail_at_the_same_sample() {
+    // See a_configuration_singular_mid_trajectory_reports_that_sample: at
+    // t = 0.5 the two branches' theta1 = atan2(Y, X) ± atan2(0, c) coincide;
+    // both are singular there, and only there.
+    let ev = evaluate(&straight_arm(
+        json!({ "quintic": [1.5, 1.0, -1.0, 0.0, 0.0, 0.0] }),
+        3,
+    ));
+    let centre = &ev.results[0];
+    assert_eq!(
+        reason(&centre.branches.positive),
+        reason(&centre.branches.negative)
+    );
+    assert_eq!(
+        reason(&centre.branches.positive),
+        Some((WireReason::Singular, 0.5))
+    );
+    // The candidate 0.25 m to the left never reaches the edge: feasible.
+    assert!(matches!(
+        ev.results[1].branches.positive,
+        Some(Outcome::Feasible(_))
+    ));
+}
+
+#[test]
+fn the_two_candidate_pair_sweep_has_the_closed_form_c() {
+    // Candidates 6 (-0.065, 0.02) and 7 (0.06, 0.02), length scale 1 m.
+    // G Gᵀ = [[2, 0, -Σry], [0, 2, Σrx], [-Σry, Σrx, 2 + Σ|r|²]]: one
+    // eigenvalue is 2 (eigenvector (Σrx, Σry, 0)), the other two those of
+    // [[2, s], [s, d]] with s² = Σrx² + Σry², d = 2 + Σ|r|²; C is the square
+    // root of the ratio of the least to the greatest. A rotation by psi
+    // leaves it alone, so every row's time-averaged c is C.
+    let mut v = paper();
+    v["candidates"] =
+        json!([{ "id": "6", "point": [-0.065, 0.02] }, { "id": "7", "point": [0.06, 0.02] }]);
+    let (sx, sy) = (-0.065 + 0.06, 0.02 + 0.02);
+    let s2: f64 = sx * sx + sy * sy;
+    let d = 2.0 + (0.065f64.powi(2) + 0.02f64.powi(2) + 0.06f64.powi(2) + 0.02f64.powi(2));
+    let root = ((2.0 - d).powi(2) + 4.0 * s2).sqrt();
+    let (low, high) = ((2.0 + d - root) / 2.0, (2.0 + d + root) / 2.0);
+    let eigenvalues = [low, 2.0, high];
+    let least = eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
+    let greatest = eigenvalues.iter().copied().fold(0.0, f64::max);
+    let c = (least / greatest).sqrt();
+    // SPEC §6's example answer has c = 0.9800 for (6, 7).
+    assert!((c - 0.9800).abs() < 5e-5, "{c}");
+    let r = rank(&v);
+    for row in &r.ranking {
+        assert!((row.c - c).abs() < 1e-12, "{} vs {c}", row.c);
+    }
+}

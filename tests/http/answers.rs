@@ -145,3 +145,29 @@ async fn pareto_and_series_are_added_on_request_and_checked() {
     let ranked = app.pairs(&pairs).await.json();
     assert!(ranked["pareto"].as_array().is_some_and(|f| !f.is_empty()));
 }
+
+#[tokio::test]
+async fn nothing_feasible_is_a_200_with_every_reason_over_http() {
+    // y = 10 m: out of reach of both 1.8 m arms from the first sample on.
+    let app = TestApp::new();
+    let mut body = paper();
+    body["trajectory"]["y"] = serde_json::json!({ "constant": 10.0 });
+    let reply = app.evaluate(&body).await;
+    assert_eq!(reply.status, 200);
+    let answer = reply.json();
+    assert!(answer["best"].is_null() && answer["recommended_branch"].is_null());
+    for r in answer["results"].as_array().expect("results") {
+        for b in ["positive", "negative"] {
+            assert_eq!(r["branches"][b]["reason"], "unreachable");
+            assert_eq!(r["branches"][b]["at"], 0.0);
+        }
+    }
+    let reply = app.pairs(&body).await;
+    assert_eq!(reply.status, 200);
+    let ranking = reply.json();
+    assert_eq!(ranking["evaluated"], 960);
+    assert_eq!(ranking["feasible"], 0);
+    assert_eq!(ranking["ranking"], serde_json::json!([]));
+    // Each arm configuration once: 2 arms × 16 candidates × 2 branches.
+    assert_eq!(ranking["infeasible"].as_array().map(Vec::len), Some(64));
+}

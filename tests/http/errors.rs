@@ -137,62 +137,6 @@ async fn an_unknown_field_is_422_at_its_pointer() {
     assert_eq!(reply.pointers(), ["/trajectory/speed"]);
 }
 
-fn sync_limits(samples: u64, configurations: u64) -> TestApp {
-    let limits = ServiceLimits {
-        max_sync_samples: samples,
-        max_sync_configurations: configurations,
-        ..ServiceLimits::default()
-    };
-    TestApp::with(
-        HttpSettings {
-            limits,
-            ..HttpSettings::default()
-        },
-        1,
-    )
-}
-
-#[tokio::test]
-async fn one_configuration_past_the_sync_limit_is_422_pointing_to_jobs() {
-    // The paper's pairs: 240 ordered pairs × 4 branch combinations = 960.
-    let at_limit = sync_limits(u64::MAX, 960);
-    assert_eq!(at_limit.post_json("/v1/pairs", PAPER).await.status, 200);
-    let past = sync_limits(u64::MAX, 959);
-    let reply = past.post_json("/v1/pairs", PAPER).await;
-    assert_eq!(reply.status, 422);
-    let p = reply.problem();
-    assert_eq!(p["type"], "urn:graspmap:problem:too-large-for-sync");
-    assert!(p["detail"]
-        .as_str()
-        .is_some_and(|d| d.contains("POST /v1/jobs")));
-    let detail = p["errors"][0]["detail"].as_str().unwrap_or("");
-    assert!(detail.contains("960") && detail.contains("959"), "{detail}");
-}
-
-#[tokio::test]
-async fn one_sample_past_the_sync_limit_is_422_with_its_size_and_the_limit() {
-    // The paper's one-arm evaluation: 16 candidates × 2 branches × 101 samples.
-    assert_eq!(
-        sync_limits(3232, u64::MAX)
-            .post_json("/v1/evaluate", PAPER)
-            .await
-            .status,
-        200
-    );
-    let reply = sync_limits(3231, u64::MAX)
-        .post_json("/v1/evaluate", PAPER)
-        .await;
-    assert_eq!(reply.status, 422);
-    let detail = reply.problem()["errors"][0]["detail"]
-        .as_str()
-        .unwrap_or("")
-        .to_owned();
-    assert!(
-        detail.contains("3232") && detail.contains("3231"),
-        "{detail}"
-    );
-}
-
 #[tokio::test]
 async fn a_full_service_sheds_with_503_and_retry_after() {
     let app = TestApp::with(

@@ -4,7 +4,10 @@
 mod answers;
 mod auth;
 mod errors;
+#[path = "../hostile/gen.rs"]
+mod hostile;
 mod jobs;
+mod limits;
 mod map;
 mod operations;
 mod robustness;

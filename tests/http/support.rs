@@ -388,3 +388,73 @@ pub async fn over_socket_with(
         body.collect().await.expect("a body").to_bytes(),
     )
 }
+
+/// A real server on a loopback port 0, serving until dropped or stopped.
+pub struct Served {
+    pub addr: SocketAddr,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<std::io::Result<()>>>,
+}
+
+impl Served {
+    /// Starts the real application with the default configuration as
+    /// changed by `configure` (loopback port 0, a scratch job store).
+    pub async fn start(configure: impl FnOnce(&mut Config)) -> Self {
+        let mut config = Config {
+            addr: SocketAddr::from(([127, 0, 0, 1], 0)),
+            threads: 1,
+            db: std::env::temp_dir()
+                .join(format!("graspmap-test-{}.db", uuid_like()))
+                .to_string_lossy()
+                .into_owned(),
+            ..Config::default()
+        };
+        configure(&mut config);
+        let app = server::build(config).await.expect("the server binds");
+        let addr = app.local_addr().expect("bound");
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let task = tokio::spawn(app.run_until(async move {
+            let _ = stopped.await;
+        }));
+        Self {
+            addr,
+            stop: Some(stop),
+            task: Some(task),
+        }
+    }
+
+    /// `method path` with `body` as JSON over a new connection.
+    pub async fn send(&self, method: Method, path: &str, body: &str) -> Reply {
+        let (status, headers, body) = over_socket(self.addr, method, path, body).await;
+        Reply {
+            status,
+            headers,
+            body,
+        }
+    }
+
+    /// `POST path` with `body` as JSON.
+    pub async fn post(&self, path: &str, body: &Value) -> Reply {
+        self.send(Method::POST, path, &body.to_string()).await
+    }
+
+    /// Stops the server and waits for its graceful shutdown.
+    pub async fn stop(mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(task) = self.task.take() {
+            task.await
+                .expect("the server task")
+                .expect("a clean shutdown");
+        }
+    }
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+    }
+}

@@ -26,6 +26,10 @@ pub struct ServiceLimits {
     pub max_top: usize,
     /// At most this many bytes of request body (default 2 MiB).
     pub max_body_bytes: usize,
+    /// At most this many configurations in a cooperative map (default
+    /// 250 000): it scores and keeps every one of them to give each
+    /// candidate its best value, so it is bounded more tightly than pairs.
+    pub max_map_configurations: u64,
 }
 
 impl Default for ServiceLimits {
@@ -36,6 +40,7 @@ impl Default for ServiceLimits {
             max_sync_configurations: 20_000_000,
             max_top: 1_000,
             max_body_bytes: 2 * 1024 * 1024,
+            max_map_configurations: 250_000,
         }
     }
 }

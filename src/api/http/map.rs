@@ -19,10 +19,6 @@ use crate::api::work;
 use crate::compute::Pool;
 use crate::map::{render_png, render_svg, MapError, MapInput};
 
-/// A cooperative map scores every configuration to give each candidate its
-/// best value; it keeps them all, so it is bounded more tightly than pairs.
-pub const MAX_MAP_CONFIGURATIONS: u64 = 250_000;
-
 /// Whether the client's `Accept` lists `image/png` (any parameters).
 fn wants_png(headers: &HeaderMap) -> bool {
     headers
@@ -75,12 +71,14 @@ fn map_job(
             .map_err(engine_problem)?;
         MapInput::from_evaluation(&valid.scenario, &answer, valid.term, valid.branch)
     } else {
-        if cost.configurations > MAX_MAP_CONFIGURATIONS {
+        // It keeps every configuration, so it has a tighter limit than pairs.
+        let max = limits.max_map_configurations;
+        if cost.configurations > max {
             return Err(Problem::invalid(vec![FieldError {
                 pointer: "/candidates".to_owned(),
                 detail: format!(
                     "a cooperative map scores every configuration: this one has {}, the limit is \
-                     {MAX_MAP_CONFIGURATIONS}; use fewer candidates or a one-arm map",
+                     {max}; use fewer candidates or a one-arm map",
                     cost.configurations
                 ),
             }]));

@@ -110,6 +110,10 @@ impl Problem {
             "Body too large",
             format!("The body is larger than the limit of {limit} bytes."),
         )
+        .with_errors(vec![FieldError {
+            pointer: String::new(),
+            detail: format!("is longer than {limit} bytes, the service's limit"),
+        }])
     }
 
     /// 401: the route needs an API key and the request has no valid one.

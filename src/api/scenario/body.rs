@@ -171,10 +171,10 @@ scenario_struct! {
         /// that no other beats on all of `c`, `d`, `r`. Absent: false.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub pareto: Option<bool>,
-        /// Configurations whose time series to add to the answer (at most 16,
-        /// each a candidate id and a requested branch). Absent: none.
+        /// Configurations whose time series to add to the answer (at most the
+        /// service's documented limit, 16 by default; each a candidate id and a
+        /// requested branch). Absent: none.
         #[serde(default, deserialize_with = "option_vec_of_maps", skip_serializing_if = "Option::is_none")]
-        #[schema(max_items = 16)]
         pub series: Option<Vec<WireSeriesRequest>>,
     }
 }

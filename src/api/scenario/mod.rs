@@ -59,6 +59,9 @@ pub struct Limits {
     /// At most this many vertices in the outline and its holes together
     /// (default 10 000): the simple-polygon check is quadratic in them.
     pub max_outline_vertices: usize,
+    /// At most this many time series (`series`) in one evaluation
+    /// (default 16): each is every sample of a configuration.
+    pub max_series: usize,
 }
 
 impl Default for Limits {
@@ -68,6 +71,7 @@ impl Default for Limits {
             max_samples: 100_001,
             max_arms: 8,
             max_outline_vertices: 10_000,
+            max_series: 16,
         }
     }
 }

@@ -33,9 +33,6 @@ pub struct EvaluateWork {
     pub series: Vec<(usize, Branch)>,
 }
 
-/// The most time series one evaluation answers.
-pub const MAX_SERIES: usize = 16;
-
 /// A valid `/v1/pairs` request.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairsWork {
@@ -61,7 +58,12 @@ impl EvaluateRequest {
             "/manipulator",
         );
         let series = match &scenario {
-            Ok(sc) => select_series(sc, self.series.as_deref().unwrap_or_default(), "/series"),
+            Ok(sc) => select_series(
+                sc,
+                self.series.as_deref().unwrap_or_default(),
+                limits.max_series,
+                "/series",
+            ),
             Err(_) => Ok(vec![]),
         };
         match (scenario, arm, series) {
@@ -236,18 +238,19 @@ fn names(manipulators: &[WireArm]) -> String {
 
 /// The configurations of `wire` as (candidate index, branch): each id must
 /// name a candidate of the valid `scenario` and each branch must be one of
-/// its requested branches; at most [`MAX_SERIES`].
+/// its requested branches; at most `max`.
 pub fn select_series(
     scenario: &Scenario,
     wire: &[WireSeriesRequest],
+    max: usize,
     pointer: &str,
 ) -> Result<Vec<(usize, Branch)>, Vec<FieldError>> {
     let mut errors = vec![];
-    if wire.len() > MAX_SERIES {
+    if wire.len() > max {
         errors.push(FieldError {
             pointer: pointer.to_owned(),
             detail: format!(
-                "must list at most {MAX_SERIES} configurations (got {})",
+                "must list at most {max} configurations, the service's limit (got {})",
                 wire.len()
             ),
         });

@@ -6,6 +6,13 @@ use super::wire::{WireAxis, WireTrajectory};
 use super::Limits;
 use crate::engine::model::{Axis, Trajectory};
 
+/// The shortest task, s. A rest-to-rest axis over a duration `T` has
+/// coefficients of order `1/T⁵` and accelerations of order `1/T²`: below
+/// 1e-20 s or so they overflow to infinity, and the positions computed from
+/// them are NaN. From 1e-9 s on, with every other number at most 1e6, the
+/// joint rates, torques and powers stay far inside the range of `f64`.
+pub(super) const MIN_DURATION: f64 = 1e-9;
+
 /// The trajectory: its span, its samples and its three axes.
 pub(super) fn trajectory(
     report: &mut Report,
@@ -17,7 +24,17 @@ pub(super) fn trajectory(
     let t0 = report.number(&format!("{pointer}/t0"), wire.t0);
     let tf = report.number(&format!("{pointer}/tf"), wire.tf);
     let span = match (t0, tf) {
-        (Some(t0), Some(tf)) if tf > t0 => Some((t0, tf)),
+        (Some(t0), Some(tf)) if tf - t0 >= MIN_DURATION => Some((t0, tf)),
+        (Some(t0), Some(tf)) if tf > t0 => {
+            report.push(
+                &format!("{pointer}/tf"),
+                format!(
+                    "must be at least 1e-9 s after t0 (got tf - t0 = {} s)",
+                    show(tf - t0)
+                ),
+            );
+            None
+        }
         (Some(t0), Some(tf)) => {
             report.push(
                 &format!("{pointer}/tf"),

@@ -12,7 +12,8 @@
 //!   inertias are at least 0; a link's `com` may be any number;
 //! - `weights` are each at least 0 and sum to 1 within
 //!   [`WEIGHT_SUM_TOLERANCE`] (absent: 1/3 each);
-//! - the trajectory has `2 <= samples <= max_samples` and `tf > t0`; a
+//! - the trajectory has `2 <= samples <= max_samples` and `tf > t0`, by at
+//!   least [`trajectory::MIN_DURATION`] (1e-9 s); a
 //!   quintic has exactly 6 coefficients;
 //! - there are 1 to `max_arms` manipulators with unique names of 1 to
 //!   [`MAX_NAME_CHARS`] characters, each with exactly three links and, when

@@ -284,7 +284,7 @@ pub struct WireTrajectory {
     /// Start time, s; magnitude at most 1e6.
     #[schema(minimum = -1e6, maximum = 1e6)]
     pub t0: f64,
-    /// End time, s; greater than `t0`, magnitude at most 1e6.
+    /// End time, s; at least 1e-9 s after `t0`, magnitude at most 1e6.
     #[schema(minimum = -1e6, maximum = 1e6)]
     pub tf: f64,
     /// Number of uniform samples N, `t_k = t0 + k (tf - t0) / (N - 1)`; from 2

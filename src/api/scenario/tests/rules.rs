@@ -304,6 +304,26 @@ fn tf_must_come_after_t0() {
 }
 
 #[test]
+fn a_task_shorter_than_a_nanosecond_is_refused_at_tf() {
+    // A rest-to-rest axis over 1e-300 s has coefficients 10 h / T³ = inf:
+    // its positions would be NaN, silently "unreachable".
+    let got = only_error(&paper_with(&[("/trajectory/tf", json!(1e-300))]));
+    assert_eq!(
+        got,
+        error(
+            "/trajectory/tf",
+            "must be at least 1e-9 s after t0 (got tf - t0 = 1e-300 s)"
+        )
+    );
+    let short = paper_with(&[("/trajectory/tf", json!(0.999e-9))]);
+    assert_eq!(only_error(&short).pointer, "/trajectory/tf");
+    // Exactly 1e-9 s is allowed.
+    let shortest = paper_with(&[("/trajectory/tf", json!(1e-9))]);
+    let wire: WireScenario = parse_json(shortest.to_string().as_bytes()).expect("parses");
+    assert!(wire.validate(&Limits::default(), "").is_ok());
+}
+
+#[test]
 fn a_quintic_has_exactly_six_coefficients_each_checked() {
     let doc = paper_with(&[("/trajectory/psi", json!({"quintic": [0, 0, 0, 0, 0, 0, 0]}))]);
     assert_eq!(only_error(&doc).pointer, "/trajectory/psi/quintic");

@@ -1,0 +1,333 @@
+//! Every configurable limit (README, *Limits*), at the limit and one past
+//! it, over a real server on a loopback port configured with small limits:
+//! the value at the limit is answered 200 (202 for a job), one more is the
+//! documented 4xx problem naming the field.
+
+use axum::http::Method;
+use graspmap::server::Config;
+use serde_json::{json, Value};
+
+use crate::support::{paper, Reply, Served, PAPER};
+
+/// Asserts `reply` is the problem `status`/`kind` whose errors are at exactly `pointers`.
+fn assert_problem(reply: &Reply, status: u16, kind: &str, pointers: &[&str]) {
+    assert_eq!(reply.status, status, "{:?}", reply.body);
+    let p = reply.problem();
+    assert_eq!(p["type"], format!("urn:graspmap:problem:{kind}"), "{p}");
+    assert_eq!(reply.pointers(), pointers, "{p}");
+}
+
+/// The detail of the problem's first error.
+fn first_detail(reply: &Reply) -> String {
+    reply.problem()["errors"][0]["detail"]
+        .as_str()
+        .unwrap_or("")
+        .to_owned()
+}
+
+/// The paper's body with one more candidate, `extra`, inside the outline.
+fn with_candidate(mut body: Value, id: &str, point: [f64; 2]) -> Value {
+    body["candidates"]
+        .as_array_mut()
+        .expect("candidates")
+        .push(json!({ "id": id, "point": point }));
+    body
+}
+
+/// A server whose configuration `configure` changes.
+async fn served(configure: impl FnOnce(&mut Config)) -> Served {
+    Served::start(configure).await
+}
+
+#[tokio::test]
+async fn a_body_of_exactly_the_limit_is_accepted_and_one_byte_more_is_413() {
+    let limit = PAPER.len() + 100;
+    let server = served(|c| c.http.limits.max_body_bytes = limit).await;
+    // Valid JSON padded with whitespace to exactly `limit` bytes.
+    let at = format!("{PAPER}{}", " ".repeat(limit - PAPER.len()));
+    assert_eq!(at.len(), limit);
+    let ok = server.send(Method::POST, "/v1/evaluate", &at).await;
+    assert_eq!(ok.status, 200, "{:?}", ok.body);
+    let past = format!("{at} ");
+    let reply = server.send(Method::POST, "/v1/evaluate", &past).await;
+    assert_problem(&reply, 413, "body-too-large", &[""]);
+    assert!(reply.problem()["detail"]
+        .as_str()
+        .is_some_and(|d| d.contains(&format!("{limit} bytes"))));
+    // The same limit guards the job and map endpoints.
+    for path in ["/v1/jobs", "/v1/map"] {
+        let reply = server.send(Method::POST, path, &past).await;
+        assert_problem(&reply, 413, "body-too-large", &[""]);
+    }
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn candidates_at_the_limit_are_answered_and_one_more_is_422() {
+    // The paper lists 16 candidates.
+    let server = served(|c| c.http.limits.scenario.max_candidates = 16).await;
+    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
+    let past = with_candidate(paper(), "17", [0.0, 0.0]);
+    let reply = server.post("/v1/evaluate", &past).await;
+    assert_problem(&reply, 422, "invalid-request", &["/candidates"]);
+    assert!(first_detail(&reply).contains("at most 16"));
+    // Generated candidates count too: a grid of 5 cm inside the L-shaped
+    // outline has more than 16 points.
+    let mut grid = paper();
+    grid["candidates"] = json!({ "grid": { "spacing": 0.05 } });
+    let reply = server.post("/v1/evaluate", &grid).await;
+    assert_problem(&reply, 422, "invalid-request", &["/candidates"]);
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn samples_at_the_limit_are_answered_and_one_more_is_422() {
+    let server = served(|c| c.http.limits.scenario.max_samples = 101).await;
+    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
+    let mut past = paper();
+    past["trajectory"]["samples"] = 102.into();
+    let reply = server.post("/v1/evaluate", &past).await;
+    assert_problem(&reply, 422, "invalid-request", &["/trajectory/samples"]);
+    assert!(first_detail(&reply).contains("at most 101"));
+    // Inside a job, the pointer is under /scenario.
+    let job = json!({ "kind": "evaluate", "scenario": past });
+    let reply = server.post("/v1/jobs", &job).await;
+    assert_problem(
+        &reply,
+        422,
+        "invalid-request",
+        &["/scenario/trajectory/samples"],
+    );
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn arms_at_the_limit_are_answered_and_one_more_is_422() {
+    let server = served(|c| c.http.limits.scenario.max_arms = 2).await;
+    assert_eq!(server.post("/v1/pairs", &paper()).await.status, 200);
+    let mut past = paper();
+    let mut third = past["manipulators"][1].clone();
+    third["name"] = "C".into();
+    past["manipulators"]
+        .as_array_mut()
+        .expect("arms")
+        .push(third);
+    let reply = server.post("/v1/pairs", &past).await;
+    assert_problem(&reply, 422, "invalid-request", &["/manipulators"]);
+    assert!(first_detail(&reply).contains("at most 2"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn outline_vertices_at_the_limit_are_answered_and_one_more_is_422() {
+    // The paper's L-shaped outline has 6 vertices.
+    let server = served(|c| c.http.limits.scenario.max_outline_vertices = 6).await;
+    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
+    // A seventh vertex on the bottom edge leaves the shape as it was.
+    let mut past = paper();
+    past["object"]["outline"]
+        .as_array_mut()
+        .expect("outline")
+        .insert(1, json!([0.0, -0.18]));
+    let reply = server.post("/v1/evaluate", &past).await;
+    assert_problem(&reply, 422, "invalid-request", &["/object/outline"]);
+    assert!(first_detail(&reply).contains("7 vertices"));
+    // Holes count with the outline: the limit at 7 takes the seven-vertex
+    // outline, and a triangular hole (10 in all) is reported at the holes.
+    let server_7 = served(|c| c.http.limits.scenario.max_outline_vertices = 7).await;
+    assert_eq!(server_7.post("/v1/evaluate", &past).await.status, 200);
+    past["object"]["holes"] = json!([[[-0.2, -0.1], [-0.1, -0.1], [-0.15, -0.05]]]);
+    let reply = server_7.post("/v1/evaluate", &past).await;
+    assert_problem(&reply, 422, "invalid-request", &["/object/holes"]);
+    server.stop().await;
+    server_7.stop().await;
+}
+
+#[tokio::test]
+async fn series_at_the_limit_are_answered_and_one_more_is_422() {
+    let server = served(|c| c.http.limits.scenario.max_series = 2).await;
+    let series = |n: usize| -> Value {
+        let mut body = paper();
+        body["series"] = (1..=n)
+            .map(|i| json!({ "id": i.to_string(), "branch": "negative" }))
+            .collect();
+        body
+    };
+    let ok = server.post("/v1/evaluate", &series(2)).await;
+    assert_eq!(ok.status, 200);
+    assert_eq!(ok.json()["series"].as_array().map(Vec::len), Some(2));
+    let reply = server.post("/v1/evaluate", &series(3)).await;
+    assert_problem(&reply, 422, "invalid-request", &["/series"]);
+    assert!(first_detail(&reply).contains("at most 2"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn sync_samples_at_the_limit_are_answered_and_one_more_is_422_pointing_to_jobs() {
+    // The paper's evaluation: 16 candidates × 2 branches × 101 samples = 3232.
+    let server = served(|c| c.http.limits.max_sync_samples = 3232).await;
+    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
+    let past = with_candidate(paper(), "17", [0.0, 0.0]);
+    let reply = server.post("/v1/evaluate", &past).await;
+    assert_problem(&reply, 422, "too-large-for-sync", &[""]);
+    // 17 × 2 × 101 = 3434.
+    let detail = first_detail(&reply);
+    assert!(
+        detail.contains("3434") && detail.contains("3232"),
+        "{detail}"
+    );
+    assert!(reply.problem()["detail"]
+        .as_str()
+        .is_some_and(|d| d.contains("POST /v1/jobs")));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn sync_configurations_at_the_limit_are_answered_and_one_more_is_422() {
+    // The paper's pairs: 16 × 15 ordered pairs × 4 branch combinations = 960;
+    // with a 17th candidate, 17 × 16 × 4 = 1088.
+    let server = served(|c| c.http.limits.max_sync_configurations = 960).await;
+    assert_eq!(server.post("/v1/pairs", &paper()).await.status, 200);
+    let past = with_candidate(paper(), "17", [0.0, 0.0]);
+    let reply = server.post("/v1/pairs", &past).await;
+    assert_problem(&reply, 422, "too-large-for-sync", &[""]);
+    let detail = first_detail(&reply);
+    assert!(
+        detail.contains("1088") && detail.contains("960"),
+        "{detail}"
+    );
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn top_at_the_limit_is_answered_and_one_more_is_422() {
+    let server = served(|c| c.http.limits.max_top = 5).await;
+    let mut body = paper();
+    body["top"] = 5.into();
+    let ok = server.post("/v1/pairs", &body).await;
+    assert_eq!(ok.status, 200);
+    assert_eq!(ok.json()["ranking"].as_array().map(Vec::len), Some(5));
+    body["top"] = 6.into();
+    let reply = server.post("/v1/pairs", &body).await;
+    assert_problem(&reply, 422, "invalid-request", &["/top"]);
+    assert!(first_detail(&reply).contains("at most 5"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_cooperative_map_at_the_limit_is_drawn_and_one_more_is_422() {
+    let server = served(|c| c.http.limits.max_map_configurations = 960).await;
+    let mut body = paper();
+    body["arms"] = json!(["A", "B"]);
+    let ok = server.post("/v1/map", &body).await;
+    assert_eq!(ok.status, 200);
+    assert_eq!(ok.headers["content-type"], "image/svg+xml");
+    let past = with_candidate(body, "17", [0.0, 0.0]);
+    let reply = server.post("/v1/map", &past).await;
+    assert_problem(&reply, 422, "invalid-request", &["/candidates"]);
+    assert!(first_detail(&reply).contains("1088"));
+    server.stop().await;
+}
+
+fn job(kind: &str, scenario: Value) -> Value {
+    json!({ "kind": kind, "scenario": scenario })
+}
+
+#[tokio::test]
+async fn job_samples_at_the_limit_are_accepted_and_one_more_is_422() {
+    // A pairs job: 2 arms × 16 candidates × 2 branches × 101 samples = 6464.
+    let server = served(|c| c.jobs.max_samples = 6464).await;
+    assert_eq!(
+        server.post("/v1/jobs", &job("pairs", paper())).await.status,
+        202
+    );
+    let past = with_candidate(paper(), "17", [0.0, 0.0]);
+    let reply = server.post("/v1/jobs", &job("pairs", past)).await;
+    assert_problem(&reply, 422, "too-large-for-job", &[""]);
+    // 2 × 17 × 2 × 101 = 6868.
+    let detail = first_detail(&reply);
+    assert!(
+        detail.contains("6868") && detail.contains("6464"),
+        "{detail}"
+    );
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn job_configurations_at_the_limit_are_accepted_and_one_more_is_422() {
+    let server = served(|c| c.jobs.max_configurations = 960).await;
+    assert_eq!(
+        server.post("/v1/jobs", &job("pairs", paper())).await.status,
+        202
+    );
+    let past = with_candidate(paper(), "17", [0.0, 0.0]);
+    let reply = server.post("/v1/jobs", &job("pairs", past)).await;
+    assert_problem(&reply, 422, "too-large-for-job", &[""]);
+    assert!(first_detail(&reply).contains("1088"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_job_top_at_the_limit_is_accepted_and_one_more_is_422() {
+    let server = served(|c| c.jobs.max_top = 7).await;
+    let mut body = job("pairs", paper());
+    body["top"] = 7.into();
+    assert_eq!(server.post("/v1/jobs", &body).await.status, 202);
+    body["top"] = 8.into();
+    let reply = server.post("/v1/jobs", &body).await;
+    assert_problem(&reply, 422, "invalid-request", &["/top"]);
+    assert!(first_detail(&reply).contains("at most 7"));
+    server.stop().await;
+}
+
+/// Three arms (the third below the object) over `k` candidates on a grid
+/// inside the paper's object: k (k-1) (k-2) × 8 configurations, seconds of
+/// one CPU thread for k = 150, long enough to stay queued while a test
+/// submits more.
+fn long_job(k: usize) -> Value {
+    let mut scenario = paper();
+    let mut third = scenario["manipulators"][0].clone();
+    third["name"] = "C".into();
+    third["base"] = json!([0.3, -0.2]);
+    third["grasp_angle"] = std::f64::consts::FRAC_PI_2.into();
+    scenario["manipulators"]
+        .as_array_mut()
+        .expect("arms")
+        .push(third);
+    scenario["candidates"] = (0..k)
+        .map(|n| json!({ "point": [-0.43 + (n % 20) as f64 * 0.024, -0.17 + (n / 20) as f64 * 0.018] }))
+        .collect();
+    json!({ "kind": "cooperate", "scenario": scenario, "top": 1 })
+}
+
+#[tokio::test]
+async fn the_job_queue_takes_jobs_up_to_its_length_and_sheds_one_more_with_503() {
+    let server = served(|c| {
+        c.jobs.max_active = 2;
+        c.jobs.workers = 1;
+    })
+    .await;
+    // The first runs (on one CPU thread) for seconds, the second waits.
+    let long = long_job(150);
+    let mut ids = Vec::new();
+    for _ in 0..2 {
+        let reply = server.post("/v1/jobs", &long).await;
+        assert_eq!(reply.status, 202, "{:?}", reply.body);
+        ids.push(reply.json()["id"].as_str().expect("an id").to_owned());
+    }
+    let reply = server.post("/v1/jobs", &job("pairs", paper())).await;
+    assert_problem(&reply, 503, "queue-full", &[]);
+    assert!(reply.headers.contains_key("retry-after"));
+    for id in ids {
+        let reply = server
+            .send(Method::DELETE, &format!("/v1/jobs/{id}"), "")
+            .await;
+        assert_eq!(reply.status, 200, "{:?}", reply.body);
+    }
+    // Cancelled jobs free their places.
+    assert_eq!(
+        server.post("/v1/jobs", &job("pairs", paper())).await.status,
+        202
+    );
+    server.stop().await;
+}

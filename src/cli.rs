@@ -105,7 +105,7 @@ enum Command {
         threads: usize,
     },
     /// Serve the HTTP/JSON API (SPEC §6) until SIGTERM or SIGINT.
-    Serve(ServeArgs),
+    Serve(Box<ServeArgs>),
     /// Print the OpenAPI document (the committed `openapi/openapi.json`).
     Openapi,
     /// Exit 0 when the service at `--addr` answers `GET /healthz` with 200

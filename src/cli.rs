@@ -23,7 +23,7 @@ use crate::api::scenario::{
 use crate::api::work;
 use crate::compute::Pool;
 use crate::jobs::JobSettings;
-use crate::server::{self, Config};
+use crate::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 
 /// The most ranking rows the command line answers (it has no HTTP limits).
 const CLI_MAX_TOP: usize = 1_000_000;
@@ -219,9 +219,20 @@ struct ServeArgs {
     /// Seconds a shed client is told to wait (Retry-After).
     #[arg(long, env = "GRASPMAP_RETRY_AFTER", default_value_t = 1, value_parser = within_u64(1..=3_600))]
     retry_after: u64,
-    /// The job database: a SQLite file, created if missing.
-    #[arg(long, env = "GRASPMAP_DB", default_value = "graspmap.db")]
+    /// The job database: a SQLite file, created if missing, or a
+    /// `postgres://user:password@host:port/database` URL that several
+    /// replicas share.
+    #[arg(
+        long,
+        env = "GRASPMAP_DB",
+        default_value = "graspmap.db",
+        hide_env_values = true
+    )]
     db: String,
+    /// Connections to the job database at most (PostgreSQL: at least 2).
+    #[arg(long, env = "GRASPMAP_DB_POOL", default_value_t = DEFAULT_DB_CONNECTIONS,
+          value_parser = clap::value_parser!(u32).range(1..=1_000))]
+    db_pool: u32,
     /// Jobs computed at once (each sweeps on the whole CPU pool).
     #[arg(long, env = "GRASPMAP_JOB_WORKERS", default_value_t = JobSettings::default().workers,
           value_parser = within(1..=64))]
@@ -234,6 +245,10 @@ struct ServeArgs {
     #[arg(long, env = "GRASPMAP_JOB_RETENTION", default_value_t = JobSettings::default().retention.as_secs(),
           value_parser = within_u64(1..=10 * 365 * 24 * 3600))]
     job_retention: u64,
+    /// Finished jobs kept at most: the reaper removes the oldest beyond.
+    #[arg(long, env = "GRASPMAP_JOBS_RETAINED", default_value_t = JobSettings::default().retained,
+          value_parser = within_u64(1..=100_000_000))]
+    jobs_retained: u64,
     /// Seconds a chunk's lease lasts without renewal.
     #[arg(long, env = "GRASPMAP_JOB_LEASE", default_value_t = JobSettings::default().lease.as_secs(),
           value_parser = within_u64(1..=3_600))]
@@ -352,10 +367,12 @@ impl ServeArgs {
                 })?,
             },
             db: self.db.clone(),
+            db_connections: self.db_pool,
             jobs: JobSettings {
                 workers: self.job_workers,
                 max_active: self.job_queue,
                 retention: Duration::from_secs(self.job_retention),
+                retained: self.jobs_retained,
                 lease: Duration::from_secs(self.job_lease),
                 max_attempts: self.job_attempts,
                 chunk_configurations: self.job_chunk,

@@ -16,9 +16,13 @@ use tokio::net::TcpListener;
 
 use crate::api::http::{router, AppState, HttpSettings};
 use crate::compute::Pool;
-use crate::jobs::sqlite::SqliteStore;
 use crate::jobs::worker::{self, Workers};
 use crate::jobs::{JobSettings, Jobs};
+
+/// The job store's connections at most, by default: the workers (two, each
+/// with a lease watcher), the reaper, PostgreSQL's listener and the
+/// handlers.
+pub const DEFAULT_DB_CONNECTIONS: u32 = 10;
 
 /// Everything `graspmap serve` is configured with.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -29,8 +33,10 @@ pub struct Config {
     pub threads: usize,
     /// The router's settings and limits.
     pub http: HttpSettings,
-    /// The job store: the SQLite file's path.
+    /// The job store: a SQLite file's path, or a `postgres://` URL.
     pub db: String,
+    /// The job store's connections at most.
+    pub db_connections: u32,
     /// The job workers, queue and limits.
     pub jobs: JobSettings,
 }
@@ -42,6 +48,7 @@ impl Default for Config {
             threads: 0,
             http: HttpSettings::default(),
             db: "graspmap.db".to_owned(),
+            db_connections: DEFAULT_DB_CONNECTIONS,
             jobs: JobSettings::default(),
         }
     }
@@ -66,11 +73,19 @@ pub async fn build(config: Config) -> io::Result<Application> {
             ));
         }
     }
-    let store = SqliteStore::open(&config.db).await.map_err(|e| {
-        io::Error::other(format!("cannot open the job database {:?}: {e}", config.db))
-    })?;
+    let store = crate::jobs::open(&config.db, config.db_connections)
+        .await
+        .map_err(|e| {
+            // A URL may hold a password: name the kind of store only.
+            let db = if crate::jobs::is_postgres(&config.db) {
+                "PostgreSQL"
+            } else {
+                config.db.as_str()
+            };
+            io::Error::other(format!("cannot open the job database {db:?}: {e}"))
+        })?;
     let pool = Pool::new(config.threads).map_err(io::Error::other)?;
-    let jobs = Arc::new(Jobs::new(Arc::new(store), config.jobs));
+    let jobs = Arc::new(Jobs::new(store, config.jobs));
     let limits = config.http.limits.scenario;
     let state = AppState::new(pool, config.http).with_jobs(Arc::clone(&jobs));
     let listener = TcpListener::bind(config.addr).await?;

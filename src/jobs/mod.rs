@@ -3,14 +3,20 @@
 //!
 //! Reading order: [`store`] (the trait over the durable state: jobs,
 //! chunks under leases, idempotent chunk results, the reaper), [`sql`] (its
-//! statements, shared by the backends), [`sqlite`] (the embedded backend),
+//! statements, shared by the backends), [`backend`] (the backends' shared
+//! body), [`sqlite`] (the embedded backend), [`postgres`] (the backend
+//! that several replicas share),
 //! [`codec`] (a chunk's [`Partial`](crate::engine::cooperate::Partial) as
 //! stored), [`plan`] (a valid request into its chunks), [`worker`] (the
 //! workers and the reaper). This layer knows the engine and the wire
 //! request, not axum.
 
+pub mod backend;
 pub mod codec;
+#[cfg(test)]
+pub(crate) mod conformance;
 pub mod plan;
+pub mod postgres;
 pub mod sql;
 pub mod sqlite;
 pub mod store;
@@ -35,6 +41,8 @@ pub struct JobSettings {
     pub max_active: u64,
     /// How long a finished job and its result are kept.
     pub retention: Duration,
+    /// Finished jobs kept at most: the reaper removes the oldest beyond.
+    pub retained: u64,
     /// How long a chunk's lease lasts without renewal (renewed every third).
     pub lease: Duration,
     /// Claims of a chunk before it, and its job, fail.
@@ -55,6 +63,7 @@ impl Default for JobSettings {
             workers: 2,
             max_active: 64,
             retention: Duration::from_secs(7 * 24 * 3600),
+            retained: 10_000,
             lease: Duration::from_secs(15),
             max_attempts: 3,
             chunk_configurations: 1 << 20,
@@ -77,6 +86,43 @@ pub struct JobStats {
     /// Jobs this process finished, by outcome.
     pub succeeded: AtomicU64,
     pub failed: AtomicU64,
+    /// Time (µs) this process's job chunks spent in the engine, and
+    /// following a job's arm configurations before its first chunk here.
+    pub engine_micros: AtomicU64,
+    pub prepare_micros: AtomicU64,
+    /// Calls to the store on the chunks' path and the time (µs) they took:
+    /// claims, lease renewals, completions (the result stored).
+    pub claims: AtomicU64,
+    pub claim_micros: AtomicU64,
+    pub renewals: AtomicU64,
+    pub renew_micros: AtomicU64,
+    pub completions: AtomicU64,
+    pub complete_micros: AtomicU64,
+    /// Store calls that failed and were retried.
+    pub store_errors: AtomicU64,
+}
+
+/// Adds the time since `start` to `micros`, and one to `calls`.
+pub(crate) fn count_time(calls: &AtomicU64, micros: &AtomicU64, start: std::time::Instant) {
+    calls.fetch_add(1, Ordering::Relaxed);
+    let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
+    micros.fetch_add(spent, Ordering::Relaxed);
+}
+
+/// Opens the job store `db`: a `postgres://` or `postgresql://` URL for
+/// PostgreSQL (several replicas), otherwise the path of a SQLite file;
+/// with at most `connections` database connections.
+pub async fn open(db: &str, connections: u32) -> Result<Arc<dyn Store>, StoreError> {
+    if is_postgres(db) {
+        Ok(Arc::new(postgres::PgStore::open(db, connections).await?))
+    } else {
+        Ok(Arc::new(sqlite::SqliteStore::open(db, connections).await?))
+    }
+}
+
+/// Whether `db` names a PostgreSQL database.
+pub fn is_postgres(db: &str) -> bool {
+    db.starts_with("postgres://") || db.starts_with("postgresql://")
 }
 
 /// The job service: the store, the settings, and the signals between the

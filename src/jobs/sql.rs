@@ -47,8 +47,16 @@ pub const LIST_WITH_STATUS: &str = concat!(
 pub const INSERT_JOB: &str = "INSERT INTO jobs (id, kind, request, idempotency_key, status, \
      total, done, chunk_count, created_at) VALUES ($1, $2, $3, $4, 'queued', $5, 0, $6, $7)";
 
-pub const INSERT_CHUNK: &str = "INSERT INTO chunks (job_id, seq, range_start, range_end, status) \
-     VALUES ($1, $2, $3, $4, 'pending')";
+/// The head of a multi-row insert of chunks; the backend's query builder
+/// appends `VALUES (job_id, seq, range_start, range_end, 'pending'), …`.
+pub const INSERT_CHUNKS: &str = "INSERT INTO chunks (job_id, seq, range_start, range_end, status) ";
+
+/// Chunks inserted by one statement (4 parameters each: far below both
+/// backends' limits on parameters).
+pub const CHUNKS_PER_INSERT: usize = 1_000;
+
+/// A round trip that touches no table (readiness).
+pub const PING: &str = "SELECT 1";
 
 pub const ACTIVE: &str = "SELECT COUNT(*) FROM jobs WHERE status IN ('queued', 'running')";
 
@@ -130,7 +138,16 @@ pub const FAILED_CHUNKS: &str = "SELECT chunks.job_id, chunks.seq, chunks.attemp
      FROM chunks JOIN jobs ON jobs.id = chunks.job_id \
      WHERE chunks.status = 'failed' AND jobs.status IN ('queued', 'running')";
 
-pub const PURGE_CHUNKS: &str = "DELETE FROM chunks WHERE job_id IN (SELECT id FROM jobs \
-     WHERE finished_at IS NOT NULL AND finished_at < $1)";
+/// The finished jobs to remove: finished before `$1`, or older than the
+/// newest `$2` finished jobs.
+macro_rules! purged_jobs {
+    () => {
+        "SELECT id FROM jobs WHERE finished_at IS NOT NULL AND (finished_at < $1 \
+         OR id NOT IN (SELECT id FROM jobs WHERE finished_at IS NOT NULL \
+           ORDER BY finished_at DESC, id DESC LIMIT $2))"
+    };
+}
 
-pub const PURGE_JOBS: &str = "DELETE FROM jobs WHERE finished_at IS NOT NULL AND finished_at < $1";
+pub const PURGE_CHUNKS: &str = concat!("DELETE FROM chunks WHERE job_id IN (", purged_jobs!(), ")");
+
+pub const PURGE_JOBS: &str = concat!("DELETE FROM jobs WHERE id IN (", purged_jobs!(), ")");

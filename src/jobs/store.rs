@@ -176,8 +176,18 @@ pub struct Reaped {
     pub returned: u64,
     /// Jobs failed because a chunk ran out of attempts.
     pub failed: u64,
-    /// Finished jobs removed after their retention.
+    /// Finished jobs removed after their retention, or beyond the count kept.
     pub purged: u64,
+}
+
+/// What another replica's change means here (PostgreSQL's `NOTIFY`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Signal {
+    /// There may be work to claim: a job was submitted, or chunks went back
+    /// to the queue. Wakes idle workers (and event streams).
+    Work,
+    /// A job changed (progress, start, end, cancellation): wakes event streams.
+    Change,
 }
 
 /// Why the store could not answer.
@@ -270,6 +280,20 @@ pub trait Store: Send + Sync + Debug {
 
     /// Returns leases expired by `now` to the queue (failing the chunks
     /// that ran out of `max_attempts`, and their jobs) and removes the jobs
-    /// that finished before `purge_before`.
-    fn reap(&self, now: i64, max_attempts: u64, purge_before: i64) -> StoreFuture<'_, Reaped>;
+    /// that finished before `purge_before`, and the oldest finished jobs
+    /// beyond the newest `retained`.
+    fn reap(
+        &self,
+        now: i64,
+        max_attempts: u64,
+        purge_before: i64,
+        retained: u64,
+    ) -> StoreFuture<'_, Reaped>;
+
+    /// A cheap round trip to the database: fails while it is unreachable.
+    fn ping(&self) -> StoreFuture<'_, ()>;
+
+    /// The changes other processes make, as they are announced; `None` for
+    /// a store that only this process writes (SQLite).
+    fn signals(&self) -> Option<tokio::sync::broadcast::Receiver<Signal>>;
 }

@@ -10,18 +10,25 @@
 //! shutdown raises the stop flag that the sweep polls between engine
 //! chunks. The worker that completes the last chunk merges the chunks'
 //! results and stores the answer.
+//!
+//! The store may fail (a database restarting): a worker then backs off and
+//! looks again, and a computed chunk's result, a release or a job's end is
+//! retried until the store answers, so nothing accepted is lost. Other
+//! replicas' announcements (PostgreSQL's `NOTIFY`) wake idle workers and
+//! event streams here; the idle poll remains as the fallback.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use tokio::runtime::Handle;
+use tokio::sync::broadcast::error::RecvError;
 use uuid::Uuid;
 
-use super::store::{Completed, JobRecord, Lease, Outcome, StoreError};
-use super::{codec, now_ms, Jobs};
+use super::store::{Completed, JobRecord, Lease, Outcome, Signal, Store, StoreError, StoreFuture};
+use super::{codec, count_time, now_ms, Jobs};
 use crate::api::answer::RankingResponse;
 use crate::api::job::{JobKind, JobRequest, JobWork};
 use crate::api::scenario::{parse_json, Limits};
@@ -38,11 +45,16 @@ const IDLE_POLL: Duration = Duration::from_millis(500);
 /// sweep stops within this and one engine chunk (milliseconds).
 const STATUS_POLL: Duration = Duration::from_millis(200);
 
+/// The first and the longest wait before a failed store call is tried again.
+const RETRY_FIRST: Duration = Duration::from_millis(100);
+const RETRY_MAX: Duration = Duration::from_secs(2);
+
 /// The running workers and reaper.
 #[derive(Debug)]
 pub struct Workers {
     threads: Vec<JoinHandle<()>>,
     reaper: tokio::task::JoinHandle<()>,
+    signals: Option<tokio::task::JoinHandle<()>>,
     jobs: Arc<Jobs>,
 }
 
@@ -67,9 +79,14 @@ pub fn start(jobs: Arc<Jobs>, pool: Arc<Pool>, limits: Limits, handle: Handle) -
         })
         .collect();
     let reaper = handle.spawn(reap(Arc::clone(&jobs)));
+    let signals = jobs
+        .store()
+        .signals()
+        .map(|receiver| handle.spawn(forward(Arc::clone(&jobs), receiver)));
     Workers {
         threads,
         reaper,
+        signals,
         jobs,
     }
 }
@@ -80,6 +97,9 @@ impl Workers {
     pub async fn stop(self) {
         self.jobs.stop();
         self.reaper.abort();
+        if let Some(signals) = &self.signals {
+            signals.abort();
+        }
         let threads = self.threads;
         let joined = tokio::task::spawn_blocking(move || {
             for thread in threads {
@@ -94,6 +114,22 @@ impl Workers {
     }
 }
 
+/// Other processes' announcements: work wakes the idle workers, any change
+/// the event streams.
+async fn forward(jobs: Arc<Jobs>, mut signals: tokio::sync::broadcast::Receiver<Signal>) {
+    loop {
+        match signals.recv().await {
+            // Missed some: there may be work.
+            Ok(Signal::Work) | Err(RecvError::Lagged(_)) => {
+                jobs.wake.notify_waiters();
+                jobs.touch();
+            }
+            Ok(Signal::Change) => jobs.touch(),
+            Err(RecvError::Closed) => break,
+        }
+    }
+}
+
 /// Returns expired leases and removes old jobs, every half lease.
 async fn reap(jobs: Arc<Jobs>) {
     let every = (jobs.settings().lease / 2).max(Duration::from_millis(100));
@@ -104,7 +140,12 @@ async fn reap(jobs: Arc<Jobs>) {
         let keep = i64::try_from(jobs.settings().retention.as_millis()).unwrap_or(i64::MAX);
         match jobs
             .store()
-            .reap(now, jobs.settings().max_attempts, now.saturating_sub(keep))
+            .reap(
+                now,
+                jobs.settings().max_attempts,
+                now.saturating_sub(keep),
+                jobs.settings().retained,
+            )
             .await
         {
             Ok(reaped) if reaped != Default::default() => {
@@ -139,6 +180,7 @@ impl From<StoreError> for Stop {
 
 impl Worker {
     fn run(self) {
+        let mut wait = RETRY_FIRST;
         while !self.jobs.is_stopping() {
             let skip = self.busy.lock().map(|b| b.clone()).unwrap_or_default();
             match self.handle.block_on(self.jobs.store().next_job(skip)) {
@@ -147,18 +189,52 @@ impl Worker {
                     if let Ok(mut busy) = self.busy.lock() {
                         busy.push(id);
                     }
-                    if let Err(Stop::Store(error)) = self.run_job(&job) {
-                        tracing::warn!(job = %id, %error, "the job store failed; the job waits");
-                        self.idle();
-                    }
+                    let ran = self.run_job(&job);
                     if let Ok(mut busy) = self.busy.lock() {
                         busy.retain(|b| *b != id);
                     }
+                    match ran {
+                        Ok(()) => wait = RETRY_FIRST,
+                        Err(Stop::Store(error)) => {
+                            tracing::warn!(job = %id, %error, "the job store failed; the job waits");
+                            wait = self.back_off(wait);
+                        }
+                    }
                 }
-                Ok(None) => self.idle(),
+                Ok(None) => {
+                    wait = RETRY_FIRST;
+                    self.idle();
+                }
                 Err(error) => {
                     tracing::warn!(%error, "the job store failed; retrying");
-                    self.idle();
+                    wait = self.back_off(wait);
+                }
+            }
+        }
+    }
+
+    /// Sleeps `wait` after a store failure; the next wait.
+    fn back_off(&self, wait: Duration) -> Duration {
+        self.jobs.stats.store_errors.fetch_add(1, Ordering::Relaxed);
+        std::thread::sleep(wait);
+        (wait * 2).min(RETRY_MAX)
+    }
+
+    /// Calls the store until it answers, backing off while it fails: a
+    /// computed result, a release or a job's end is not given up for an
+    /// outage. Gives up only when the service stops.
+    fn persist<'s, T>(
+        &'s self,
+        call: impl Fn(&'s dyn Store) -> StoreFuture<'s, T>,
+    ) -> Result<T, StoreError> {
+        let mut wait = RETRY_FIRST;
+        loop {
+            match self.handle.block_on(call(self.jobs.store())) {
+                Ok(answer) => return Ok(answer),
+                Err(error) if self.jobs.is_stopping() => return Err(error),
+                Err(error) => {
+                    tracing::warn!(%error, ?wait, "the job store failed; retrying");
+                    wait = self.back_off(wait);
                 }
             }
         }
@@ -181,18 +257,21 @@ impl Worker {
             return Ok(None);
         }
         let until = self.lease_until();
-        self.handle.block_on(
-            self.jobs
-                .store()
-                .claim(job, self.jobs.owner.clone(), now_ms(), until),
-        )
+        let start = Instant::now();
+        let lease = self.handle.block_on(self.jobs.store().claim(
+            job,
+            self.jobs.owner.clone(),
+            now_ms(),
+            until,
+        ));
+        let stats = &self.jobs.stats;
+        count_time(&stats.claims, &stats.claim_micros, start);
+        lease
     }
 
     fn finish(&self, job: Uuid, outcome: Outcome) -> Result<(), StoreError> {
         let failed = matches!(outcome, Outcome::Failed(_));
-        let ended = self
-            .handle
-            .block_on(self.jobs.store().finish(job, outcome, now_ms()))?;
+        let ended = self.persist(|store| store.finish(job, outcome.clone(), now_ms()))?;
         if ended {
             let counter = if failed {
                 &self.jobs.stats.failed
@@ -287,11 +366,15 @@ impl Worker {
     }
 
     fn run_sweep(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
+        let start = Instant::now();
         let set = catch_unwind(AssertUnwindSafe(|| {
             self.pool
                 .prepare_until(&work.scenario, &work.arms, &self.jobs.stopping)
                 .and_then(Sweep::new)
         }));
+        let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
+        let stats = &self.jobs.stats;
+        stats.prepare_micros.fetch_add(spent, Ordering::Relaxed);
         let sweep = match set {
             Ok(Ok(sweep)) => sweep,
             // Shutting down while the arm configurations were followed (up
@@ -314,10 +397,13 @@ impl Worker {
                 lease.clone(),
                 Arc::clone(&stop),
             ));
+            let start = Instant::now();
             let part = catch_unwind(AssertUnwindSafe(|| {
                 self.pool
                     .sweep_range_into(&sweep, lease.range.clone(), &empty, &stop)
             }));
+            let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
+            stats.engine_micros.fetch_add(spent, Ordering::Relaxed);
             watcher.abort();
             match part {
                 Ok(Ok(part)) => {
@@ -346,10 +432,10 @@ impl Worker {
     }
 
     fn complete(&self, lease: Lease, evaluated: u64, text: String) -> Result<Completed, Stop> {
-        let done = self
-            .handle
-            .block_on(self.jobs.store().complete(lease, evaluated, text))?;
+        let start = Instant::now();
+        let done = self.persist(|store| store.complete(lease.clone(), evaluated, text.clone()))?;
         let stats = &self.jobs.stats;
+        count_time(&stats.completions, &stats.complete_micros, start);
         match done {
             Completed::Accepted { .. } => {
                 stats.chunks_completed.fetch_add(1, Ordering::Relaxed);
@@ -368,8 +454,7 @@ impl Worker {
             tracing::warn!(job = %lease.job, chunk = lease.seq, %error, "a chunk failed");
         }
         let attempts = self.jobs.settings().max_attempts;
-        self.handle
-            .block_on(self.jobs.store().release(lease, error, attempts, now_ms()))?;
+        self.persist(|store| store.release(lease.clone(), error.clone(), attempts, now_ms()))?;
         self.jobs.touch();
         Ok(())
     }
@@ -421,11 +506,13 @@ async fn watch(jobs: Arc<Jobs>, lease: Lease, stop: Arc<AtomicBool>) {
         }
         if last_renewal.elapsed() >= renew_every {
             let lease_ms = i64::try_from(jobs.settings().lease.as_millis()).unwrap_or(i64::MAX);
-            match jobs
+            let start = Instant::now();
+            let renewed = jobs
                 .store()
                 .renew(lease.clone(), now_ms().saturating_add(lease_ms))
-                .await
-            {
+                .await;
+            count_time(&jobs.stats.renewals, &jobs.stats.renew_micros, start);
+            match renewed {
                 Ok(true) => last_renewal = tokio::time::Instant::now(),
                 Ok(false) => break,
                 Err(error) => tracing::warn!(%error, "cannot renew a lease"),

@@ -110,7 +110,7 @@ impl TestApp {
     /// with `jobs` settings; the workers started when `run` is set.
     pub async fn with_jobs(jobs: JobSettings, run: bool) -> Self {
         let db = std::env::temp_dir().join(format!("graspmap-test-{}.db", uuid_like()));
-        let store = SqliteStore::open(&db.to_string_lossy())
+        let store = SqliteStore::open(&db.to_string_lossy(), 4)
             .await
             .expect("a scratch job store");
         let jobs = Arc::new(Jobs::new(Arc::new(store), jobs));

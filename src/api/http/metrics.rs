@@ -37,6 +37,17 @@ pub const JOB_CHUNKS_STALE: &str = "graspmap_job_chunks_stale_total";
 pub const JOB_CONFIGURATIONS: &str = "graspmap_job_configurations_total";
 /// Jobs this process finished, by `outcome` (`succeeded`, `failed`).
 pub const JOBS_FINISHED: &str = "graspmap_jobs_finished_total";
+/// Seconds this process's job chunks spent in the engine.
+pub const JOB_ENGINE_SECONDS: &str = "graspmap_job_engine_seconds";
+/// Seconds this process spent following jobs' arm configurations (once per
+/// job and process, before its first chunk).
+pub const JOB_PREPARE_SECONDS: &str = "graspmap_job_prepare_seconds";
+/// Store calls on the chunks' path, by `op` (`claim`, `renew`, `complete`).
+pub const JOB_STORE_CALLS: &str = "graspmap_job_store_calls_total";
+/// Seconds those calls took, by `op`.
+pub const JOB_STORE_SECONDS: &str = "graspmap_job_store_seconds";
+/// Store calls of the workers that failed (and were retried).
+pub const JOB_STORE_ERRORS: &str = "graspmap_job_store_errors_total";
 
 /// Latency buckets, s: from a health check to the longest synchronous request.
 const LATENCY_BUCKETS: [f64; 14] = [
@@ -82,6 +93,18 @@ impl Metrics {
                 .absolute(stats.succeeded.load(Relaxed));
             metrics::counter!(JOBS_FINISHED, "outcome" => "failed")
                 .absolute(stats.failed.load(Relaxed));
+            let seconds = |micros: &std::sync::atomic::AtomicU64| micros.load(Relaxed) as f64 / 1e6;
+            metrics::gauge!(JOB_ENGINE_SECONDS).set(seconds(&stats.engine_micros));
+            metrics::gauge!(JOB_PREPARE_SECONDS).set(seconds(&stats.prepare_micros));
+            for (op, calls, micros) in [
+                ("claim", &stats.claims, &stats.claim_micros),
+                ("renew", &stats.renewals, &stats.renew_micros),
+                ("complete", &stats.completions, &stats.complete_micros),
+            ] {
+                metrics::counter!(JOB_STORE_CALLS, "op" => op).absolute(calls.load(Relaxed));
+                metrics::gauge!(JOB_STORE_SECONDS, "op" => op).set(seconds(micros));
+            }
+            metrics::counter!(JOB_STORE_ERRORS).absolute(stats.store_errors.load(Relaxed));
         });
     }
 

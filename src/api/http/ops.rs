@@ -12,6 +12,9 @@ use utoipa::ToSchema;
 use super::problem::Problem;
 use super::state::AppState;
 
+/// How long readiness waits for the job store (a probe's timeout is short).
+const READY_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(2);
+
 /// The Prometheus text exposition format's media type.
 const PROMETHEUS_TEXT: &str = "text/plain; version=0.0.4; charset=utf-8";
 
@@ -59,7 +62,15 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         return not_ready(format!("Every one of the {limit} request slots is taken."));
     }
     if let Some(jobs) = &state.jobs {
-        match jobs.is_saturated().await {
+        let checked = tokio::time::timeout(READY_TIMEOUT, async {
+            jobs.store().ping().await?;
+            jobs.is_saturated().await
+        })
+        .await;
+        let Ok(checked) = checked else {
+            return not_ready("The job store does not answer.".to_owned());
+        };
+        match checked {
             Ok(false) => {}
             Ok(true) => {
                 let limit = jobs.settings().max_active;

@@ -8,7 +8,8 @@ chunks show more than one attempt, and an event stream on a replica that
 did not take the job sees its progress to the end.
 Run 2: two replicas; PostgreSQL is stopped mid-job: /readyz answers 503 and
 a submission 503 with Retry-After while it is down; it is started again and
-the job finishes with the same answer.
+the job finishes with the same answer. Then a job running on both is
+cancelled on one: the chunks on both stop within a second.
 Loopback only, every wait bounded."""
 
 import json
@@ -119,6 +120,12 @@ def chunks_completed(port):
     return int(m.group(1)) if m else 0
 
 
+def owner(port):
+    """The replica's name in the chunks' leases."""
+    _, _, text = request(port, "GET", "/metrics")
+    return re.search(rb'^graspmap_job_owner_info\{owner="([^"]+)"\}', text, re.M).group(1).decode()
+
+
 def psql(db_url, query):
     return subprocess.run(["psql", db_url, "-tA", "-v", "ON_ERROR_STOP=1", "-c", query],
                           check=True, capture_output=True, text=True).stdout.strip()
@@ -196,12 +203,24 @@ def run_kill(expected):
         view = call(ports[0], "GET", f"/v1/jobs/{job}")
         total = view["progress"]["total"]
         assert view["progress"]["done"] < total, "finished before the kill; make it larger"
-        held = psql(db, f"SELECT COUNT(*) FROM chunks WHERE job_id = '{job}' "
-                        f"AND status = 'leased'")
         print(f"job {job}: {total} configurations; chunks completed by the replicas so far "
-              f"{counts}; {held} leased; kill -9 the third replica")
-        os.kill(servers[2].pid, signal.SIGKILL)
-        servers[2].wait()
+              f"{counts}")
+        # Kill the third replica while it holds a chunk: its lease, frozen by
+        # the kill, must be taken over. A kill that fell between two of its
+        # chunks is tried again with a fresh third replica.
+        for attempt in range(5):
+            held = f"SELECT COUNT(*) FROM chunks WHERE job_id = '{job}' AND status = 'leased' " \
+                   f"AND owner = '{owner(ports[2])}'"
+            wait("the third replica to hold a chunk", lambda: psql(db, held) == "1", 0.01)
+            os.kill(servers[2].pid, signal.SIGKILL)
+            servers[2].wait()
+            if psql(db, held) == "1":
+                break
+            print("the kill fell between two chunks; again with a fresh third replica")
+            servers[2] = start(ports[2], db)
+        else:
+            sys.exit("could not kill the third replica while it held a chunk")
+        print("kill -9 the third replica while it holds a chunk")
         t0 = time.time()
         view = wait("the job on the surviving replicas", lambda: finished(ports[1], job), 0.2)
         assert view["status"] == "succeeded", view
@@ -261,9 +280,27 @@ def run_restart(expected):
                 f"the answer on :{port} differs from the single process's"
         count, retried = check_chunks(db, job, total)
         print(f"chunks: {count}, each done once; claimed more than once: {retried}")
+        run_cancel(db, ports)
     finally:
         for s in servers:
             stop(s)
+
+
+def run_cancel(db, ports):
+    """A job running on both replicas, cancelled on one: the chunks on both stop."""
+    job = call(ports[0], "POST", "/v1/jobs", BODY)["id"]
+    leased = f"SELECT COUNT(DISTINCT owner) FROM chunks WHERE job_id = '{job}' AND status = 'leased'"
+    wait("chunks of the job leased on both replicas", lambda: psql(db, leased) == "2", 0.05)
+    t0 = time.time()
+    view = call(ports[1], "DELETE", f"/v1/jobs/{job}")
+    assert view["status"] == "cancelled", view
+    wait("the leases to be given up", lambda: psql(db, leased) == "0", 0.02)
+    stopped = time.time() - t0
+    done = psql(db, f"SELECT done FROM jobs WHERE id = '{job}'")
+    time.sleep(0.5)
+    assert psql(db, f"SELECT done FROM jobs WHERE id = '{job}'") == done, "progress after cancel"
+    print(f"cancelled on one replica: the chunks on both stopped {stopped:.2f} s later")
+    assert stopped < 1.0, f"the chunks stopped {stopped:.2f} s after the cancel"
 
 
 def main():
@@ -271,7 +308,7 @@ def main():
     run_kill(expected)
     print("replicas, kill -9: passed")
     run_restart(expected)
-    print("replicas, PostgreSQL restart: passed")
+    print("replicas, PostgreSQL restart and a cancel across replicas: passed")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ -z "${GRASPMAP_TEST_POSTGRES_URL:-}" ]; then
-  eval "$(scripts/pg.sh start)"
+  pg_env="$(scripts/pg.sh start)"  # fails the script if the cluster does not start
+  eval "$pg_env"
   trap 'scripts/pg.sh stop "$PG_DIR"' EXIT
 fi
 python3 scripts/scale_bench.py "$@"

@@ -11,7 +11,7 @@
 //! - `async fn serialise(tx: &mut Transaction<'_, DB>, what: Serialised) -> sqlx::Result<bool>`,
 //!   taking the lock that makes submissions (check then insert) or the
 //!   reaper exclusive across processes; false when another process reaps;
-//! - `async fn announce(tx: &mut Transaction<'_, DB>, signal: Signal, job: &str) -> sqlx::Result<()>`,
+//! - `async fn announce(&self, tx: &mut Transaction<'_, DB>, signal: Signal, job: &str) -> sqlx::Result<()>`,
 //!   telling other processes about the change at commit;
 //! - `fn subscribe(&self) -> Option<broadcast::Receiver<Signal>>`, the
 //!   announcements of the others.
@@ -133,7 +133,7 @@ macro_rules! sql_store {
                 }
                 let row = sqlx::query(sql::JOB).bind(&id).fetch_one(&mut *tx).await?;
                 let created = job_from(&row)?;
-                Self::announce(&mut tx, Signal::Work, &id).await?;
+                self.announce(&mut tx, Signal::Work, &id).await?;
                 tx.commit().await?;
                 Ok(Submitted::Created(created))
             }
@@ -185,7 +185,7 @@ macro_rules! sql_store {
                     .execute(&mut *tx)
                     .await?;
                 if cancelled.rows_affected() == 1 {
-                    Self::announce(&mut tx, Signal::Change, &text).await?;
+                    self.announce(&mut tx, Signal::Change, &text).await?;
                 }
                 tx.commit().await?;
                 self.job_now(id).await
@@ -234,7 +234,7 @@ macro_rules! sql_store {
                     .execute(&mut *tx)
                     .await?;
                 if started.rows_affected() == 1 {
-                    Self::announce(&mut tx, Signal::Change, &id).await?;
+                    self.announce(&mut tx, Signal::Change, &id).await?;
                 }
                 tx.commit().await?;
                 Ok(Some(Lease {
@@ -287,7 +287,7 @@ macro_rules! sql_store {
                     .bind(&id)
                     .fetch_one(&mut *tx)
                     .await?;
-                Self::announce(&mut tx, Signal::Change, &id).await?;
+                self.announce(&mut tx, Signal::Change, &id).await?;
                 tx.commit().await?;
                 Ok(Completed::Accepted {
                     remaining: to_u64(remaining),
@@ -325,7 +325,7 @@ macro_rules! sql_store {
                                 .bind(now)
                                 .execute(&mut *tx)
                                 .await?;
-                            Self::announce(&mut tx, Signal::Change, &id).await?;
+                            self.announce(&mut tx, Signal::Change, &id).await?;
                         }
                     }
                     error => {
@@ -338,7 +338,7 @@ macro_rules! sql_store {
                             .execute(&mut *tx)
                             .await?;
                         if released.rows_affected() == 1 {
-                            Self::announce(&mut tx, Signal::Work, &id).await?;
+                            self.announce(&mut tx, Signal::Work, &id).await?;
                         }
                     }
                 }
@@ -376,7 +376,7 @@ macro_rules! sql_store {
                     .await?;
                 let ended = done.rows_affected() == 1;
                 if ended {
-                    Self::announce(&mut tx, Signal::Change, &id).await?;
+                    self.announce(&mut tx, Signal::Change, &id).await?;
                 }
                 tx.commit().await?;
                 Ok(ended)
@@ -425,7 +425,7 @@ macro_rules! sql_store {
                         .await?
                         .rows_affected();
                     if ended == 1 {
-                        Self::announce(&mut tx, Signal::Change, &id).await?;
+                        self.announce(&mut tx, Signal::Change, &id).await?;
                     }
                     failed += ended;
                 }
@@ -441,7 +441,7 @@ macro_rules! sql_store {
                     .await?
                     .rows_affected();
                 if returned > 0 {
-                    Self::announce(&mut tx, Signal::Work, "").await?;
+                    self.announce(&mut tx, Signal::Work, "").await?;
                 }
                 tx.commit().await?;
                 Ok(Reaped {

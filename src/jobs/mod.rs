@@ -185,6 +185,11 @@ impl Jobs {
         &self.settings
     }
 
+    /// This process's name in the chunks' leases (the `owner` column).
+    pub fn owner(&self) -> &str {
+        &self.owner
+    }
+
     /// This process's counters.
     pub fn stats(&self) -> &JobStats {
         &self.stats

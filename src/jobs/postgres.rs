@@ -24,8 +24,13 @@ use sqlx::{Postgres, Transaction};
 use tokio::sync::broadcast;
 use tokio::task::JoinHandle;
 
-/// The notification channel of the job store.
+/// The notification channel of the job store in the `public` schema; in
+/// another schema (a `search_path` option), this and the schema's name, so
+/// that stores in different schemas of one database do not wake each other.
 pub const CHANNEL: &str = "graspmap_jobs";
+
+/// The longest channel name (PostgreSQL's identifiers: 63 bytes).
+const MAX_CHANNEL: usize = 63;
 
 /// How long a statement waits for a connection (and so how long a call
 /// takes to fail while the database is unreachable).
@@ -46,6 +51,8 @@ pub const MIN_CONNECTIONS: u32 = 2;
 #[derive(Debug, Clone)]
 pub struct PgStore {
     pool: PgPool,
+    /// The notification channel of the store's schema.
+    channel: String,
     signals: broadcast::Sender<Signal>,
     listener: Arc<Listener>,
 }
@@ -80,10 +87,22 @@ impl PgStore {
             .connect_with(options)
             .await?;
         sqlx::migrate!("./migrations").run(&pool).await?;
+        let schema: String = sqlx::query_scalar("SELECT current_schema()")
+            .fetch_one(&pool)
+            .await?;
+        let mut channel = if schema == "public" {
+            CHANNEL.to_owned()
+        } else {
+            format!("{CHANNEL}.{schema}")
+        };
+        while channel.len() > MAX_CHANNEL {
+            channel.pop();
+        }
         let (signals, _) = broadcast::channel(256);
-        let task = tokio::spawn(listen(pool.clone(), signals.clone()));
+        let task = tokio::spawn(listen(pool.clone(), channel.clone(), signals.clone()));
         Ok(Self {
             pool,
+            channel,
             signals,
             listener: Arc::new(Listener(task)),
         })
@@ -120,6 +139,7 @@ impl PgStore {
     }
 
     async fn announce(
+        &self,
         tx: &mut Transaction<'_, Postgres>,
         signal: Signal,
         job: &str,
@@ -129,7 +149,7 @@ impl PgStore {
             Signal::Change => "change",
         };
         sqlx::query("SELECT pg_notify($1, $2)")
-            .bind(CHANNEL)
+            .bind(&self.channel)
             .bind(format!("{kind} {job}"))
             .execute(&mut **tx)
             .await?;
@@ -146,7 +166,7 @@ impl PgStore {
 /// Turns the [`CHANNEL`]'s notifications into [`Signal`]s, reconnecting
 /// after a failure; a reconnection is announced as work (notifications may
 /// have been lost meanwhile).
-async fn listen(pool: PgPool, signals: broadcast::Sender<Signal>) {
+async fn listen(pool: PgPool, channel: String, signals: broadcast::Sender<Signal>) {
     loop {
         let mut listener = match PgListener::connect_with(&pool).await {
             Ok(listener) => listener,
@@ -156,7 +176,7 @@ async fn listen(pool: PgPool, signals: broadcast::Sender<Signal>) {
                 continue;
             }
         };
-        if let Err(error) = listener.listen(CHANNEL).await {
+        if let Err(error) = listener.listen(&channel).await {
             tracing::warn!(%error, "cannot listen for job notifications; retrying");
             tokio::time::sleep(LISTEN_RETRY).await;
             continue;

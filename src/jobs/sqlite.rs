@@ -111,6 +111,7 @@ impl SqliteStore {
 
     /// Only this process writes the file: it knows its own changes.
     async fn announce(
+        &self,
         _tx: &mut Transaction<'_, Sqlite>,
         _signal: Signal,
         _job: &str,

@@ -37,6 +37,8 @@ pub const JOB_CHUNKS_STALE: &str = "graspmap_job_chunks_stale_total";
 pub const JOB_CONFIGURATIONS: &str = "graspmap_job_configurations_total";
 /// Jobs this process finished, by `outcome` (`succeeded`, `failed`).
 pub const JOBS_FINISHED: &str = "graspmap_jobs_finished_total";
+/// Always 1, labelled with this process's `owner` name in the chunks' leases.
+pub const JOB_OWNER: &str = "graspmap_job_owner_info";
 /// Seconds this process's job chunks spent in the engine.
 pub const JOB_ENGINE_SECONDS: &str = "graspmap_job_engine_seconds";
 /// Seconds this process spent following jobs' arm configurations (once per
@@ -83,9 +85,11 @@ impl Metrics {
     }
 
     /// Records the job counters of this process as they are now.
-    pub fn jobs(&self, stats: &crate::jobs::JobStats) {
+    pub fn jobs(&self, jobs: &crate::jobs::Jobs) {
         use std::sync::atomic::Ordering::Relaxed;
+        let stats = jobs.stats();
         self.record(|| {
+            metrics::gauge!(JOB_OWNER, "owner" => jobs.owner().to_owned()).set(1.0);
             metrics::counter!(JOB_CHUNKS).absolute(stats.chunks_completed.load(Relaxed));
             metrics::counter!(JOB_CHUNKS_STALE).absolute(stats.chunks_stale.load(Relaxed));
             metrics::counter!(JOB_CONFIGURATIONS).absolute(stats.configurations.load(Relaxed));

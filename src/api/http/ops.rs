@@ -97,7 +97,7 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         body = String, content_type = "text/plain")))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
     if let Some(jobs) = &state.jobs {
-        state.metrics.jobs(jobs.stats());
+        state.metrics.jobs(jobs);
     }
     let text = state.metrics.render(&state.compute);
     (

@@ -535,7 +535,7 @@ async function submitJob() {
 
 async function cancelJob() {
   if (!state.job) return;
-  const reply = await call('DELETE', `/v1/jobs/${encodeURIComponent(state.job)}`);
+  const reply = await call('POST', `/v1/jobs/${encodeURIComponent(state.job)}/cancel`);
   if (reply.ok) {
     state.events?.close();
     showJob(reply.data);

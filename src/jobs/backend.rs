@@ -191,6 +191,24 @@ macro_rules! sql_store {
                 self.job_now(id).await
             }
 
+            async fn remove_now(&self, id: uuid::Uuid) -> Result<bool, StoreError> {
+                let text = id.to_string();
+                let mut tx = self.begin_write().await?;
+                sqlx::query(sql::REMOVE_CHUNKS)
+                    .bind(&text)
+                    .execute(&mut *tx)
+                    .await?;
+                let removed = sqlx::query(sql::REMOVE_JOB)
+                    .bind(&text)
+                    .execute(&mut *tx)
+                    .await?;
+                if removed.rows_affected() == 1 {
+                    self.announce(&mut tx, Signal::Change, &text).await?;
+                }
+                tx.commit().await?;
+                Ok(removed.rows_affected() == 1)
+            }
+
             async fn next_job_now(
                 &self,
                 skip: Vec<uuid::Uuid>,
@@ -500,6 +518,10 @@ macro_rules! sql_store {
 
             fn cancel(&self, id: uuid::Uuid, now: i64) -> StoreFuture<'_, Option<JobRecord>> {
                 Box::pin(self.cancel_now(id, now))
+            }
+
+            fn remove(&self, id: uuid::Uuid) -> StoreFuture<'_, bool> {
+                Box::pin(self.remove_now(id))
             }
 
             fn active(&self) -> StoreFuture<'_, u64> {

@@ -189,6 +189,37 @@ async fn cancelling_stops_claims_while_queued_and_while_running(store: Arc<dyn S
     );
 }
 
+async fn removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing(store: Arc<dyn Store>) {
+    let store = store.as_ref();
+    let running = created(store, new_job(None, "{}", 2)).await;
+    let first = claim(store, running.id, 0).await.expect("a chunk");
+    store
+        .complete(first, 5, "{\"done\":0}".to_owned())
+        .await
+        .expect("completes");
+    let lease = claim(store, running.id, 0).await.expect("a chunk");
+    assert!(store.remove(running.id).await.expect("removes"));
+    assert_eq!(store.job(running.id).await.expect("reads"), None);
+    assert_eq!(store.status(running.id).await.expect("reads"), None);
+    assert!(store.results(running.id).await.expect("reads").is_empty());
+    // The worker that held the lease finds nothing to write to.
+    assert_eq!(
+        store
+            .complete(lease.clone(), 1, "{}".to_owned())
+            .await
+            .expect("answers"),
+        Completed::Stale
+    );
+    store.release(lease, None, 3, 7).await.expect("releases");
+    assert!(!store
+        .finish(running.id, Outcome::Succeeded("x".to_owned()), 7)
+        .await
+        .expect("answers"));
+    assert_eq!(store.next_job(vec![]).await.expect("reads"), None);
+    assert_eq!(store.list(None, 0, 10).await.expect("lists").1, 0);
+    assert!(!store.remove(running.id).await.expect("answers"));
+}
+
 async fn submission_is_idempotent_by_key_and_bounded(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let first = created(store, new_job(Some("k"), "{\"a\":1}", 1)).await;
@@ -517,6 +548,7 @@ suite!(
     a_release_with_the_last_attempt_s_error_fails_the_job_with_it,
     a_release_without_error_is_not_an_attempt,
     cancelling_stops_claims_while_queued_and_while_running,
+    removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing,
     submission_is_idempotent_by_key_and_bounded,
     a_job_of_many_chunks_stores_every_range,
     finished_jobs_are_removed_after_their_retention,

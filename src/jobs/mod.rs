@@ -232,6 +232,14 @@ impl Jobs {
         Ok(job)
     }
 
+    /// Removes job `id` and its result (a running sweep stops between engine
+    /// chunks, as when cancelled); whether there was such a job.
+    pub async fn remove(&self, id: Uuid) -> Result<bool, StoreError> {
+        let removed = self.store.remove(id).await?;
+        self.touch();
+        Ok(removed)
+    }
+
     /// Whether as many jobs as allowed are queued or running.
     pub async fn is_saturated(&self) -> Result<bool, StoreError> {
         Ok(self.store.active().await? >= self.settings.max_active)

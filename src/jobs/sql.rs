@@ -69,6 +69,10 @@ pub const COUNT_WITH_STATUS: &str = "SELECT COUNT(*) FROM jobs WHERE status = $1
 pub const CANCEL: &str = "UPDATE jobs SET status = 'cancelled', finished_at = $2 \
      WHERE id = $1 AND status IN ('queued', 'running')";
 
+/// One job's chunks and the job itself (`DELETE /v1/jobs/{id}`).
+pub const REMOVE_CHUNKS: &str = "DELETE FROM chunks WHERE job_id = $1";
+pub const REMOVE_JOB: &str = "DELETE FROM jobs WHERE id = $1";
+
 /// Queued or running jobs with a pending chunk, or with every chunk done
 /// but no answer yet (the process that completed the last one died before
 /// it stored the answer), oldest first.

@@ -236,6 +236,11 @@ pub trait Store: Send + Sync + Debug {
     /// afterwards.
     fn cancel(&self, id: Uuid, now: i64) -> StoreFuture<'_, Option<JobRecord>>;
 
+    /// Removes the job `id` with its chunks and its result, whatever its
+    /// status (a worker on one of its chunks sees it gone and lets go);
+    /// whether there was such a job.
+    fn remove(&self, id: Uuid) -> StoreFuture<'_, bool>;
+
     /// Jobs queued or running.
     fn active(&self) -> StoreFuture<'_, u64>;
 

@@ -241,10 +241,10 @@ async fn events_stream_progress_and_end_also_for_a_finished_job() {
     assert_eq!(after[0].0, "end");
 }
 
-async fn delete(app: &TestApp, path: &str) -> crate::support::Reply {
+async fn without_body(app: &TestApp, method: Method, path: &str) -> crate::support::Reply {
     app.send(
         Request::builder()
-            .method(Method::DELETE)
+            .method(method)
             .uri(path)
             .body(Body::empty())
             .expect("a request"),
@@ -252,21 +252,70 @@ async fn delete(app: &TestApp, path: &str) -> crate::support::Reply {
     .await
 }
 
+/// `POST /v1/jobs/{id}/cancel`.
+async fn cancel(app: &TestApp, id: &str) -> crate::support::Reply {
+    without_body(app, Method::POST, &format!("/v1/jobs/{id}/cancel")).await
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_queued_job_is_cancelled_and_never_runs() {
     let app = TestApp::with_jobs(JobSettings::default(), false).await;
     let id = submitted(&app, &job("pairs", paper())).await;
-    let cancelled = delete(&app, &format!("/v1/jobs/{id}")).await;
+    let cancelled = cancel(&app, &id).await;
     assert_eq!(cancelled.status, 200);
     assert_eq!(cancelled.json()["status"], "cancelled");
-    assert_eq!(delete(&app, &format!("/v1/jobs/{id}")).await.status, 200);
+    assert_eq!(cancel(&app, &id).await.status, 200);
     let view = app.get(&format!("/v1/jobs/{id}")).await.json();
     assert_eq!(view["status"], "cancelled");
     assert_eq!(view["progress"]["done"], 0);
     assert!(view.get("result").is_none());
-    let missing = delete(&app, "/v1/jobs/00000000-0000-0000-0000-000000000000").await;
+    let missing = cancel(&app, "00000000-0000-0000-0000-000000000000").await;
     assert_eq!(missing.status, 404);
     missing.problem();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_finished_job_cannot_be_cancelled_but_can_be_deleted() {
+    let app = TestApp::with_jobs(JobSettings::default(), true).await;
+    let id = submitted(&app, &job("pairs", paper())).await;
+    let last = app.until_ended(&id).await.pop().expect("a view");
+    assert_eq!(last["status"], "succeeded");
+    let refused = cancel(&app, &id).await;
+    assert_eq!(refused.status, 409);
+    assert_eq!(
+        refused.problem()["type"],
+        "urn:graspmap:problem:job-finished"
+    );
+    let deleted = without_body(&app, Method::DELETE, &format!("/v1/jobs/{id}")).await;
+    assert_eq!(deleted.status, 204);
+    assert!(deleted.body.is_empty());
+}
+
+/// Schemathesis' use-after-free check: once a DELETE succeeded, every URL
+/// of the job answers 404, and so does a second DELETE.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_deleted_job_is_gone_from_every_url_and_the_list() {
+    let app = TestApp::with_jobs(JobSettings::default(), false).await;
+    let id = submitted(&app, &job("pairs", paper())).await;
+    let kept = submitted(&app, &job("evaluate", paper())).await;
+    let deleted = without_body(&app, Method::DELETE, &format!("/v1/jobs/{id}")).await;
+    assert_eq!(deleted.status, 204, "{:?}", deleted.body);
+    for path in [
+        format!("/v1/jobs/{id}"),
+        format!("/v1/jobs/{id}/events"),
+        format!("/jobs/{id}"),
+    ] {
+        let gone = app.get(&path).await;
+        assert_eq!(gone.status, 404, "{path}");
+        assert_eq!(gone.problem()["type"], "urn:graspmap:problem:job-not-found");
+    }
+    assert_eq!(cancel(&app, &id).await.status, 404);
+    let again = without_body(&app, Method::DELETE, &format!("/v1/jobs/{id}")).await;
+    assert_eq!(again.status, 404);
+    again.problem();
+    let list = app.get("/v1/jobs").await.json();
+    assert_eq!(list["total"], 1);
+    assert_eq!(list["jobs"][0]["id"], kept.as_str());
 }
 
 /// 200 candidates on a grid inside the paper's object, three arms.
@@ -302,7 +351,7 @@ async fn a_running_sweep_is_cancelled_between_chunks() {
         )
         .await;
     }
-    let cancelled = delete(&app, &format!("/v1/jobs/{id}")).await;
+    let cancelled = cancel(&app, &id).await;
     assert_eq!(cancelled.status, 200, "{:?}", cancelled.body);
     let last = app.until_ended(&id).await.pop().expect("a view");
     assert_eq!(last["status"], "cancelled");
@@ -364,7 +413,7 @@ async fn jobs_are_listed_by_status_and_paged() {
         ids.insert(submitted(&app, &job("pairs", paper())).await);
     }
     let cancelled = ids.iter().next().expect("a job").clone();
-    delete(&app, &format!("/v1/jobs/{cancelled}")).await;
+    cancel(&app, &cancelled).await;
     let queued = app.get("/v1/jobs?status=queued").await.json();
     assert_eq!(queued["total"], 2);
     let page = app.get("/v1/jobs?limit=1&offset=1").await.json();
@@ -375,6 +424,37 @@ async fn jobs_are_listed_by_status_and_paged() {
     let bad = app.get("/v1/jobs?status=done").await;
     assert_eq!(bad.status, 400);
     bad.problem();
+}
+
+/// The document's bounds on `offset` and `limit` are the server's: at the
+/// bound a 200, one past it a 400 naming the parameter.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn paging_parameters_are_accepted_at_their_bounds_and_refused_past_them() {
+    let app = TestApp::with_jobs(JobSettings::default(), false).await;
+    let id = submitted(&app, &job("pairs", paper())).await;
+    let max = i64::MAX;
+    for (path, limit) in [
+        ("/v1/jobs".to_owned(), 500),
+        (format!("/v1/jobs/{id}"), 10_000),
+    ] {
+        let at = app.get(&format!("{path}?offset={max}&limit={limit}")).await;
+        assert_eq!(at.status, 200, "{path}: {:?}", at.body);
+        at.json();
+        for (query, name) in [
+            (format!("offset={}", max as u64 + 1), "offset"),
+            (format!("limit={}", limit + 1), "limit"),
+            ("limit=0".to_owned(), "limit"),
+        ] {
+            let past = app.get(&format!("{path}?{query}")).await;
+            assert_eq!(past.status, 400, "{path}?{query}");
+            let problem = past.problem();
+            assert_eq!(problem["type"], "urn:graspmap:problem:bad-query");
+            assert!(
+                problem["detail"].as_str().is_some_and(|d| d.contains(name)),
+                "{problem}"
+            );
+        }
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

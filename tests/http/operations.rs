@@ -199,3 +199,33 @@ async fn cors_is_closed_by_default_and_opens_to_configured_origins() {
     );
     assert_eq!(allowed_origin(&open, "https://evil.example").await, None);
 }
+
+/// Every request body's example in the document is a request the service
+/// answers with its documented success (contract tests start from them).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_example_body_in_the_document_is_answered_with_success() {
+    let app = TestApp::with_jobs(graspmap::jobs::JobSettings::default(), false).await;
+    let document: serde_json::Value =
+        serde_json::from_str(&openapi::to_json()).expect("the document is JSON");
+    let mut tried = Vec::new();
+    for (path, operations) in document["paths"].as_object().expect("paths") {
+        for (method, operation) in operations.as_object().expect("operations") {
+            let Some(example) =
+                operation["requestBody"]["content"]["application/json"].get("example")
+            else {
+                continue;
+            };
+            assert_eq!(method, "post", "{path}");
+            let reply = app.post_json(path, example.to_string()).await;
+            let status = reply.status.as_str().to_owned();
+            assert!(
+                operation["responses"][&status].is_object() && reply.status.is_success(),
+                "{path}: {status} {:?}",
+                reply.body
+            );
+            tried.push(path.clone());
+        }
+    }
+    tried.sort();
+    assert_eq!(tried, ["/v1/evaluate", "/v1/jobs", "/v1/map", "/v1/pairs"]);
+}

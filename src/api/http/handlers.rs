@@ -193,7 +193,9 @@ fn pairs_job(
     tag = "grasps",
     operation_id = "evaluate",
     request_body(content = EvaluateRequest, content_type = "application/json",
-        description = "A scenario (SPEC §5) and, optionally, the manipulator to evaluate."),
+        description = "A scenario (SPEC §5) and, optionally, the manipulator to evaluate.",
+        // Last: utoipa reads the comma after an example itself.
+        example = crate::api::http::openapi::scenario_example),
     responses(
         (status = 200, description = "Every candidate's scores on every requested branch, the best one and the recommended branch.", body = EvaluateResponse),
         (status = 400, description = "The body is not valid JSON.", body = Problem, content_type = "application/problem+json"),
@@ -215,7 +217,9 @@ pub async fn evaluate(State(state): State<AppState>, JsonBody(body): JsonBody) -
     tag = "grasps",
     operation_id = "pairs",
     request_body(content = PairsRequest, content_type = "application/json",
-        description = "A scenario (SPEC §5) and, optionally, the cooperating arms and the length of the ranking."),
+        description = "A scenario (SPEC §5) and, optionally, the cooperating arms and the length of the ranking.",
+        // Last: utoipa reads the comma after an example itself.
+        example = crate::api::http::openapi::scenario_example),
     responses(
         (status = 200, description = "The best `top` configurations, ranked, and every infeasible arm configuration.", body = RankingResponse),
         (status = 400, description = "The body is not valid JSON.", body = Problem, content_type = "application/problem+json"),

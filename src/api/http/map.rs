@@ -108,7 +108,9 @@ fn map_job(
     tag = "grasps",
     operation_id = "map",
     request_body(content = MapRequest, content_type = "application/json",
-        description = "A scenario (SPEC §5), what to show, and the image's size."),
+        description = "A scenario (SPEC §5), what to show, and the image's size.",
+        // Last: utoipa reads the comma after an example itself.
+        example = crate::api::http::openapi::scenario_example),
     responses(
         (status = 200, description = "The map: SVG, or PNG when Accept asks for image/png.",
             content((String = "image/svg+xml"), (Vec<u8> = "image/png"))),

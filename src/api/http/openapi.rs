@@ -36,7 +36,7 @@ const BEARER: &str = "bearer";
             operator may close them, or open `/metrics`.",
         license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0"),
     ),
-    paths(handlers::evaluate, handlers::pairs, map::map, jobs::submit, jobs::list, jobs::get, jobs::cancel,
+    paths(handlers::evaluate, handlers::pairs, map::map, jobs::submit, jobs::list, jobs::get, jobs::cancel, jobs::delete,
         jobs::events, ops::healthz, ops::readyz, ops::metrics, ops::openapi_json),
     modifiers(&Security),
     tags(
@@ -112,6 +112,23 @@ impl Modify for Security {
             }
         }
     }
+}
+
+/// The paper's example (SPEC §5), the example body of every operation that
+/// takes a scenario: it shows a working request in `/docs`, and lets contract
+/// tests reach the answers, not only the rejections.
+const PAPER: &str = include_str!("../../../examples/paper.json");
+
+/// The paper's example as the body of `POST /v1/evaluate`, `/v1/pairs` and `/v1/map`.
+pub fn scenario_example() -> serde_json::Value {
+    // Rendered once, at start-up (the document is built by `AppState::new`);
+    // tests/http/operations.rs posts every example body.
+    serde_json::from_str(PAPER).expect("examples/paper.json is JSON")
+}
+
+/// The paper's example as the body of `POST /v1/jobs`: its pair ranking.
+pub fn job_example() -> serde_json::Value {
+    serde_json::json!({ "kind": "pairs", "scenario": scenario_example() })
 }
 
 /// The document as pretty JSON with a final newline: the committed form.

@@ -1,6 +1,7 @@
 //! The job endpoints (SPEC §6): `POST /v1/jobs`, `GET /v1/jobs`,
 //! `GET /v1/jobs/{id}`, `GET /v1/jobs/{id}/events` (server-sent events),
-//! `DELETE /v1/jobs/{id}`, and their unversioned twins. The work itself is
+//! `POST /v1/jobs/{id}/cancel`, `DELETE /v1/jobs/{id}`, and their
+//! unversioned twins. The work itself is
 //! done by [`crate::jobs`]; parsing, validation and the cost check of a
 //! submission run on the CPU pool, as for the synchronous endpoints.
 
@@ -149,12 +150,24 @@ fn accepted(job: &JobRecord, settings: &JobSettings, replayed: bool) -> Response
     tag = "jobs",
     operation_id = "submit_job",
     request_body(content = JobRequest, content_type = "application/json",
-        description = "The kind of work, the scenario (SPEC §5) and the kind's own fields."),
-    params(("Idempotency-Key" = Option<String>, Header,
-        description = "Makes the submission idempotent: the same key and body return the same job; the same key with another body is a 422. At most 255 visible ASCII characters.")),
+        description = "The kind of work, the scenario (SPEC §5) and the kind's own fields.",
+        // Last: utoipa reads the comma after an example itself.
+        example = crate::api::http::openapi::job_example),
+    params(("Idempotency-Key" = Option<String>, Header, min_length = 1, max_length = 255, pattern = r"^[!-~]+$",
+        description = "Makes the submission idempotent: the same key and body return the same job; the same key with another body is a 422. 1 to 255 visible ASCII characters; anything else is a 400.")),
     responses(
         (status = 202, description = "Accepted: the job, at the URL in Location.", body = JobView,
-            headers(("Location" = String, description = "The job's URL."))),
+            headers(("Location" = String, description = "The job's URL.")),
+            links(
+                ("GetJob" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")),
+                    description = "The job just accepted: its status, then its answer.")),
+                ("JobEvents" = (operation_id = "job_events", parameters(("id" = "$response.body#/id")),
+                    description = "The job's progress as server-sent events.")),
+                ("CancelJob" = (operation_id = "cancel_job", parameters(("id" = "$response.body#/id")),
+                    description = "Cancels the job; it stays, cancelled.")),
+                ("DeleteJob" = (operation_id = "delete_job", parameters(("id" = "$response.body#/id")),
+                    description = "Deletes the job and its result.")),
+            )),
         (status = 400, description = "The body is not valid JSON, or the idempotency key is not acceptable.", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "The body is larger than the body limit.", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "The body is not declared as application/json.", body = Problem, content_type = "application/problem+json"),
@@ -240,9 +253,11 @@ pub async fn submit(
 pub struct ListQuery {
     /// Only jobs with this status.
     pub status: Option<JobStatus>,
-    /// Jobs to skip (newest first). Absent: 0.
+    /// Jobs to skip (newest first), 0 to 2^63 - 1. Absent: 0.
+    #[param(minimum = 0, maximum = 9_223_372_036_854_775_807_u64)]
     pub offset: Option<u64>,
     /// Jobs to show, 1 to 500. Absent: 50.
+    #[param(minimum = 1, maximum = 500)]
     pub limit: Option<u64>,
 }
 
@@ -251,9 +266,11 @@ pub struct ListQuery {
 #[serde(deny_unknown_fields)]
 #[into_params(parameter_in = Query)]
 pub struct PageQuery {
-    /// Ranking rows to skip. Absent: 0.
+    /// Ranking rows to skip, 0 to 2^63 - 1. Absent: 0.
+    #[param(minimum = 0, maximum = 9_223_372_036_854_775_807_u64)]
     pub offset: Option<u64>,
     /// Ranking rows to show, 1 to 10000. Absent: 1000.
+    #[param(minimum = 1, maximum = 10_000)]
     pub limit: Option<u64>,
 }
 
@@ -272,6 +289,19 @@ fn limit(given: Option<u64>, default: u64, max: u64) -> Result<u64, Problem> {
         Some(n) if (1..=max).contains(&n) => Ok(n),
         Some(n) => Err(bad_query(format!(
             "limit must be from 1 to {max} (got {n})"
+        ))),
+    }
+}
+
+/// The rows or jobs to skip: the store counts in `i64`, and the document
+/// says so (`maximum`) rather than quietly clamping.
+fn offset(given: Option<u64>) -> Result<u64, Problem> {
+    match given {
+        None => Ok(0),
+        Some(n) if i64::try_from(n).is_ok() => Ok(n),
+        Some(n) => Err(bad_query(format!(
+            "offset must be from 0 to {} (got {n})",
+            i64::MAX
         ))),
     }
 }
@@ -296,7 +326,7 @@ pub async fn list(
     let Query(query) = query.map_err(|e| bad_query(e.body_text()))?;
     let jobs = jobs(&state)?;
     let limit = limit(query.limit, DEFAULT_LIST, MAX_LIST)?;
-    let offset = query.offset.unwrap_or(0);
+    let offset = offset(query.offset)?;
     let status = query.status.map(|s| match s {
         JobStatus::Queued => Status::Queued,
         JobStatus::Running => Status::Running,
@@ -333,7 +363,7 @@ async fn record(jobs: &Jobs, id: &str) -> Result<JobRecord, Problem> {
     path = "/v1/jobs/{id}",
     tag = "jobs",
     operation_id = "get_job",
-    params(("id" = String, Path, description = "The job's id."), PageQuery),
+    params(("id" = Uuid, Path, description = "The job's id (a UUID)."), PageQuery),
     responses(
         (status = 200, description = "The job; with its answer once succeeded (a ranking paged by offset and limit).", body = JobView),
         (status = 400, description = "The query string is not acceptable.", body = Problem, content_type = "application/problem+json"),
@@ -349,22 +379,21 @@ pub async fn get(
     let Query(query) = query.map_err(|e| bad_query(e.body_text()))?;
     let jobs = jobs(&state)?;
     let limit = limit(query.limit, DEFAULT_PAGE, MAX_PAGE)?;
+    let offset = offset(query.offset)?;
     let job = record(jobs, &id).await?;
-    let view = JobView::new(&job, now_ms(), retention_ms(jobs.settings())).with_result(
-        &job,
-        query.offset.unwrap_or(0),
-        limit,
-    );
+    let view = JobView::new(&job, now_ms(), retention_ms(jobs.settings()))
+        .with_result(&job, offset, limit);
     Ok(Json(view))
 }
 
-/// Cancels a job: a queued one never runs, a running sweep stops within a second.
+/// Cancels a job: a queued one never runs, a running sweep stops within a
+/// second; the job stays, `cancelled`, until its retention ends.
 #[utoipa::path(
-    delete,
-    path = "/v1/jobs/{id}",
+    post,
+    path = "/v1/jobs/{id}/cancel",
     tag = "jobs",
     operation_id = "cancel_job",
-    params(("id" = String, Path, description = "The job's id.")),
+    params(("id" = Uuid, Path, description = "The job's id (a UUID).")),
     responses(
         (status = 200, description = "The job, cancelled (also when it already was).", body = JobView),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
@@ -398,10 +427,56 @@ pub async fn cancel(
     )))
 }
 
-/// The events of a job's stream.
-#[derive(Debug, ToSchema)]
+/// Deletes a job and its result, whatever its status: a queued one never
+/// runs, a running sweep stops within a second. Afterwards the job's URLs
+/// answer 404.
+#[utoipa::path(
+    delete,
+    path = "/v1/jobs/{id}",
+    tag = "jobs",
+    operation_id = "delete_job",
+    params(("id" = Uuid, Path, description = "The job's id (a UUID).")),
+    responses(
+        (status = 204, description = "The job and its result are gone."),
+        (status = 404, description = "No such job (also when it was already deleted).", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn delete(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<StatusCode, Problem> {
+    let jobs = jobs(&state)?;
+    let uuid = Uuid::parse_str(&id).map_err(|_| not_found(&id))?;
+    if jobs.remove(uuid).await.map_err(|e| store_problem(&e))? {
+        Ok(StatusCode::NO_CONTENT)
+    } else {
+        Err(not_found(&id))
+    }
+}
+
+/// The name of a job stream's event.
+#[derive(Debug, Deserialize, ToSchema)]
 #[allow(dead_code)] // the stream's documentation only
-pub struct JobEvents(String);
+#[serde(rename_all = "snake_case")]
+pub enum JobEventName {
+    /// The job changed; more events follow.
+    Progress,
+    /// The job ended (succeeded, failed or cancelled): the last event.
+    End,
+}
+
+/// One server-sent event of a job's stream, as OpenAPI 3.1 describes an
+/// event of `text/event-stream`: its name and its data (no `id`, no `retry`).
+#[derive(Debug, Deserialize, ToSchema)]
+#[allow(dead_code)] // the stream's documentation only
+#[serde(deny_unknown_fields)]
+pub struct JobEvent {
+    pub event: JobEventName,
+    /// The job without its result (a `JobView`), as one line of JSON.
+    #[schema(content_media_type = "application/json")]
+    pub data: String,
+}
 
 /// The job's progress as server-sent events until it ends: a `progress`
 /// event (the job without its result) whenever it changes, then one `end`
@@ -411,10 +486,10 @@ pub struct JobEvents(String);
     path = "/v1/jobs/{id}/events",
     tag = "jobs",
     operation_id = "job_events",
-    params(("id" = String, Path, description = "The job's id.")),
+    params(("id" = Uuid, Path, description = "The job's id (a UUID).")),
     responses(
         (status = 200, description = "text/event-stream: `progress` events then one `end` event, each with the job (without its result) as JSON data.",
-            body = String, content_type = "text/event-stream"),
+            body = JobEvent, content_type = "text/event-stream"),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
     )

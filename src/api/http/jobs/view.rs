@@ -76,6 +76,7 @@ pub enum JobResult {
 #[derive(Debug, Serialize, ToSchema)]
 pub struct JobView {
     /// The job's id (a UUID); its URL is `/v1/jobs/{id}`.
+    #[schema(value_type = uuid::Uuid)]
     pub id: String,
     pub kind: JobKind,
     pub status: JobStatus,

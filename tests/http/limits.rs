@@ -320,7 +320,7 @@ async fn the_job_queue_takes_jobs_up_to_its_length_and_sheds_one_more_with_503()
     assert!(reply.headers.contains_key("retry-after"));
     for id in ids {
         let reply = server
-            .send(Method::DELETE, &format!("/v1/jobs/{id}"), "")
+            .send(Method::POST, &format!("/v1/jobs/{id}/cancel"), "")
             .await;
         assert_eq!(reply.status, 200, "{:?}", reply.body);
     }

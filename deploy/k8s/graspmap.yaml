@@ -3,6 +3,7 @@
 #
 #   kubectl create secret generic graspmap-db \
 #     --from-literal=url='postgres://graspmap:CHANGE-ME@postgres:5432/graspmap'
+#   kubectl create secret generic graspmap-api-keys --from-literal=keys='KEY1,KEY2'  # optional
 #   kubectl apply -f deploy/k8s/graspmap.yaml
 #
 # The image is the repository's Dockerfile (`docker build -t graspmap:0.1.0 .`),
@@ -57,6 +58,13 @@ spec:
                 secretKeyRef:
                   name: graspmap-db
                   key: url
+            # API keys (optional Secret: without it the service is open).
+            - name: GRASPMAP_API_KEYS
+              valueFrom:
+                secretKeyRef:
+                  name: graspmap-api-keys
+                  key: keys
+                  optional: true
             # One engine thread per requested core.
             - name: GRASPMAP_THREADS
               value: "2"

@@ -1,5 +1,5 @@
 //! The body of a SQL backend of [`super::store::Store`], written once for
-//! SQLite and PostgreSQL: [`sql_store!`] expands, in a backend's module, to
+//! SQLite and PostgreSQL: `sql_store!` expands, in a backend's module, to
 //! the row decoding, the statements' sequences (each write in one
 //! transaction) and the `Store` impl, all over the shared SQL of
 //! [`super::sql`].
@@ -16,7 +16,7 @@
 //! - `fn subscribe(&self) -> Option<broadcast::Receiver<Signal>>`, the
 //!   announcements of the others.
 
-/// What [`sql_store!`]'s backends serialise across processes.
+/// What `sql_store!`'s backends serialise across processes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Serialised {
     /// A submission: its idempotency and queue-size checks, then its insert.

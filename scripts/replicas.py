@@ -292,7 +292,7 @@ def run_cancel(db, ports):
     leased = f"SELECT COUNT(DISTINCT owner) FROM chunks WHERE job_id = '{job}' AND status = 'leased'"
     wait("chunks of the job leased on both replicas", lambda: psql(db, leased) == "2", 0.05)
     t0 = time.time()
-    view = call(ports[1], "DELETE", f"/v1/jobs/{job}")
+    view = call(ports[1], "POST", f"/v1/jobs/{job}/cancel", b"")
     assert view["status"] == "cancelled", view
     wait("the leases to be given up", lambda: psql(db, leased) == "0", 0.02)
     stopped = time.time() - t0

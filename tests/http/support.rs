@@ -389,11 +389,15 @@ pub async fn over_socket_with(
     )
 }
 
-/// A real server on a loopback port 0, serving until dropped or stopped.
-pub struct Served {
-    pub addr: SocketAddr,
-    stop: Option<tokio::sync::oneshot::Sender<()>>,
-    task: Option<tokio::task::JoinHandle<std::io::Result<()>>>,
+/// A real server on a loopback port 0 with a whole [`Config`], serving
+/// until dropped or stopped (as [`Running`], which it is).
+pub struct Served(Running);
+
+impl std::ops::Deref for Served {
+    type Target = Running;
+    fn deref(&self) -> &Running {
+        &self.0
+    }
 }
 
 impl Served {
@@ -416,11 +420,11 @@ impl Served {
         let task = tokio::spawn(app.run_until(async move {
             let _ = stopped.await;
         }));
-        Self {
+        Self(Running {
             addr,
             stop: Some(stop),
             task: Some(task),
-        }
+        })
     }
 
     /// `method path` with `body` as JSON over a new connection.
@@ -439,22 +443,7 @@ impl Served {
     }
 
     /// Stops the server and waits for its graceful shutdown.
-    pub async fn stop(mut self) {
-        if let Some(stop) = self.stop.take() {
-            let _ = stop.send(());
-        }
-        if let Some(task) = self.task.take() {
-            task.await
-                .expect("the server task")
-                .expect("a clean shutdown");
-        }
-    }
-}
-
-impl Drop for Served {
-    fn drop(&mut self) {
-        if let Some(stop) = self.stop.take() {
-            let _ = stop.send(());
-        }
+    pub async fn stop(self) {
+        self.0.stop().await;
     }
 }

@@ -8,10 +8,10 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::OnceLock;
 
-use graspmap::api::scenario::{parse_json, Limits, PairsRequest, PairsWork};
-use graspmap::api::work;
-use graspmap::compute::Pool;
-use graspmap::engine::geometry::contains;
+use graspmap::service::scenario::{parse_json, Limits, PairsRequest, PairsWork};
+use graspmap::service::work;
+use graspmap_engine::compute::Pool;
+use graspmap_engine::geometry::contains;
 use nalgebra::Vector2;
 
 const PAPER: &str = include_str!("../examples/paper.json");

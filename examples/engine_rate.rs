@@ -9,9 +9,9 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use graspmap::api::scenario::{parse_json, EvaluateRequest, Limits};
-use graspmap::api::work;
-use graspmap::compute::Pool;
+use graspmap::service::scenario::{parse_json, EvaluateRequest, Limits};
+use graspmap::service::work;
+use graspmap_engine::compute::Pool;
 
 const PAPER: &str = include_str!("paper.json");
 

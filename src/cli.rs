@@ -15,15 +15,15 @@ use std::time::Duration;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde::Serialize;
 
-use crate::api::http::auth::{keys_in_file, DEFAULT_OPEN_ROUTES};
-use crate::api::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
-use crate::api::scenario::{
+use crate::http::auth::{keys_in_file, DEFAULT_OPEN_ROUTES};
+use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
+use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
+use crate::jobs::JobSettings;
+use crate::service::scenario::{
     parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError,
 };
-use crate::api::work;
-use crate::compute::Pool;
-use crate::jobs::JobSettings;
-use crate::server::{self, Config, DEFAULT_DB_CONNECTIONS};
+use crate::service::work;
+use graspmap_engine::compute::Pool;
 
 /// The most ranking rows the command line answers (it has no HTTP limits).
 const CLI_MAX_TOP: usize = 1_000_000;
@@ -565,7 +565,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Serve(args) => serve(&args),
         Command::Openapi => {
-            print!("{}", crate::api::http::openapi::to_json());
+            print!("{}", crate::http::openapi::to_json());
             Ok(())
         }
         Command::Healthcheck { addr } => healthcheck(addr),

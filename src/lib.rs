@@ -1,18 +1,18 @@
-//! graspmap: grasp planning with the Multiple Aspect Grasp (MAG) index.
+//! graspmap: grasp planning with the Multiple Aspect Grasp (MAG) index, as an
+//! HTTP/JSON service and a command line. The maths lives in the
+//! [`graspmap_engine`] crate; this crate is its edge.
 //!
-//! The crate map, in reading order:
-//! - [`engine`]: the pure maths of SPEC §1–§3 (no I/O, no async, no clock).
-//! - [`compute`]: the bounded CPU pool that runs the engine's sweeps in parallel.
-//! - [`api`]: the HTTP/JSON edge: wire types, validation, handlers, errors.
+//! The crate map, in reading order (each layer uses only those above it):
+//! - [`service`]: wire types, validation into engine types, answers, and the
+//!   work path shared by the command line, HTTP and jobs. No HTTP.
 //! - [`jobs`]: heavy sweeps as durable jobs: the store, the workers, the reaper.
 //! - [`map`]: the Object Grasping Map (SVG, PNG) of an evaluation or ranking.
-//! - [`server`]: start-up of the HTTP service: bind, serve, shut down gracefully.
-//! - [`cli`]: the command line.
+//! - [`http`]: the HTTP service: router, handlers, middleware, problem+json,
+//!   start-up and graceful shutdown.
+//! - [`cli`]: the command line; nothing imports it.
 
-pub mod api;
 pub mod cli;
-pub mod compute;
-pub mod engine;
+pub mod http;
 pub mod jobs;
 pub mod map;
-pub mod server;
+pub mod service;

@@ -5,17 +5,17 @@
 
 use std::sync::atomic::AtomicBool;
 
-use graspmap::api::answer::{EvaluateResponse, Outcome, RankingResponse, WireReason};
-use graspmap::api::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
-use graspmap::api::work;
-use graspmap::compute::Pool;
+use graspmap::service::answer::{EvaluateResponse, Outcome, RankingResponse, WireReason};
+use graspmap::service::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
+use graspmap::service::work;
+use graspmap_engine::compute::Pool;
 use serde_json::{json, Value};
 
 fn paper() -> Value {
     serde_json::from_str(include_str!("../examples/paper.json")).expect("json")
 }
 
-fn work_of(v: &Value) -> graspmap::api::scenario::PairsWork {
+fn work_of(v: &Value) -> graspmap::service::scenario::PairsWork {
     let req: PairsRequest =
         parse_json(v.to_string().as_bytes()).unwrap_or_else(|_| panic!("parses"));
     req.validate(&Limits::default(), 1000).expect("valid")

@@ -7,10 +7,10 @@
 
 use std::sync::atomic::AtomicBool;
 
-use graspmap::api::answer::{EvaluateResponse, Outcome, RankingResponse};
-use graspmap::api::scenario::{parse_json, Limits, PairsRequest, WireBranch};
-use graspmap::api::work;
-use graspmap::compute::Pool;
+use graspmap::service::answer::{EvaluateResponse, Outcome, RankingResponse};
+use graspmap::service::scenario::{parse_json, Limits, PairsRequest, WireBranch};
+use graspmap::service::work;
+use graspmap_engine::compute::Pool;
 use nalgebra::{DMatrix, Vector2};
 
 const PAPER: &str = include_str!("../examples/paper.json");
@@ -181,7 +181,7 @@ fn the_best_pair_grasps_around_the_centre_of_mass() {
 #[test]
 fn each_weight_alone_gives_its_own_term() {
     let thirds = rank(&paper_with(&[("top", serde_json::json!(960))]));
-    let key = |r: &graspmap::api::answer::RankOut| (r.ids.clone(), r.branches.clone());
+    let key = |r: &graspmap::service::answer::RankOut| (r.ids.clone(), r.branches.clone());
     for (w, term) in [
         ((1.0, 0.0, 0.0), 0),
         ((0.0, 1.0, 0.0), 1),
@@ -340,7 +340,7 @@ fn a_time_series_averages_to_the_configurations_terms() {
     let req = paper_with(&[]);
     let w = req.validate(&Limits::default(), 1_000_000).expect("valid");
     let pool = Pool::new(2).expect("pool");
-    let branch = graspmap::engine::model::Branch::Negative;
+    let branch = graspmap_engine::model::Branch::Negative;
     let extras = work::Extras {
         pareto: false,
         series: vec![(5, branch)],

@@ -5,8 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::cooperate::{Partial, Row};
-use crate::engine::mag::Scores;
+use graspmap_engine::cooperate::{Partial, Row};
+use graspmap_engine::mag::Scores;
 
 /// The stored form of a [`Partial`].
 #[derive(Debug, Serialize, Deserialize)]

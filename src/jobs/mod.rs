@@ -6,7 +6,7 @@
 //! statements, shared by the backends), [`backend`] (the backends' shared
 //! body), [`sqlite`] (the embedded backend), [`postgres`] (the backend
 //! that several replicas share),
-//! [`codec`] (a chunk's [`Partial`](crate::engine::cooperate::Partial) as
+//! [`codec`] (a chunk's [`Partial`](graspmap_engine::cooperate::Partial) as
 //! stored), [`plan`] (a valid request into its chunks), [`worker`] (the
 //! workers and the reaper). This layer knows the engine and the wire
 //! request, not axum.
@@ -29,7 +29,7 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use tokio::sync::{watch, Notify};
 use uuid::Uuid;
 
-use crate::api::job::JobWork;
+use crate::service::job::JobWork;
 use store::{JobRecord, Kind, NewJob, Store, StoreError, Submitted};
 
 /// The job settings (defaults in [`JobSettings::default`]).
@@ -270,10 +270,10 @@ impl Jobs {
 }
 
 /// Whether a stored kind and the wire kind agree (for views).
-pub fn wire_kind(kind: Kind) -> crate::api::job::JobKind {
+pub fn wire_kind(kind: Kind) -> crate::service::job::JobKind {
     match kind {
-        Kind::Evaluate => crate::api::job::JobKind::Evaluate,
-        Kind::Pairs => crate::api::job::JobKind::Pairs,
-        Kind::Cooperate => crate::api::job::JobKind::Cooperate,
+        Kind::Evaluate => crate::service::job::JobKind::Evaluate,
+        Kind::Pairs => crate::service::job::JobKind::Pairs,
+        Kind::Cooperate => crate::service::job::JobKind::Cooperate,
     }
 }

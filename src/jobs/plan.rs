@@ -7,8 +7,8 @@
 use std::ops::Range;
 
 use super::store::Kind;
-use crate::api::job::{JobKind, JobWork};
-use crate::engine::cooperate::assignment_count;
+use crate::service::job::{JobKind, JobWork};
+use graspmap_engine::cooperate::assignment_count;
 
 /// The most chunks of one job: bounds the rows a submission inserts.
 pub const MAX_CHUNKS: u64 = 10_000;

@@ -29,13 +29,13 @@ use uuid::Uuid;
 
 use super::store::{Completed, JobRecord, Lease, Outcome, Signal, Store, StoreError, StoreFuture};
 use super::{codec, count_time, now_ms, Jobs};
-use crate::api::answer::RankingResponse;
-use crate::api::job::{JobKind, JobRequest, JobWork};
-use crate::api::scenario::{parse_json, Limits};
-use crate::api::work;
-use crate::compute::Pool;
-use crate::engine::cooperate::{Partial, Sweep};
-use crate::engine::Error as EngineError;
+use crate::service::answer::RankingResponse;
+use crate::service::job::{JobKind, JobRequest, JobWork};
+use crate::service::scenario::{parse_json, Limits};
+use crate::service::work;
+use graspmap_engine::compute::Pool;
+use graspmap_engine::cooperate::{Partial, Sweep};
+use graspmap_engine::Error as EngineError;
 
 /// How often an idle worker looks for work without being woken (another
 /// replica's jobs, leases returned by the reaper).

@@ -291,7 +291,7 @@ mod tests {
     use super::super::triangulate::tests::{interior_samples, paper, square_with_hole};
     use super::super::triangulate::{convex_hull, Region};
     use super::*;
-    use crate::engine::geometry::contains;
+    use graspmap_engine::geometry::contains;
 
     fn v(x: f64, y: f64) -> Vector2<f64> {
         Vector2::new(x, y)

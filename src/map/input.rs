@@ -14,11 +14,11 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use super::MapError;
-use crate::api::answer::{
+use crate::service::answer::{
     CandidateOut, EvaluateResponse, FeasibleOut, Outcome, RankOut, RankingResponse,
 };
-use crate::api::scenario::WireBranch;
-use crate::engine::model::Scenario;
+use crate::service::scenario::WireBranch;
+use graspmap_engine::model::Scenario;
 
 /// The term a map shows (SPEC §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]

@@ -10,11 +10,11 @@ use resvg::tiny_skia::Pixmap;
 use super::colour::band_colour;
 use super::triangulate::tests::{paper, square_with_hole};
 use super::*;
-use crate::api::answer::{EvaluateResponse, Outcome, RankingResponse};
-use crate::api::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
-use crate::api::work;
-use crate::compute::Pool;
-use crate::engine::model::Scenario;
+use crate::service::answer::{EvaluateResponse, Outcome, RankingResponse};
+use crate::service::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
+use crate::service::work;
+use graspmap_engine::compute::Pool;
+use graspmap_engine::model::Scenario;
 
 const PAPER: &[u8] = include_bytes!("../../examples/paper.json");
 
@@ -288,8 +288,8 @@ fn the_evaluation_map_shows_each_candidates_best_branch_and_marks_the_best() {
     for (p, r) in map.points.iter().zip(&answer.results) {
         let want = r.best_branch.and_then(|b| {
             let o = match b {
-                crate::api::scenario::WireBranch::Positive => r.branches.positive.as_ref(),
-                crate::api::scenario::WireBranch::Negative => r.branches.negative.as_ref(),
+                crate::service::scenario::WireBranch::Positive => r.branches.positive.as_ref(),
+                crate::service::scenario::WireBranch::Negative => r.branches.negative.as_ref(),
             };
             match o {
                 Some(Outcome::Feasible(s)) => Some(s.mag),

@@ -20,7 +20,7 @@ use nalgebra::Vector2;
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
-use crate::engine::geometry::{contains, distance_to_segment, signed_area};
+use graspmap_engine::geometry::{contains, distance_to_segment, signed_area};
 
 /// How far a point may lie from an edge and still count as on it, m (the
 /// tolerance SPEC §5 allows a candidate on the outline).

@@ -10,10 +10,10 @@ mod gen;
 
 use std::sync::atomic::AtomicBool;
 
-use graspmap::api::http::ServiceLimits;
-use graspmap::api::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest, ParseError};
-use graspmap::api::work;
-use graspmap::compute::Pool;
+use graspmap::http::ServiceLimits;
+use graspmap::service::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest, ParseError};
+use graspmap::service::work;
+use graspmap_engine::compute::Pool;
 use proptest::prelude::*;
 use serde_json::{json, Value};
 
@@ -40,7 +40,7 @@ fn pool() -> &'static Pool {
     POOL.get_or_init(|| Pool::new(1).expect("a pool"))
 }
 
-fn pairs_of(errors: Vec<graspmap::api::scenario::FieldError>) -> Vec<(String, String)> {
+fn pairs_of(errors: Vec<graspmap::service::scenario::FieldError>) -> Vec<(String, String)> {
     errors.into_iter().map(|e| (e.pointer, e.detail)).collect()
 }
 

@@ -3,9 +3,9 @@
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
-use graspmap::api::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
-use graspmap::api::work;
-use graspmap::compute::Pool;
+use graspmap::service::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
+use graspmap::service::work;
+use graspmap_engine::compute::Pool;
 use serde_json::Value;
 
 use crate::support::{paper, TestApp, PAPER};

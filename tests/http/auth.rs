@@ -9,7 +9,7 @@ use std::sync::{mpsc, Arc, Mutex};
 use std::time::Duration;
 
 use axum::http::{HeaderMap, Method, StatusCode};
-use graspmap::api::http::{ApiKeys, HttpSettings, OpenRoutes};
+use graspmap::http::{ApiKeys, HttpSettings, OpenRoutes};
 use serde_json::Value;
 
 use crate::support::{over_socket_with, Running, PAPER};

@@ -3,7 +3,7 @@
 use axum::body::Body;
 use axum::http::header::{ALLOW, CONTENT_LENGTH, CONTENT_TYPE, RETRY_AFTER};
 use axum::http::{Method, Request};
-use graspmap::api::http::{HttpSettings, ServiceLimits};
+use graspmap::http::{HttpSettings, ServiceLimits};
 use serde_json::json;
 
 use crate::support::{occupy_pool, paper, until, TestApp, PAPER};
@@ -192,7 +192,7 @@ async fn a_panicking_handler_is_a_500_problem_not_a_dropped_connection() {
         panic!("broken invariant")
     }
     let boom = axum::Router::new().route("/boom", axum::routing::get(boom));
-    let router = graspmap::api::http::layers::apply(boom, &app.state).with_state(app.state.clone());
+    let router = graspmap::http::layers::apply(boom, &app.state).with_state(app.state.clone());
     let panicking = TestApp {
         router,
         state: app.state.clone(),

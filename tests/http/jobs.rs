@@ -6,12 +6,12 @@ use std::collections::HashSet;
 
 use axum::body::Body;
 use axum::http::{Method, Request};
-use graspmap::api::job::JobRequest;
-use graspmap::api::scenario::{parse_json, Limits};
-use graspmap::engine::cooperate::RANK_TIE;
-use graspmap::engine::mag::ConfigSet;
-use graspmap::engine::model::Branch;
 use graspmap::jobs::JobSettings;
+use graspmap::service::job::JobRequest;
+use graspmap::service::scenario::{parse_json, Limits};
+use graspmap_engine::cooperate::RANK_TIE;
+use graspmap_engine::mag::ConfigSet;
+use graspmap_engine::model::Branch;
 use serde_json::value::RawValue;
 use serde_json::{json, Value};
 

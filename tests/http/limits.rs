@@ -4,7 +4,7 @@
 //! documented 4xx problem naming the field.
 
 use axum::http::Method;
-use graspmap::server::Config;
+use graspmap::http::server::Config;
 use serde_json::{json, Value};
 
 use crate::support::{paper, Reply, Served, PAPER};

@@ -4,7 +4,7 @@
 use axum::body::Body;
 use axum::http::header::{ACCEPT_ENCODING, CONTENT_ENCODING, CONTENT_TYPE, ORIGIN};
 use axum::http::{Method, Request};
-use graspmap::api::http::{openapi, HttpSettings};
+use graspmap::http::{openapi, HttpSettings};
 
 use crate::support::{TestApp, PAPER};
 

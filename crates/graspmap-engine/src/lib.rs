@@ -1,0 +1,37 @@
+//! graspmap's engine: the pure maths of the Multiple Aspect Grasp index
+//! (std + nalgebra + thiserror, and rayon for the CPU pool).
+//!
+//! Reading order: [`model`] (validated types), [`trajectory`] (samples and
+//! trapezoid weights), [`kinematics`] (FK, Jacobian, IK), [`dynamics`]
+//! (recursive Newton–Euler), [`grasp`] (grasp matrix, C), [`track`] (one
+//! arm configuration along the trajectory), [`mag`] (normalisation and the
+//! index), [`evaluate`] (one arm), [`cooperate`] (n arms, chunked sweeps),
+//! [`pareto`] (the non-dominated configurations), [`compute`] (the bounded
+//! CPU pool that runs sweeps in chunks).
+
+pub mod compute;
+pub mod cooperate;
+pub mod dynamics;
+pub mod evaluate;
+pub mod geometry;
+pub mod grasp;
+pub mod kinematics;
+pub mod mag;
+pub mod model;
+pub mod pareto;
+pub mod track;
+pub mod trajectory;
+
+/// What the engine can refuse for a valid scenario.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum Error {
+    /// The stop flag was raised between chunks.
+    #[error("the sweep was cancelled")]
+    Cancelled,
+    /// The number of configurations does not fit in 64 bits.
+    #[error("the set of configurations is too large to count")]
+    TooLarge,
+}
+
+#[cfg(test)]
+mod reference;

@@ -1,0 +1,428 @@
+//! The set of configurations evaluated together, its normalisation and the
+//! MAG index (SPEC §3, eq. 7).
+//!
+//! A set has `n` arm slots. Each slot's arm configurations (candidate ×
+//! branch) are followed along the task once ([`Plan`]); the maxima `D_i,max`
+//! and `P_i,max` are taken over the arm configurations that take part in at
+//! least one feasible configuration of the set, and each arm configuration's
+//! time-averaged terms are then fixed ([`ConfigSet`]). A configuration's
+//! score combines its arms' terms with the grasp's `C`:
+//! `mag = W1 c + W2 d + W3 r`, `d = (1/n) Σ_i g(σ) Q_i`, `r = (1/n) Σ_i R_i`,
+//! where `g(σ) = 1` (`contact`) or `1 / det(G G^T)^2` (`grasp`).
+//!
+//! Units: the terms are dimensionless, in `[0, 1]`.
+
+use nalgebra::Vector2;
+
+use super::grasp::{invariants, GraspInvariants};
+use super::model::{Branch, Dexterity, Normalization, Scenario};
+use super::track::{follow, ArmConfig, Infeasible, Profile, Track};
+use super::trajectory::Sample;
+
+/// With `per_instant`, a maximum below this fraction of the largest maximum
+/// over the trajectory counts as zero: rounding leaves about 1e-14 m/s of
+/// motion at the end of a rest-to-rest quintic (SPEC §3).
+pub const PER_INSTANT_ZERO: f64 = 1e-12;
+
+/// A configuration's time-averaged terms and index.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scores {
+    pub mag: f64,
+    pub c: f64,
+    pub d: f64,
+    pub r: f64,
+}
+
+/// The arm configurations of a set, ready to be followed (possibly in
+/// parallel, by index).
+#[derive(Debug)]
+pub struct Plan<'s> {
+    scenario: &'s Scenario,
+    /// Scenario arm index of each slot.
+    arms: Vec<usize>,
+    samples: Vec<Sample>,
+    weights: Vec<f64>,
+}
+
+impl<'s> Plan<'s> {
+    /// The set of `scenario` with these arms (scenario indices, distinct,
+    /// at least one) in slot order.
+    pub fn new(scenario: &'s Scenario, arms: &[usize]) -> Self {
+        Self {
+            scenario,
+            arms: arms.to_vec(),
+            samples: scenario.trajectory.all_samples(),
+            weights: scenario.trajectory.trapezoid_weights(),
+        }
+    }
+
+    /// The number of arm configurations: slots × candidates × branches.
+    pub fn len(&self) -> usize {
+        self.arms.len() * self.scenario.candidates.len() * self.scenario.settings.branches.len()
+    }
+
+    /// Whether there is nothing to follow (never, for a valid scenario).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// (slot, candidate, branch index) of arm configuration `index`.
+    fn split(&self, index: usize) -> (usize, usize, usize) {
+        let nb = self.scenario.settings.branches.len();
+        let k = self.scenario.candidates.len();
+        (index / (k * nb), (index / nb) % k, index % nb)
+    }
+
+    /// The arm configuration `index` as the engine's input.
+    pub fn config(&self, index: usize) -> ArmConfig<'s> {
+        let (slot, cand, b) = self.split(index);
+        let sc = self.scenario;
+        ArmConfig::new(
+            &sc.arms[self.arms[slot]],
+            sc.candidates[cand].point_in_object,
+            sc.settings.branches[b],
+            sc.object.mass,
+            sc.object.izz,
+            self.arms.len(),
+            sc.settings.gravity,
+            sc.settings.power,
+        )
+    }
+
+    /// Follows arm configuration `index` along the task.
+    pub fn follow(&self, index: usize) -> Result<Track, Infeasible> {
+        let keep = self.scenario.settings.normalization == Normalization::PerInstant;
+        follow(&self.config(index), &self.samples, &self.weights, keep)
+    }
+
+    /// Follows every arm configuration on this thread.
+    pub fn follow_all(&self) -> Vec<Result<Track, Infeasible>> {
+        (0..self.len()).map(|i| self.follow(i)).collect()
+    }
+
+    /// The samples of the task.
+    pub fn samples(&self) -> &[Sample] {
+        &self.samples
+    }
+}
+
+/// One arm configuration's fixed terms after normalisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmTerms {
+    /// `∫ det(J)^2 / D_max` (mean over the task), before the grasp factor `g(σ)`.
+    pub dexterity: f64,
+    /// `∫ (1 - P / P_max)` (mean over the task).
+    pub power: f64,
+}
+
+/// A set of configurations with its normalisation fixed.
+#[derive(Debug)]
+pub struct ConfigSet<'s> {
+    pub scenario: &'s Scenario,
+    /// The arm configurations and the task's samples.
+    pub plan: Plan<'s>,
+    /// Each slot's maxima.
+    norms: Vec<SlotNorm>,
+    /// Candidate offsets divided by the length scale.
+    pub offsets: Vec<Vector2<f64>>,
+    /// `Σ_k w_k`: the trapezoid mean of a constant 1.
+    pub weight_sum: f64,
+    /// Per arm configuration (slot, candidate, branch), in [`Plan`] order.
+    pub terms: Vec<Result<ArmTerms, Infeasible>>,
+}
+
+impl<'s> ConfigSet<'s> {
+    /// Follows every arm configuration on this thread and normalises.
+    pub fn new(scenario: &'s Scenario, arms: &[usize]) -> Self {
+        let plan = Plan::new(scenario, arms);
+        let tracks = plan.follow_all();
+        Self::from_tracks(plan, tracks)
+    }
+
+    /// Normalises the followed arm configurations of `plan` (SPEC §3).
+    pub fn from_tracks(plan: Plan<'s>, tracks: Vec<Result<Track, Infeasible>>) -> Self {
+        let sc = plan.scenario;
+        let n = plan.arms.len();
+        let k = sc.candidates.len();
+        let nb = sc.settings.branches.len();
+        let offsets: Vec<Vector2<f64>> = sc
+            .candidates
+            .iter()
+            .map(|c| c.point_in_object / sc.settings.length_scale)
+            .collect();
+        let weight_sum: f64 = plan.weights.iter().sum();
+        let any_feasible: Vec<bool> = (0..n * k)
+            .map(|ac| (0..nb).any(|b| tracks[ac * nb + b].is_ok()))
+            .collect();
+        let best_factor = best_grasp_factors(sc.settings.dexterity, n, k, &offsets, &any_feasible);
+        let mut terms = Vec::with_capacity(tracks.len());
+        let mut norms = Vec::with_capacity(n);
+        for slot in 0..n {
+            let range = slot * k * nb..(slot + 1) * k * nb;
+            // The arm configurations that take part in a feasible configuration.
+            let members: Vec<(&Track, f64)> = range
+                .clone()
+                .filter_map(|i| Some((tracks[i].as_ref().ok()?, best_factor[i / nb]?)))
+                .collect();
+            let norm = SlotNorm::new(sc.settings.normalization, &members, plan.samples.len());
+            for track in &tracks[range] {
+                terms.push(
+                    track
+                        .as_ref()
+                        .map(|t| norm.terms(t, &plan.weights, weight_sum))
+                        .map_err(|e| *e),
+                );
+            }
+            norms.push(norm);
+        }
+        Self {
+            scenario: sc,
+            plan,
+            norms,
+            offsets,
+            weight_sum,
+            terms,
+        }
+    }
+
+    /// The number of arm slots `n`.
+    pub fn slots(&self) -> usize {
+        self.plan.arms.len()
+    }
+
+    /// The requested branches, in canonical order.
+    pub fn branches(&self) -> &[Branch] {
+        &self.scenario.settings.branches
+    }
+
+    /// The terms of the arm configuration (slot, candidate, branch index).
+    pub fn arm_terms(
+        &self,
+        slot: usize,
+        cand: usize,
+        branch: usize,
+    ) -> &Result<ArmTerms, Infeasible> {
+        let k = self.scenario.candidates.len();
+        let nb = self.branches().len();
+        &self.terms[(slot * k + cand) * nb + branch]
+    }
+
+    /// The grasp invariants of candidates `cands` (one per slot).
+    pub fn grasp(&self, cands: &[usize]) -> GraspInvariants {
+        let pts: Vec<Vector2<f64>> = cands.iter().map(|&c| self.offsets[c]).collect();
+        invariants(&pts)
+    }
+
+    /// The scores of the configuration with candidate `cands[i]` and branch
+    /// index `branches[i]` for slot `i`, or the first infeasible arm
+    /// configuration's failure.
+    pub fn score(
+        &self,
+        cands: &[usize],
+        branches: &[usize],
+        grasp: &GraspInvariants,
+    ) -> Result<Scores, Infeasible> {
+        let factor = grasp_factor(self.scenario.settings.dexterity, grasp);
+        let n = cands.len() as f64;
+        let (mut d, mut r) = (0.0, 0.0);
+        for (slot, (&c, &b)) in cands.iter().zip(branches).enumerate() {
+            let t = self.arm_terms(slot, c, b).as_ref().map_err(|e| *e)?;
+            d += factor * t.dexterity;
+            r += t.power;
+        }
+        let w = self.scenario.settings.weights;
+        let c = grasp.inverse_condition * self.weight_sum;
+        let (d, r) = (d / n, r / n);
+        Ok(Scores {
+            mag: w.c * c + w.d * d + w.r * r,
+            c,
+            d,
+            r,
+        })
+    }
+}
+
+/// One sample of a configuration's time series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeriesSample {
+    /// Time, s.
+    pub t: f64,
+    /// The arm's state (angles, rates, accelerations, torques, power).
+    pub state: super::track::SampleState,
+    /// The integrand's terms at this sample: `c`, `d_i`, `r_i`, in `[0, 1]`.
+    pub c: f64,
+    pub d: f64,
+    pub r: f64,
+}
+
+impl ConfigSet<'_> {
+    /// The time series of the one-arm configuration (candidate, branch
+    /// index) of slot 0 of a one-slot set: every sample's state and terms
+    /// under this set's normalisation.
+    pub fn series(&self, cand: usize, branch: usize) -> Result<Vec<SeriesSample>, Infeasible> {
+        let nb = self.branches().len();
+        let cfg = self.plan.config(cand * nb + branch);
+        let c = self.grasp(&[cand]).inverse_condition;
+        let norm = &self.norms[0];
+        self.plan
+            .samples
+            .iter()
+            .enumerate()
+            .map(|(k, s)| {
+                let state = cfg
+                    .state(s)
+                    .map_err(|reason| Infeasible { reason, at: s.t })?;
+                let (dmax, pmax) = norm.maxima_at(k);
+                let det2 = state.det_jacobian * state.det_jacobian;
+                Ok(SeriesSample {
+                    t: s.t,
+                    state,
+                    c,
+                    d: ratio(det2, dmax),
+                    r: 1.0 - ratio(state.power, pmax),
+                })
+            })
+            .collect()
+    }
+}
+
+/// `g(σ)`: the factor that the `grasp` dexterity mode divides `det(J)^2` by.
+fn grasp_factor(mode: Dexterity, grasp: &GraspInvariants) -> f64 {
+    match mode {
+        Dexterity::Contact => 1.0,
+        Dexterity::Grasp => 1.0 / (grasp.gram_determinant * grasp.gram_determinant),
+    }
+}
+
+/// For each (slot, candidate): `None` when no feasible configuration of the
+/// set assigns that candidate to that slot (every other slot needs a
+/// distinct candidate feasible on some branch), else the largest grasp
+/// factor over those assignments.
+fn best_grasp_factors(
+    mode: Dexterity,
+    n: usize,
+    k: usize,
+    offsets: &[Vector2<f64>],
+    any_feasible: &[bool],
+) -> Vec<Option<f64>> {
+    let mut best: Vec<Option<f64>> = vec![None; n * k];
+    let mut cands = vec![0usize; n];
+    let mut pts = vec![Vector2::zeros(); n];
+    // A set too large to count cannot be swept either (`Sweep::new` says so).
+    let Some(total) = super::cooperate::assignment_count(k, n) else {
+        return best;
+    };
+    for idx in 0..total {
+        super::cooperate::decode_assignment(idx, k, &mut cands);
+        if !(0..n).all(|s| any_feasible[s * k + cands[s]]) {
+            continue;
+        }
+        let factor = match mode {
+            Dexterity::Contact => 1.0,
+            Dexterity::Grasp => {
+                for (p, &c) in pts.iter_mut().zip(cands.iter()) {
+                    *p = offsets[c];
+                }
+                grasp_factor(mode, &invariants(&pts))
+            }
+        };
+        for (s, &c) in cands.iter().enumerate() {
+            let e = &mut best[s * k + c];
+            *e = Some(e.map_or(factor, |v: f64| v.max(factor)));
+        }
+    }
+    best
+}
+
+/// A slot's maxima, global or per sample.
+#[derive(Debug)]
+enum Maxima {
+    Global { dex: f64, pow: f64 },
+    PerInstant { dex: Vec<f64>, pow: Vec<f64> },
+}
+
+#[derive(Debug)]
+struct SlotNorm {
+    maxima: Maxima,
+}
+
+/// `x / max`, zero when the maximum is zero (SPEC §3).
+fn ratio(x: f64, max: f64) -> f64 {
+    if max > 0.0 {
+        x / max
+    } else {
+        0.0
+    }
+}
+
+fn series(p: &Profile) -> &[f64] {
+    p.series.as_deref().unwrap_or(&[])
+}
+
+impl SlotNorm {
+    /// Maxima over the taking-part arm configurations (`members`: track and
+    /// best grasp factor).
+    fn new(mode: Normalization, members: &[(&Track, f64)], samples: usize) -> Self {
+        let maxima = match mode {
+            Normalization::Global => Maxima::Global {
+                dex: members
+                    .iter()
+                    .map(|(t, g)| t.dexterity.max * g)
+                    .fold(0.0, f64::max),
+                pow: members.iter().map(|(t, _)| t.power.max).fold(0.0, f64::max),
+            },
+            Normalization::PerInstant => {
+                let mut dex = vec![0.0_f64; samples];
+                let mut pow = vec![0.0_f64; samples];
+                for (t, g) in members {
+                    for (m, v) in dex.iter_mut().zip(series(&t.dexterity)) {
+                        *m = m.max(v * g);
+                    }
+                    for (m, v) in pow.iter_mut().zip(series(&t.power)) {
+                        *m = m.max(*v);
+                    }
+                }
+                for m in [&mut dex, &mut pow] {
+                    let top = m.iter().copied().fold(0.0, f64::max);
+                    for v in m.iter_mut() {
+                        if *v < PER_INSTANT_ZERO * top {
+                            *v = 0.0;
+                        }
+                    }
+                }
+                Maxima::PerInstant { dex, pow }
+            }
+        };
+        Self { maxima }
+    }
+
+    /// `(D_max, P_max)` in force at sample `k`.
+    fn maxima_at(&self, k: usize) -> (f64, f64) {
+        match &self.maxima {
+            Maxima::Global { dex, pow } => (*dex, *pow),
+            Maxima::PerInstant { dex, pow } => (dex[k], pow[k]),
+        }
+    }
+
+    fn terms(&self, t: &Track, weights: &[f64], weight_sum: f64) -> ArmTerms {
+        match &self.maxima {
+            Maxima::Global { dex, pow } => ArmTerms {
+                dexterity: ratio(t.dexterity.mean, *dex),
+                power: weight_sum - ratio(t.power.mean, *pow),
+            },
+            Maxima::PerInstant { dex, pow } => {
+                let d = series(&t.dexterity);
+                let p = series(&t.power);
+                let mut out = ArmTerms {
+                    dexterity: 0.0,
+                    power: 0.0,
+                };
+                for k in 0..weights.len() {
+                    out.dexterity += weights[k] * ratio(d[k], dex[k]);
+                    out.power += weights[k] * (1.0 - ratio(p[k], pow[k]));
+                }
+                out
+            }
+        }
+    }
+}

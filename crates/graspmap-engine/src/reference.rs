@@ -1,0 +1,721 @@
+//! A direct evaluation written separately and literally from SPEC §2–§3, for
+//! the tests only: for every configuration it builds the grasp matrix `G`
+//! and each arm's `J*` at every sample, takes SVDs and pseudo-inverses, gets
+//! the torques from SPEC's closed-form mass matrix (Christoffel symbols by
+//! finite differences, gravity as the gradient of the potential), normalises
+//! over the explicit list of feasible configurations and integrates the
+//! whole integrand with the trapezoid rule. It shares nothing with the fast
+//! path but the validated model types.
+
+use nalgebra::{DMatrix, Matrix3, Vector2, Vector3};
+
+use super::model::{Arm, Branch, Dexterity, Normalization, Power, Scenario};
+
+/// Per-sample values of one configuration.
+pub struct Direct {
+    pub c: f64,
+    /// `D_i(t_k)` per slot.
+    pub dex: Vec<Vec<f64>>,
+    /// `P_i(t_k)` per slot.
+    pub pow: Vec<Vec<f64>>,
+}
+
+fn rot(a: f64) -> nalgebra::Matrix2<f64> {
+    nalgebra::Matrix2::new(a.cos(), -a.sin(), a.sin(), a.cos())
+}
+
+/// The object's pose, velocity, acceleration at time t (SPEC §5 axes).
+fn object_at(sc: &Scenario, t: f64) -> [Vector3<f64>; 3] {
+    let tr = &sc.trajectory;
+    let s = t - tr.t0;
+    let span = tr.tf - tr.t0;
+    let axis = |a: &super::model::Axis| -> [f64; 3] {
+        let c = match *a {
+            super::model::Axis::Constant(v) => [v, 0.0, 0.0, 0.0, 0.0, 0.0],
+            super::model::Axis::Quintic(c) => c,
+            super::model::Axis::RestToRest { from, to } => {
+                let h = to - from;
+                [
+                    from,
+                    0.0,
+                    0.0,
+                    10.0 * h / span.powi(3),
+                    -15.0 * h / span.powi(4),
+                    6.0 * h / span.powi(5),
+                ]
+            }
+        };
+        let p: f64 = (0..6).map(|i| c[i] * s.powi(i as i32)).sum();
+        let v: f64 = (1..6).map(|i| i as f64 * c[i] * s.powi(i as i32 - 1)).sum();
+        let a: f64 = (2..6)
+            .map(|i| (i * (i - 1)) as f64 * c[i] * s.powi(i as i32 - 2))
+            .sum();
+        [p, v, a]
+    };
+    let (x, y, p) = (axis(&tr.x), axis(&tr.y), axis(&tr.psi));
+    [0, 1, 2].map(|d| Vector3::new(x[d], y[d], p[d]))
+}
+
+/// The augmented last link: (m3, I3, r3, delta) per SPEC §2.
+fn augmented(arm: &Arm, share_m: f64, share_i: f64, p: Vector2<f64>) -> (f64, f64, f64, f64) {
+    let l3 = &arm.links[2];
+    let obj = Vector2::new(l3.length, 0.0) - rot(-arm.grasp_angle) * p;
+    let own = Vector2::new(l3.com, 0.0);
+    let m = l3.mass + share_m;
+    let com = (own * l3.mass + obj * share_m) / m;
+    let i = l3.inertia
+        + l3.mass * (own - com).norm_squared()
+        + share_i
+        + share_m * (obj - com).norm_squared();
+    (m, i, com.norm(), com.y.atan2(com.x))
+}
+
+/// SPEC §2's closed-form mass matrix of an arm (its first two links).
+fn mass(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>) -> Matrix3<f64> {
+    let l = |i: usize| {
+        (
+            arm.links[i].length,
+            arm.links[i].mass,
+            arm.links[i].com,
+            arm.links[i].inertia,
+        )
+    };
+    closed_form_mass([l(0), l(1)], aug, q.as_slice())
+}
+
+/// SPEC §2's corrected closed-form 3R mass matrix: `first` holds
+/// `(L, m, r, I)` of links 1 and 2, `aug` holds `(m3, I3, r3, delta)` of the
+/// (augmented) last link.
+pub fn closed_form_mass(
+    first: [(f64, f64, f64, f64); 2],
+    aug: (f64, f64, f64, f64),
+    q: &[f64],
+) -> Matrix3<f64> {
+    let [(l1, m1, r1, i1), (l2, m2, r2, i2)] = first;
+    let (m3, i3, r3, delta) = aug;
+    let c2 = q[1].cos();
+    let c3 = (q[2] + delta).cos();
+    let c23 = (q[1] + q[2] + delta).cos();
+    let m11 = i1
+        + i2
+        + i3
+        + m1 * r1 * r1
+        + m2 * (l1 * l1 + r2 * r2 + 2.0 * l1 * r2 * c2)
+        + m3 * (l1 * l1
+            + l2 * l2
+            + r3 * r3
+            + 2.0 * l1 * l2 * c2
+            + 2.0 * l1 * r3 * c23
+            + 2.0 * l2 * r3 * c3);
+    let m12 = i2
+        + i3
+        + m2 * (r2 * r2 + l1 * r2 * c2)
+        + m3 * (l2 * l2 + r3 * r3 + l1 * l2 * c2 + l1 * r3 * c23 + 2.0 * l2 * r3 * c3);
+    let m13 = i3 + m3 * (r3 * r3 + l1 * r3 * c23 + l2 * r3 * c3);
+    let m22 = i2 + i3 + m2 * r2 * r2 + m3 * (l2 * l2 + r3 * r3 + 2.0 * l2 * r3 * c3);
+    let m23 = i3 + m3 * (r3 * r3 + l2 * r3 * c3);
+    let m33 = i3 + m3 * r3 * r3;
+    Matrix3::new(m11, m12, m13, m12, m22, m23, m13, m23, m33)
+}
+
+/// Potential energy `-Σ m g · p_c` from the CoM positions.
+fn potential(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>, g: Vector2<f64>) -> f64 {
+    let e = |a: f64| Vector2::new(a.cos(), a.sin());
+    let (a1, a12, a123) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+    let l = &arm.links;
+    let p1 = arm.base_in_world + e(a1) * l[0].com;
+    let p2 = arm.base_in_world + e(a1) * l[0].length + e(a12) * l[1].com;
+    let p3 =
+        arm.base_in_world + e(a1) * l[0].length + e(a12) * l[1].length + e(a123 + aug.3) * aug.2;
+    -(l[0].mass * g.dot(&p1) + l[1].mass * g.dot(&p2) + aug.0 * g.dot(&p3))
+}
+
+/// `tau = M qdd + C(q, qd) + g(q)` with Christoffel symbols of the first
+/// kind and the gradient of the potential, both by central differences.
+fn torques(
+    arm: &Arm,
+    aug: (f64, f64, f64, f64),
+    q: &Vector3<f64>,
+    qd: &Vector3<f64>,
+    qdd: &Vector3<f64>,
+    g: Vector2<f64>,
+) -> Vector3<f64> {
+    let h = 1e-6;
+    let dm: Vec<Matrix3<f64>> = (0..3)
+        .map(|k| {
+            let mut qp = *q;
+            qp[k] += h;
+            let mut qm = *q;
+            qm[k] -= h;
+            (mass(arm, aug, &qp) - mass(arm, aug, &qm)) / (2.0 * h)
+        })
+        .collect();
+    let mut tau = mass(arm, aug, q) * qdd;
+    for i in 0..3 {
+        for j in 0..3 {
+            for k in 0..3 {
+                tau[i] += (dm[k][(i, j)] - 0.5 * dm[i][(j, k)]) * qd[j] * qd[k];
+            }
+        }
+        let mut qp = *q;
+        qp[i] += h;
+        let mut qm = *q;
+        qm[i] -= h;
+        tau[i] += (potential(arm, aug, &qp, g) - potential(arm, aug, &qm, g)) / (2.0 * h);
+    }
+    tau
+}
+
+/// `None` when infeasible at some sample; else every sample's terms.
+pub fn direct(
+    sc: &Scenario,
+    arms: &[usize],
+    cands: &[usize],
+    branches: &[Branch],
+) -> Option<Direct> {
+    let n = arms.len();
+    let st = &sc.settings;
+    let samples = sc.trajectory.samples;
+    let (mut dex, mut pow) = (vec![vec![]; n], vec![vec![]; n]);
+    let mut c = 0.0;
+    for k in 0..samples {
+        let t = sc.trajectory.t0
+            + k as f64 * (sc.trajectory.tf - sc.trajectory.t0) / (samples - 1) as f64;
+        let [x, v, a] = object_at(sc, t);
+        let r: Vec<Vector2<f64>> = cands
+            .iter()
+            .map(|&j| rot(x[2]) * sc.candidates[j].point_in_object)
+            .collect();
+        let mut g = DMatrix::zeros(3, 3 * n);
+        let block = |r: Vector2<f64>| Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -r.y, r.x, 1.0);
+        for (j, rj) in r.iter().enumerate() {
+            g.view_mut((0, 3 * j), (3, 3))
+                .copy_from(&block(rj / st.length_scale));
+        }
+        let sv = g.clone().svd(false, false).singular_values;
+        c = sv.min() / sv.max();
+        let ggt = &g * g.transpose();
+        for (slot, &ai) in arms.iter().enumerate() {
+            let arm = &sc.arms[ai];
+            let (l1, l2, l3) = (
+                arm.links[0].length,
+                arm.links[1].length,
+                arm.links[2].length,
+            );
+            let rj = r[slot];
+            let ee = x.xy() + rj;
+            let orient = x[2] + arm.grasp_angle;
+            let w = ee - Vector2::new(orient.cos(), orient.sin()) * l3 - arm.base_in_world;
+            let cc = (w.x * w.x + w.y * w.y + l1 * l1 - l2 * l2) / (2.0 * l1);
+            let disc = w.x * w.x + w.y * w.y - cc * cc;
+            if disc < 0.0 {
+                return None;
+            }
+            let sign = if branches[slot] == Branch::Positive {
+                1.0
+            } else {
+                -1.0
+            };
+            let t1 = w.y.atan2(w.x) + sign * disc.sqrt().atan2(cc);
+            let t2 = (w.y - l1 * t1.sin()).atan2(w.x - l1 * t1.cos()) - t1;
+            let q = Vector3::new(t1, t2, orient - t1 - t2);
+            let (s1, s12, s123) = (t1.sin(), (t1 + t2).sin(), (t1 + t2 + q[2]).sin());
+            let (c1, c12, c123) = (t1.cos(), (t1 + t2).cos(), (t1 + t2 + q[2]).cos());
+            let jac = Matrix3::new(
+                -(l1 * s1 + l2 * s12 + l3 * s123),
+                -(l2 * s12 + l3 * s123),
+                -l3 * s123,
+                l1 * c1 + l2 * c12 + l3 * c123,
+                l2 * c12 + l3 * c123,
+                l3 * c123,
+                1.0,
+                1.0,
+                1.0,
+            );
+            let jsv = jac.svd(false, false).singular_values;
+            if jsv.min() / jsv.max() < 1e-9 {
+                return None;
+            }
+            if let Some(lim) = &arm.joint_limits {
+                let wrap = |a: f64| {
+                    let mut y = a % (2.0 * std::f64::consts::PI);
+                    if y <= -std::f64::consts::PI {
+                        y += 2.0 * std::f64::consts::PI
+                    }
+                    if y > std::f64::consts::PI {
+                        y -= 2.0 * std::f64::consts::PI
+                    }
+                    y
+                };
+                if (0..3).any(|i| !(lim[i].min..=lim[i].max).contains(&wrap(q[i]))) {
+                    return None;
+                }
+            }
+            let gi = block(rj / st.length_scale);
+            let jstar = match st.dexterity {
+                Dexterity::Contact => gi.transpose().pseudo_inverse(1e-15).expect("svd") * jac,
+                Dexterity::Grasp => {
+                    let gg: DMatrix<f64> = ggt.clone();
+                    let inv = gg.try_inverse().expect("G G^T invertible");
+                    let m3 = Matrix3::from_iterator(inv.iter().copied());
+                    m3 * gi * jac
+                }
+            };
+            dex[slot].push((jstar * jstar.transpose()).determinant());
+            // Contact twist and its derivative.
+            let vc = Vector3::new(v.x - v.z * rj.y, v.y + v.z * rj.x, v.z);
+            let ac = Vector3::new(
+                a.x - a.z * rj.y - v.z * v.z * rj.x,
+                a.y + a.z * rj.x - v.z * v.z * rj.y,
+                a.z,
+            );
+            let jinv = jac.try_inverse().expect("regular");
+            let qd = jinv * vc;
+            let (w1, w12, w123) = (qd[0], qd[0] + qd[1], qd[0] + qd[1] + qd[2]);
+            let jdot = Matrix3::new(
+                -(l1 * c1 * w1 + l2 * c12 * w12 + l3 * c123 * w123),
+                -(l2 * c12 * w12 + l3 * c123 * w123),
+                -l3 * c123 * w123,
+                -(l1 * s1 * w1 + l2 * s12 * w12 + l3 * s123 * w123),
+                -(l2 * s12 * w12 + l3 * s123 * w123),
+                -l3 * s123 * w123,
+                0.0,
+                0.0,
+                0.0,
+            );
+            let qdd = jinv * (ac - jdot * qd);
+            let aug = augmented(
+                arm,
+                sc.object.mass / n as f64,
+                sc.object.izz / n as f64,
+                sc.candidates[cands[slot]].point_in_object,
+            );
+            let tau = torques(arm, aug, &q, &qd, &qdd, st.gravity);
+            pow[slot].push(match st.power {
+                Power::Net => qd.dot(&tau).abs(),
+                Power::Absolute => (0..3).map(|i| (qd[i] * tau[i]).abs()).sum(),
+            });
+        }
+    }
+    Some(Direct { c, dex, pow })
+}
+
+/// Every configuration of the set, in lexicographic (candidates, branches)
+/// order, with its `(mag, c, d, r)` or `None` when infeasible.
+#[allow(clippy::type_complexity)]
+pub fn all_scores(
+    sc: &Scenario,
+    arms: &[usize],
+) -> Vec<((Vec<usize>, Vec<Branch>), Option<[f64; 4]>)> {
+    let n = arms.len();
+    let k = sc.candidates.len();
+    let br = &sc.settings.branches;
+    let mut configs = vec![];
+    let mut stack: Vec<Vec<usize>> = vec![vec![]];
+    while let Some(prefix) = stack.pop() {
+        if prefix.len() == n {
+            configs.push(prefix);
+            continue;
+        }
+        for c in (0..k).rev() {
+            if !prefix.contains(&c) {
+                let mut p = prefix.clone();
+                p.push(c);
+                stack.push(p);
+            }
+        }
+    }
+    let mut all = vec![];
+    for cands in configs {
+        let combos = br.len().pow(n as u32);
+        for combo in 0..combos {
+            let bs: Vec<Branch> = (0..n)
+                .map(|i| br[(combo / br.len().pow((n - 1 - i) as u32)) % br.len()])
+                .collect();
+            all.push(((cands.clone(), bs.clone()), direct(sc, arms, &cands, &bs)));
+        }
+    }
+    let t = sc.trajectory.samples;
+    let w: Vec<f64> = (0..t)
+        .map(|k| if k == 0 || k == t - 1 { 0.5 } else { 1.0 } / (t - 1) as f64)
+        .collect();
+    let feasible: Vec<&Direct> = all.iter().filter_map(|(_, d)| d.as_ref()).collect();
+    let max_at = |f: &dyn Fn(&Direct) -> f64| feasible.iter().map(|d| f(d)).fold(0.0_f64, f64::max);
+    let mut dmax = vec![vec![0.0; t]; n];
+    let mut pmax = vec![vec![0.0; t]; n];
+    for i in 0..n {
+        for s in 0..t {
+            match sc.settings.normalization {
+                Normalization::Global => {
+                    dmax[i][s] = max_at(&|d| d.dex[i].iter().copied().fold(0.0, f64::max));
+                    pmax[i][s] = max_at(&|d| d.pow[i].iter().copied().fold(0.0, f64::max));
+                }
+                Normalization::PerInstant => {
+                    dmax[i][s] = max_at(&|d| d.dex[i][s]);
+                    pmax[i][s] = max_at(&|d| d.pow[i][s]);
+                }
+            }
+        }
+        for m in [&mut dmax[i], &mut pmax[i]] {
+            let top = m.iter().copied().fold(0.0, f64::max);
+            for v in m.iter_mut() {
+                if *v < 1e-12 * top {
+                    *v = 0.0;
+                }
+            }
+        }
+    }
+    let wt = sc.settings.weights;
+    all.into_iter()
+        .map(|(key, d)| {
+            let scores = d.map(|d| {
+                let mut acc = [0.0; 4];
+                for s in 0..t {
+                    let div = |x: f64, m: f64| if m == 0.0 { 0.0 } else { x / m };
+                    let di: f64 =
+                        (0..n).map(|i| div(d.dex[i][s], dmax[i][s])).sum::<f64>() / n as f64;
+                    let ri: f64 = (0..n)
+                        .map(|i| 1.0 - div(d.pow[i][s], pmax[i][s]))
+                        .sum::<f64>()
+                        / n as f64;
+                    let integrand = wt.c * d.c + wt.d * di + wt.r * ri;
+                    acc[0] += w[s] * integrand;
+                    acc[1] += w[s] * d.c;
+                    acc[2] += w[s] * di;
+                    acc[3] += w[s] * ri;
+                }
+                acc
+            });
+            (key, scores)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+pub mod tests {
+    use super::*;
+    use crate::cooperate::{Partial, Sweep};
+    use crate::evaluate::evaluation;
+    use crate::mag::ConfigSet;
+    use crate::model::*;
+    use std::collections::HashMap;
+
+    fn links() -> Vec<Link> {
+        vec![
+            Link::new(0.8, 3.0, 0.4, 0.16),
+            Link::new(0.6, 2.0, 0.3, 0.06),
+            Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
+        ]
+    }
+
+    /// Two arms facing each other, a third one below; a moving and turning
+    /// object; candidates of which some are out of reach or limits.
+    pub fn scenario(
+        norm: Normalization,
+        dex: Dexterity,
+        power: Power,
+        weights: Weights,
+    ) -> Scenario {
+        let b_limits = vec![
+            JointLimit::new(0.9, 3.1),
+            JointLimit::new(-3.1, 3.1),
+            JointLimit::new(-3.1, 3.1),
+        ];
+        let arms = vec![
+            Arm::new("A".into(), Vector2::new(0.0, 0.0), 0.0, links(), None),
+            Arm::new(
+                "B".into(),
+                Vector2::new(0.85, 0.0),
+                std::f64::consts::PI,
+                links(),
+                Some(b_limits),
+            ),
+            Arm::new(
+                "C".into(),
+                Vector2::new(0.3, -0.2),
+                std::f64::consts::FRAC_PI_2,
+                links(),
+                None,
+            ),
+        ];
+        let pts = [
+            (-0.44, -0.18),
+            (-0.065, 0.02),
+            (0.06, 0.02),
+            (0.31, 0.02),
+            (0.185, -0.18),
+            (-0.44, 0.02),
+            (0.9, 0.0),
+        ];
+        let candidates = pts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| Candidate::new(format!("{}", i + 1), Vector2::new(p.0, p.1)))
+            .collect();
+        let trajectory = Trajectory::new(
+            0.5,
+            2.5,
+            21,
+            Axis::RestToRest { from: 0.0, to: 0.3 },
+            Axis::Quintic([1.0, 0.05, 0.0, 0.0, 0.0, 0.0]),
+            Axis::RestToRest {
+                from: 0.17,
+                to: 0.4,
+            },
+        );
+        let object = Object::new(5.0, 0.04, 0.25, 0.3, None, vec![]);
+        let settings = Settings {
+            weights,
+            normalization: norm,
+            dexterity: dex,
+            power,
+            length_scale: 0.7,
+            gravity: Vector2::new(0.0, -9.81),
+            branches: vec![Branch::Positive, Branch::Negative],
+        };
+        Scenario::new(object, arms, trajectory, candidates, settings)
+    }
+
+    const THIRDS: Weights = Weights {
+        c: 1.0 / 3.0,
+        d: 1.0 / 3.0,
+        r: 1.0 / 3.0,
+    };
+
+    /// The engine's scores of every feasible configuration, by key.
+    type ScoreMap = HashMap<(Vec<usize>, Vec<Branch>), [f64; 4]>;
+
+    fn engine_scores(sc: &Scenario, arms: &[usize]) -> (ScoreMap, u64) {
+        let sweep = Sweep::new(ConfigSet::new(sc, arms)).expect("small");
+        let all = sweep.chunk(0..sweep.assignments(), 1 << 20);
+        let evaluated = all.evaluated;
+        let map = all
+            .into_ranking()
+            .iter()
+            .map(|row| {
+                (
+                    sweep.decode(row),
+                    [row.scores.mag, row.scores.c, row.scores.d, row.scores.r],
+                )
+            })
+            .collect();
+        (map, evaluated)
+    }
+
+    fn assert_sweep_equals_direct(sc: &Scenario, arms: &[usize]) {
+        let direct = all_scores(sc, arms);
+        let (fast, evaluated) = engine_scores(sc, arms);
+        assert_eq!(evaluated as usize, direct.len());
+        let feasible = direct.iter().filter(|(_, s)| s.is_some()).count();
+        assert!(
+            feasible > 0 && feasible < direct.len(),
+            "the case has both feasible and infeasible configurations: {feasible} of {}",
+            direct.len()
+        );
+        assert_eq!(fast.len(), feasible);
+        for (key, expected) in &direct {
+            match (expected, fast.get(key)) {
+                (None, None) => {}
+                (Some(e), Some(f)) => {
+                    // The integral of the weighted integrand is the weighted sum of the terms.
+                    let w = sc.settings.weights;
+                    assert!((e[0] - (w.c * e[1] + w.d * e[2] + w.r * e[3])).abs() < 1e-12);
+                    assert!(
+                        f.iter().all(|v| (0.0..=1.0 + 1e-12).contains(v)),
+                        "{key:?} {f:?}"
+                    );
+                    for i in 0..4 {
+                        assert!(
+                            (e[i] - f[i]).abs() < 1e-9,
+                            "{key:?} term {i}: direct {} fast {}",
+                            e[i],
+                            f[i]
+                        );
+                    }
+                }
+                (e, f) => panic!("{key:?}: direct {e:?} fast {f:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn factorised_pair_sweep_equals_the_direct_evaluation_in_every_mode() {
+        for norm in [Normalization::Global, Normalization::PerInstant] {
+            for dex in [Dexterity::Contact, Dexterity::Grasp] {
+                for power in [Power::Net, Power::Absolute] {
+                    let w = Weights {
+                        c: 0.2,
+                        d: 0.5,
+                        r: 0.3,
+                    };
+                    assert_sweep_equals_direct(&scenario(norm, dex, power, w), &[0, 1]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn three_arm_sweep_equals_the_direct_evaluation() {
+        let mut sc = scenario(Normalization::Global, Dexterity::Grasp, Power::Net, THIRDS);
+        // Five candidates, the last out of some arm's reach.
+        sc.candidates = [0, 1, 3, 4, 6]
+            .iter()
+            .map(|&i| sc.candidates[i].clone())
+            .collect();
+        assert_sweep_equals_direct(&sc, &[0, 1, 2]);
+        sc.settings.normalization = Normalization::PerInstant;
+        sc.settings.dexterity = Dexterity::Contact;
+        assert_sweep_equals_direct(&sc, &[2, 0, 1]);
+    }
+
+    #[test]
+    fn single_arm_evaluation_equals_the_direct_evaluation() {
+        for norm in [Normalization::Global, Normalization::PerInstant] {
+            let sc = scenario(norm, Dexterity::Contact, Power::Net, THIRDS);
+            for arm in [0, 1] {
+                let direct = all_scores(&sc, &[arm]);
+                let ev = evaluation(&ConfigSet::new(&sc, &[arm]));
+                for ((cands, branches), expected) in direct {
+                    let b = sc
+                        .settings
+                        .branches
+                        .iter()
+                        .position(|x| *x == branches[0])
+                        .expect("requested");
+                    match (expected, ev.results[cands[0]].branches[b].1) {
+                        (None, Err(_)) => {}
+                        (Some(e), Ok(s)) => {
+                            for (x, y) in e.iter().zip([s.mag, s.c, s.d, s.r]) {
+                                assert!((x - y).abs() < 1e-9);
+                            }
+                        }
+                        (e, f) => panic!("{cands:?} {branches:?}: {e:?} vs {f:?}"),
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn chunked_sweep_in_any_order_equals_the_whole() {
+        let sc = scenario(
+            Normalization::Global,
+            Dexterity::Contact,
+            Power::Net,
+            THIRDS,
+        );
+        let sweep = Sweep::new(ConfigSet::new(&sc, &[0, 1])).expect("small");
+        let whole = sweep.chunk(0..sweep.assignments(), 5);
+        for len in [1, 4, 7, 41] {
+            let mut parts: Vec<Partial> = sweep.chunks(len).map(|r| sweep.chunk(r, 5)).collect();
+            parts.reverse();
+            parts.rotate_left(len as usize % 3);
+            let merged = parts.into_iter().fold(Partial::new(5), Partial::merge);
+            assert_eq!(merged.evaluated, whole.evaluated);
+            assert_eq!(merged.feasible, whole.feasible);
+            assert_eq!(merged.into_ranking(), whole.clone().into_ranking());
+        }
+    }
+
+    #[test]
+    fn shuffling_the_candidates_changes_nothing_but_their_order() {
+        let sc = scenario(
+            Normalization::PerInstant,
+            Dexterity::Grasp,
+            Power::Absolute,
+            THIRDS,
+        );
+        let mut shuffled = sc.clone();
+        let perm = [4, 6, 0, 2, 5, 1, 3]; // new position i holds old candidate perm[i]
+        shuffled.candidates = perm.iter().map(|&i| sc.candidates[i].clone()).collect();
+        let (a, _) = engine_scores(&sc, &[0, 1]);
+        let (b, _) = engine_scores(&shuffled, &[0, 1]);
+        assert_eq!(a.len(), b.len());
+        for ((cands, br), s) in &b {
+            let original: Vec<usize> = cands.iter().map(|&c| perm[c]).collect();
+            let t = a[&(original, br.clone())];
+            for i in 0..4 {
+                assert_eq!(s[i].to_bits(), t[i].to_bits());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod series_tests {
+    use super::tests::scenario;
+    use super::*;
+    use crate::evaluate::evaluation;
+    use crate::mag::ConfigSet;
+    use crate::model::Weights;
+
+    #[test]
+    fn time_series_terms_are_the_direct_per_sample_ratios_and_average_to_the_scores() {
+        for norm in [Normalization::Global, Normalization::PerInstant] {
+            let w = Weights {
+                c: 0.2,
+                d: 0.3,
+                r: 0.5,
+            };
+            let sc = scenario(norm, Dexterity::Contact, Power::Absolute, w);
+            let set = ConfigSet::new(&sc, &[0]);
+            let ev = evaluation(&set);
+            let k = sc.candidates.len();
+            let t = sc.trajectory.samples;
+            // Direct maxima over the feasible configurations, per sample or global.
+            let direct: Vec<Option<Direct>> = (0..k)
+                .flat_map(|c| sc.settings.branches.iter().map(move |b| (c, *b)))
+                .map(|(c, b)| super::direct(&sc, &[0], &[c], &[b]))
+                .collect();
+            let max = |f: &dyn Fn(&Direct, usize) -> f64, s: usize| {
+                direct
+                    .iter()
+                    .flatten()
+                    .map(|d| match norm {
+                        Normalization::Global => (0..t).map(|j| f(d, j)).fold(0.0, f64::max),
+                        Normalization::PerInstant => f(d, s),
+                    })
+                    .fold(0.0_f64, f64::max)
+            };
+            let mut checked = 0;
+            for (i, d) in direct.iter().enumerate() {
+                let (cand, b) = (i / 2, i % 2);
+                let series = set.series(cand, b);
+                let Some(d) = d else {
+                    assert!(series.is_err());
+                    continue;
+                };
+                let series = series.expect("feasible");
+                assert_eq!(series.len(), t);
+                let (mut dm, mut rm) = (0.0, 0.0);
+                let dex = |d: &Direct, j: usize| d.dex[0][j];
+                let pow = |d: &Direct, j: usize| d.pow[0][j];
+                let top = |f: &dyn Fn(&Direct, usize) -> f64| {
+                    (0..t).map(|j| max(f, j)).fold(0.0, f64::max)
+                };
+                let (dtop, ptop) = (top(&dex), top(&pow));
+                for (s, x) in series.iter().enumerate() {
+                    // SPEC §3: a maximum below 1e-12 of the largest counts as zero.
+                    let cut = |m: f64, top: f64| if m < 1e-12 * top { 0.0 } else { m };
+                    let dmax = cut(max(&dex, s), dtop);
+                    let pmax = cut(max(&pow, s), ptop);
+                    let dd = if dmax == 0.0 { 0.0 } else { d.dex[0][s] / dmax };
+                    let rr = if pmax == 0.0 {
+                        1.0
+                    } else {
+                        1.0 - d.pow[0][s] / pmax
+                    };
+                    assert!((x.d - dd).abs() < 1e-9, "d at {s}: {} vs {dd}", x.d);
+                    assert!((x.r - rr).abs() < 1e-9, "r at {s}: {} vs {rr}", x.r);
+                    let wk = if s == 0 || s == t - 1 { 0.5 } else { 1.0 } / (t - 1) as f64;
+                    dm += wk * x.d;
+                    rm += wk * x.r;
+                }
+                let scores = ev.results[cand].branches[b].1.expect("feasible");
+                assert!((scores.d - dm).abs() < 1e-12 && (scores.r - rm).abs() < 1e-12);
+                checked += 1;
+            }
+            assert!(checked > 4);
+        }
+    }
+}

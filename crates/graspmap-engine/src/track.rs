@@ -1,0 +1,412 @@
+//! One arm configuration (arm, candidate, branch) along the trajectory
+//! (SPEC §2): contact kinematics, inverse kinematics, feasibility, joint
+//! rates and accelerations, torques and power at every sample.
+//!
+//! Frames and units: the object's pose `(x, y, psi)` in the world frame
+//! (m, m, rad); the contact point `p` in the object frame (m); its world
+//! offset `r = R(psi) p`. Joint angles rad, rates rad/s, accelerations
+//! rad/s², torques N·m, power W.
+
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+use super::dynamics::{augmented_bodies, inverse_dynamics, Body};
+use super::kinematics::{inverse, jacobian, jacobian_rate, wrap_angle};
+use super::model::{Arm, Branch, Power};
+use super::trajectory::Sample;
+
+/// A configuration is singular where `sigma_min(J) / sigma_max(J)` falls
+/// below this (SPEC §2).
+pub const SINGULAR_RATIO: f64 = 1e-9;
+
+/// Why an arm configuration cannot follow the trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Reason {
+    /// The wrist point is out of the arm's reach.
+    Unreachable,
+    /// The Jacobian is (numerically) singular.
+    Singular,
+    /// A wrapped joint angle leaves its limits.
+    JointLimit,
+}
+
+impl Reason {
+    /// The reason's wire name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Reason::Unreachable => "unreachable",
+            Reason::Singular => "singular",
+            Reason::JointLimit => "joint_limit",
+        }
+    }
+}
+
+/// The first sample at which a configuration fails.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Infeasible {
+    pub reason: Reason,
+    /// The failing sample's time, s.
+    pub at: f64,
+}
+
+/// Everything about one arm configuration at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleState {
+    /// Joint angles wrapped into `(-pi, pi]`, rad.
+    pub q: Vector3<f64>,
+    /// Joint rates, rad/s.
+    pub qdot: Vector3<f64>,
+    /// Joint accelerations, rad/s².
+    pub qddot: Vector3<f64>,
+    /// Joint torques, N·m.
+    pub tau: Vector3<f64>,
+    /// `det(J)`, m² (the EE Jacobian in `(x, y, psi)`).
+    pub det_jacobian: f64,
+    /// The arm's power `P` in the requested sum (W).
+    pub power: f64,
+}
+
+/// What an arm configuration needs that does not change along the task.
+#[derive(Debug, Clone)]
+pub struct ArmConfig<'a> {
+    pub arm: &'a Arm,
+    /// The contact point in the object frame, m.
+    pub p_contact_obj: Vector2<f64>,
+    pub branch: Branch,
+    /// The arm's bodies with its share of the object on the last link.
+    pub bodies: Vec<Body>,
+    /// Gravity in the world frame, m/s².
+    pub gravity: Vector2<f64>,
+    pub power: Power,
+}
+
+impl<'a> ArmConfig<'a> {
+    /// The configuration of `arm` grasping at `p_contact_obj` on `branch`,
+    /// carrying `1/share` of the object (`share` = number of arms).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        arm: &'a Arm,
+        p_contact_obj: Vector2<f64>,
+        branch: Branch,
+        object_mass: f64,
+        object_izz: f64,
+        share: usize,
+        gravity: Vector2<f64>,
+        power: Power,
+    ) -> Self {
+        let n = share as f64;
+        let bodies = augmented_bodies(arm, object_mass / n, object_izz / n, p_contact_obj);
+        Self {
+            arm,
+            p_contact_obj,
+            branch,
+            bodies,
+            gravity,
+            power,
+        }
+    }
+
+    /// The configuration's state at one sample, or why it fails there
+    /// (unreachable before singular before joint_limit).
+    pub fn state(&self, s: &Sample) -> Result<SampleState, Reason> {
+        let psi = s.pos.z;
+        let (sin, cos) = psi.sin_cos();
+        let p = self.p_contact_obj;
+        let r = Vector2::new(cos * p.x - sin * p.y, sin * p.x + cos * p.y);
+        let (w, dw) = (s.vel.z, s.acc.z);
+        let contact = s.pos.xy() + r;
+        let vc = Vector3::new(s.vel.x - w * r.y, s.vel.y + w * r.x, w);
+        let ac = Vector3::new(
+            s.acc.x - dw * r.y - w * w * r.x,
+            s.acc.y + dw * r.x - w * w * r.y,
+            dw,
+        );
+        let q = inverse(self.arm, contact, psi + self.arm.grasp_angle, self.branch)
+            .ok_or(Reason::Unreachable)?;
+        let j = jacobian(self.arm, &q);
+        let det = j.determinant();
+        if is_singular(&j, det) {
+            return Err(Reason::Singular);
+        }
+        let wrapped = q.map(wrap_angle);
+        if let Some(limits) = &self.arm.joint_limits {
+            if limits
+                .iter()
+                .zip(wrapped.iter())
+                .any(|(l, a)| !l.contains(*a))
+            {
+                return Err(Reason::JointLimit);
+            }
+        }
+        let j_inv = j.try_inverse().ok_or(Reason::Singular)?;
+        let qdot = j_inv * vc;
+        let qddot = j_inv * (ac - jacobian_rate(self.arm, &q, &qdot) * qdot);
+        let mut tau = [0.0; 3];
+        inverse_dynamics(
+            &self.bodies,
+            q.as_slice(),
+            qdot.as_slice(),
+            qddot.as_slice(),
+            self.gravity,
+            &mut tau,
+        );
+        let tau = Vector3::from(tau);
+        let power = match self.power {
+            Power::Net => qdot.dot(&tau).abs(),
+            Power::Absolute => qdot.component_mul(&tau).abs().sum(),
+        };
+        Ok(SampleState {
+            q: wrapped,
+            qdot,
+            qddot,
+            tau,
+            det_jacobian: det,
+            power,
+        })
+    }
+}
+
+/// `sigma_min / sigma_max < SINGULAR_RATIO`. Since
+/// `sigma_min / sigma_max >= |det| / sigma_max^3 >= |det| / |J|_F^3`, the
+/// SVD is needed only when that cheap bound falls below the threshold.
+fn is_singular(j: &Matrix3<f64>, det: f64) -> bool {
+    let frobenius = j.norm();
+    if det.abs() >= SINGULAR_RATIO * frobenius.powi(3) {
+        return false;
+    }
+    let sv = j.svd(false, false).singular_values;
+    let max = sv.max();
+    // A zero (or NaN) largest singular value is as singular as it gets.
+    max.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || sv.min() / max < SINGULAR_RATIO
+}
+
+/// A term's time profile: its trapezoid mean, its maximum and, when asked,
+/// every sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Profile {
+    /// `1/(tf - t0) ∫ f dt` by the trapezoid rule.
+    pub mean: f64,
+    /// `max_k f(t_k)`.
+    pub max: f64,
+    /// `f(t_k)` for every sample, kept for per-instant normalisation.
+    pub series: Option<Vec<f64>>,
+}
+
+/// A feasible configuration's two raw terms along the task: `det(J)^2`
+/// (the dexterity `D` before the grasp factor) and the power `P`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    pub dexterity: Profile,
+    pub power: Profile,
+}
+
+/// Follows the configuration along every sample; stops at the first
+/// failing one. `weights` are the trapezoid weights of the samples.
+pub fn follow(
+    cfg: &ArmConfig,
+    samples: &[Sample],
+    weights: &[f64],
+    keep_series: bool,
+) -> Result<Track, Infeasible> {
+    let cap = if keep_series { samples.len() } else { 0 };
+    let (mut dex, mut pow) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
+    let (mut dex_mean, mut dex_max, mut pow_mean, mut pow_max) = (0.0, 0.0_f64, 0.0, 0.0_f64);
+    for (s, w) in samples.iter().zip(weights) {
+        let st = cfg
+            .state(s)
+            .map_err(|reason| Infeasible { reason, at: s.t })?;
+        let d = st.det_jacobian * st.det_jacobian;
+        dex_mean += w * d;
+        dex_max = dex_max.max(d);
+        pow_mean += w * st.power;
+        pow_max = pow_max.max(st.power);
+        if keep_series {
+            dex.push(d);
+            pow.push(st.power);
+        }
+    }
+    let series = |v: Vec<f64>| keep_series.then_some(v);
+    Ok(Track {
+        dexterity: Profile {
+            mean: dex_mean,
+            max: dex_max,
+            series: series(dex),
+        },
+        power: Profile {
+            mean: pow_mean,
+            max: pow_max,
+            series: series(pow),
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::forward;
+    use crate::model::{Axis, JointLimit, Link, Trajectory};
+
+    fn arm(limits: Option<Vec<JointLimit>>) -> Arm {
+        Arm::new(
+            "A".into(),
+            Vector2::zeros(),
+            0.0,
+            vec![
+                Link::new(0.8, 3.0, 0.4, 0.16),
+                Link::new(0.6, 2.0, 0.3, 0.06),
+                Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
+            ],
+            limits,
+        )
+    }
+
+    fn moving() -> Trajectory {
+        Trajectory::new(
+            0.0,
+            2.0,
+            41,
+            Axis::RestToRest { from: 0.0, to: 0.5 },
+            Axis::Quintic([1.0, 0.1, -0.05, 0.0, 0.0, 0.0]),
+            Axis::Quintic([0.17, 0.2, -0.1, 0.0, 0.0, 0.0]),
+        )
+    }
+
+    fn config(arm: &Arm, branch: Branch) -> ArmConfig<'_> {
+        ArmConfig::new(
+            arm,
+            Vector2::new(-0.065, 0.02),
+            branch,
+            5.0,
+            0.3,
+            1,
+            Vector2::new(0.0, -9.81),
+            Power::Net,
+        )
+    }
+
+    #[test]
+    fn joint_rates_and_accelerations_reproduce_the_contacts_motion() {
+        // Differentiate q(t) numerically and compare with qdot, and map
+        // through FK: the EE follows the contact point and orientation.
+        let a = arm(None);
+        let cfg = config(&a, Branch::Negative);
+        let traj = moving();
+        let h = 1e-5;
+        let at = |t: f64| {
+            let mut s = traj.sample(0);
+            let st = |axis: &Axis| crate::trajectory::axis_state(axis, t, 2.0);
+            let [x, y, p] = [&traj.x, &traj.y, &traj.psi].map(st);
+            s.t = t;
+            s.pos = Vector3::new(x.pos, y.pos, p.pos);
+            s.vel = Vector3::new(x.vel, y.vel, p.vel);
+            s.acc = Vector3::new(x.acc, y.acc, p.acc);
+            s
+        };
+        let t = 0.7;
+        let mid = cfg.state(&at(t)).expect("feasible");
+        let raw = |t: f64| {
+            let s = at(t);
+            let (sin, cos) = s.pos.z.sin_cos();
+            let r = Vector2::new(cos * -0.065 - sin * 0.02, sin * -0.065 + cos * 0.02);
+            inverse(&a, s.pos.xy() + r, s.pos.z, Branch::Negative).expect("reachable")
+        };
+        let (qp, q0, qm) = (raw(t + h), raw(t), raw(t - h));
+        let qdot_fd = (qp - qm) / (2.0 * h);
+        let qddot_fd = (qp - 2.0 * q0 + qm) / (h * h);
+        assert!((qdot_fd - mid.qdot).abs().max() < 1e-7);
+        assert!((qddot_fd - mid.qddot).abs().max() < 1e-3);
+        let ee = forward(&a, &q0);
+        let s = at(t);
+        assert!(wrap_angle(ee.z - s.pos.z).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_first_failing_sample_is_reported_with_its_time() {
+        // x sweeps from 0 to 3 m: the arm (reach 1.8 m) loses the contact.
+        let a = arm(None);
+        let cfg = config(&a, Branch::Positive);
+        let traj = Trajectory::new(
+            0.0,
+            1.0,
+            11,
+            Axis::Quintic([0.0, 3.0, 0.0, 0.0, 0.0, 0.0]),
+            Axis::Constant(1.0),
+            Axis::Constant(0.0),
+        );
+        let samples = traj.all_samples();
+        let err = follow(&cfg, &samples, &traj.trapezoid_weights(), false)
+            .expect_err("leaves the workspace");
+        assert_eq!(err.reason, Reason::Unreachable);
+        // Contact x = 3t - 0.065, y = 1.02; wrist = contact - (0.4, 0);
+        // reach of the first two links 1.4 m: fails once hypot(3t - 0.465, 1.02) > 1.4.
+        let first_out = (0..11)
+            .find(|k| ((3.0 * *k as f64 / 10.0 - 0.465_f64).hypot(1.02)) > 1.4)
+            .expect("some");
+        assert_eq!(err.at, traj.time(first_out));
+    }
+
+    #[test]
+    fn joint_limits_apply_to_wrapped_angles() {
+        let traj = moving();
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        let free = arm(None);
+        let q0 = config(&free, Branch::Positive)
+            .state(&samples[0])
+            .expect("feasible")
+            .q;
+        // A limit on joint 2 that excludes its starting angle.
+        let mut limits = vec![JointLimit::new(-3.2, 3.2); 3];
+        limits[1] = if q0[1] > 0.0 {
+            JointLimit::new(-3.2, q0[1] - 0.01)
+        } else {
+            JointLimit::new(q0[1] + 0.01, 3.2)
+        };
+        let limited = arm(Some(limits));
+        let err =
+            follow(&config(&limited, Branch::Positive), &samples, &w, false).expect_err("limited");
+        assert_eq!(
+            err,
+            Infeasible {
+                reason: Reason::JointLimit,
+                at: 0.0
+            }
+        );
+    }
+
+    #[test]
+    fn an_outstretched_arm_is_singular() {
+        // Lengths 1, 0.5, 0.25 and the contact at x = 1.75: the wrist sits at
+        // exactly the full reach 1.5 of links 1 and 2 (c = 1.5, disc = 0 in
+        // exact binary arithmetic), so q2 = 0 and det J = L1 L2 sin q2 = 0.
+        let a = Arm::new(
+            "A".into(),
+            Vector2::zeros(),
+            0.0,
+            vec![
+                Link::new(1.0, 1.0, 0.5, 0.1),
+                Link::new(0.5, 1.0, 0.25, 0.1),
+                Link::new(0.25, 1.0, 0.125, 0.1),
+            ],
+            None,
+        );
+        let cfg = ArmConfig::new(
+            &a,
+            Vector2::zeros(),
+            Branch::Positive,
+            5.0,
+            0.3,
+            1,
+            Vector2::zeros(),
+            Power::Net,
+        );
+        let traj = Trajectory::new(
+            0.0,
+            1.0,
+            2,
+            Axis::Constant(1.75),
+            Axis::Constant(0.0),
+            Axis::Constant(0.0),
+        );
+        assert_eq!(cfg.state(&traj.sample(0)), Err(Reason::Singular));
+    }
+}

@@ -1,0 +1,281 @@
+//! A job as the API shows it: status, progress, timestamps (RFC 3339, UTC),
+//! the answer when done, large rankings paged; and the list of jobs.
+//!
+//! The stored answer is the synchronous answer's exact JSON text; it is
+//! embedded as raw JSON, and a page of a ranking is cut from that text row
+//! by row (each row's text kept as it is), so a job's answer equals the
+//! synchronous one bit for bit.
+
+use serde::de::{MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
+use serde_json::value::RawValue;
+use utoipa::ToSchema;
+
+use crate::jobs::store::{JobRecord, Status};
+use crate::jobs::wire_kind;
+use crate::service::answer::{EvaluateResponse, RankingResponse};
+use crate::service::job::JobKind;
+
+/// A job's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Cancelled,
+}
+
+impl From<Status> for JobStatus {
+    fn from(status: Status) -> Self {
+        match status {
+            Status::Queued => JobStatus::Queued,
+            Status::Running => JobStatus::Running,
+            Status::Succeeded => JobStatus::Succeeded,
+            Status::Failed => JobStatus::Failed,
+            Status::Cancelled => JobStatus::Cancelled,
+        }
+    }
+}
+
+/// How far a job is.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Progress {
+    /// Configurations scored by the completed chunks (monotone).
+    pub done: u64,
+    /// Configurations of the job (`evaluate`: candidates × branches).
+    pub total: u64,
+    /// Configurations per second since the job started; null before.
+    pub rate: Option<f64>,
+    /// Estimated seconds left at that rate; null when unknown, 0 when done.
+    pub eta_seconds: Option<f64>,
+}
+
+/// Which rows of a ranking the answer holds.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct Page {
+    /// The first row shown (0-based).
+    pub offset: u64,
+    /// The most rows shown.
+    pub limit: u64,
+    /// Rows in the whole ranking.
+    pub rows: u64,
+}
+
+/// A job's answer: that of `POST /v1/evaluate` or of `POST /v1/pairs`.
+#[derive(Serialize, ToSchema)]
+#[allow(dead_code)] // only its schema is used: the answer is stored as text
+#[serde(untagged)]
+pub enum JobResult {
+    Evaluate(EvaluateResponse),
+    Ranking(RankingResponse),
+}
+
+/// A job.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct JobView {
+    /// The job's id (a UUID); its URL is `/v1/jobs/{id}`.
+    #[schema(value_type = uuid::Uuid)]
+    pub id: String,
+    pub kind: JobKind,
+    pub status: JobStatus,
+    pub progress: Progress,
+    /// When it was accepted (RFC 3339, UTC).
+    pub created_at: String,
+    /// When a worker first claimed a chunk of it.
+    pub started_at: Option<String>,
+    /// When it ended.
+    pub finished_at: Option<String>,
+    /// When it and its result will be removed (its end plus the retention).
+    pub expires_at: Option<String>,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// The answer, once succeeded (a ranking paged by `offset` and `limit`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<JobResult>)]
+    pub result: Option<Box<RawValue>>,
+    /// The rows of the ranking shown, for a ranking.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub page: Option<Page>,
+}
+
+/// A page of the jobs, newest first.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct JobList {
+    pub jobs: Vec<JobView>,
+    /// Jobs matching the filter in all.
+    pub total: u64,
+    pub offset: u64,
+    pub limit: u64,
+}
+
+impl JobView {
+    /// The view of `job` at `now` (ms), results of `retention_ms`, without
+    /// its result.
+    pub fn new(job: &JobRecord, now: i64, retention_ms: i64) -> Self {
+        let rate = job.started_at.and_then(|start| {
+            let seconds = (job.finished_at.unwrap_or(now) - start) as f64 / 1e3;
+            (seconds > 0.0 && job.done > 0).then(|| job.done as f64 / seconds)
+        });
+        let left = job.total.saturating_sub(job.done) as f64;
+        let eta_seconds = if job.status.is_final() || left == 0.0 {
+            Some(0.0)
+        } else {
+            rate.map(|r| left / r)
+        };
+        Self {
+            id: job.id.to_string(),
+            kind: wire_kind(job.kind),
+            status: job.status.into(),
+            progress: Progress {
+                done: job.done,
+                total: job.total,
+                rate,
+                eta_seconds,
+            },
+            created_at: rfc3339(job.created_at),
+            started_at: job.started_at.map(rfc3339),
+            finished_at: job.finished_at.map(rfc3339),
+            expires_at: job
+                .finished_at
+                .map(|t| rfc3339(t.saturating_add(retention_ms))),
+            error: job.error.clone(),
+            result: None,
+            page: None,
+        }
+    }
+
+    /// Adds the stored answer, a ranking cut to `offset` and `limit`.
+    pub fn with_result(mut self, job: &JobRecord, offset: u64, limit: u64) -> Self {
+        let Some(text) = &job.result else {
+            return self;
+        };
+        let (text, page) = match job.kind {
+            crate::jobs::store::Kind::Evaluate => (text.clone(), None),
+            _ => match cut(text, offset, limit) {
+                Ok((text, page)) => (text, Some(page)),
+                Err(_) => (text.clone(), None),
+            },
+        };
+        self.result = RawValue::from_string(text).ok();
+        self.page = page;
+        self
+    }
+}
+
+/// An object's fields in their order, each value's text kept as it is.
+struct Fields(Vec<(String, Box<RawValue>)>);
+
+impl<'de> Deserialize<'de> for Fields {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Ordered;
+        impl<'de> Visitor<'de> for Ordered {
+            type Value = Fields;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Fields, A::Error> {
+                let mut out = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Box<RawValue>>()? {
+                    out.push(entry);
+                }
+                Ok(Fields(out))
+            }
+        }
+        deserializer.deserialize_map(Ordered)
+    }
+}
+
+/// The ranking answer `text` with only rows `offset..offset + limit` of
+/// its `ranking`, every other byte unchanged.
+fn cut(text: &str, offset: u64, limit: u64) -> Result<(String, Page), serde_json::Error> {
+    let Fields(fields) = serde_json::from_str(text)?;
+    let mut out = String::with_capacity(text.len());
+    let mut page = Page {
+        offset,
+        limit,
+        rows: 0,
+    };
+    out.push('{');
+    for (i, (key, value)) in fields.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        out.push_str(&serde_json::to_string(key)?);
+        out.push(':');
+        if key == "ranking" {
+            let rows: Vec<&RawValue> = serde_json::from_str(value.get())?;
+            page.rows = rows.len() as u64;
+            let start = usize::try_from(offset)
+                .unwrap_or(usize::MAX)
+                .min(rows.len());
+            let end = start
+                .saturating_add(usize::try_from(limit).unwrap_or(usize::MAX))
+                .min(rows.len());
+            out.push('[');
+            for (j, row) in rows[start..end].iter().enumerate() {
+                if j > 0 {
+                    out.push(',');
+                }
+                out.push_str(row.get());
+            }
+            out.push(']');
+        } else {
+            out.push_str(value.get());
+        }
+    }
+    out.push('}');
+    Ok((out, page))
+}
+
+/// `ms` since the Unix epoch as RFC 3339 in UTC, to the millisecond.
+pub fn rfc3339(ms: i64) -> String {
+    let (days, rest) = (ms.div_euclid(86_400_000), ms.rem_euclid(86_400_000));
+    // Days to the civil date (H. Hinnant's algorithm, proleptic Gregorian).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    let (h, m, s, milli) = (
+        rest / 3_600_000,
+        rest / 60_000 % 60,
+        rest / 1000 % 60,
+        rest % 1000,
+    );
+    format!("{year:04}-{month:02}-{day:02}T{h:02}:{m:02}:{s:02}.{milli:03}Z")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timestamps_are_rfc3339_in_utc() {
+        assert_eq!(rfc3339(0), "1970-01-01T00:00:00.000Z");
+        // 2000-02-29 12:34:56.789, a leap day.
+        assert_eq!(rfc3339(951_827_696_789), "2000-02-29T12:34:56.789Z");
+        assert_eq!(rfc3339(-1), "1969-12-31T23:59:59.999Z");
+    }
+
+    #[test]
+    fn a_page_of_a_ranking_keeps_every_other_byte() {
+        let text = r#"{"arms":["A","B"],"ranking":[{"rank":1,"mag":0.1},{"rank":2,"mag":0.30000000000000004},{"rank":3}],"settings":{"x":1e-7}}"#;
+        let (whole, page) = cut(text, 0, 10).expect("cuts");
+        assert_eq!(whole, text);
+        assert_eq!(page.rows, 3);
+        let (middle, _) = cut(text, 1, 1).expect("cuts");
+        assert_eq!(
+            middle,
+            r#"{"arms":["A","B"],"ranking":[{"rank":2,"mag":0.30000000000000004}],"settings":{"x":1e-7}}"#
+        );
+        let (past, _) = cut(text, 7, 2).expect("cuts");
+        assert!(past.contains(r#""ranking":[]"#));
+    }
+}

@@ -1,0 +1,96 @@
+//! The documented limits of the synchronous endpoints, and the cost check
+//! that runs before any work: a request beyond them is answered 422 with
+//! its size, the limit, and a pointer to `POST /v1/jobs`.
+
+use axum::http::StatusCode;
+
+use super::problem::Problem;
+use crate::service::scenario::{FieldError, Limits};
+use crate::service::work::Cost;
+use graspmap_engine::model::Scenario;
+
+/// Limits of the HTTP service (defaults in [`ServiceLimits::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServiceLimits {
+    /// The scenario's own limits (candidates, samples, arms, outline).
+    pub scenario: Limits,
+    /// At most this many arm-configuration samples per synchronous request:
+    /// arms × candidates × branches × samples (default 2 000 000; about
+    /// half a second of one core).
+    pub max_sync_samples: u64,
+    /// At most this many configurations per synchronous request:
+    /// `k!/(k-n)!` × branch combinations (default 20 000 000; about half a
+    /// second of one core).
+    pub max_sync_configurations: u64,
+    /// At most this many ranking rows (`top`) from `/v1/pairs` (default 1 000).
+    pub max_top: usize,
+    /// At most this many bytes of request body (default 2 MiB).
+    pub max_body_bytes: usize,
+    /// At most this many configurations in a cooperative map (default
+    /// 250 000): it scores and keeps every one of them to give each
+    /// candidate its best value, so it is bounded more tightly than pairs.
+    pub max_map_configurations: u64,
+}
+
+impl Default for ServiceLimits {
+    fn default() -> Self {
+        Self {
+            scenario: Limits::default(),
+            max_sync_samples: 2_000_000,
+            max_sync_configurations: 20_000_000,
+            max_top: 1_000,
+            max_body_bytes: 2 * 1024 * 1024,
+            max_map_configurations: 250_000,
+        }
+    }
+}
+
+impl ServiceLimits {
+    /// The cost of `slots` cooperating arms over `scenario`, checked against
+    /// the synchronous limits; every limit exceeded is one error.
+    pub fn check(&self, scenario: &Scenario, slots: usize) -> Result<Cost, Problem> {
+        let Some(cost) = Cost::of(scenario, slots) else {
+            return Err(too_large(vec![FieldError {
+                pointer: String::new(),
+                detail: "needs more configurations than can be counted in 64 bits".to_owned(),
+            }]));
+        };
+        let mut errors = Vec::new();
+        if cost.samples > self.max_sync_samples {
+            errors.push(FieldError {
+                pointer: String::new(),
+                detail: format!(
+                    "needs {} arm-configuration samples (arms × candidates × branches × samples), \
+                     more than the synchronous limit of {}",
+                    cost.samples, self.max_sync_samples
+                ),
+            });
+        }
+        if cost.configurations > self.max_sync_configurations {
+            errors.push(FieldError {
+                pointer: String::new(),
+                detail: format!(
+                    "needs {} configurations (assignments × branch combinations), more than the \
+                     synchronous limit of {}",
+                    cost.configurations, self.max_sync_configurations
+                ),
+            });
+        }
+        if errors.is_empty() {
+            Ok(cost)
+        } else {
+            Err(too_large(errors))
+        }
+    }
+}
+
+/// The 422 for a request too large to answer synchronously.
+fn too_large(errors: Vec<FieldError>) -> Problem {
+    Problem::new(
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "too-large-for-sync",
+        "Too large to answer synchronously",
+        "The request is too large to answer synchronously; submit it as a job with POST /v1/jobs.",
+    )
+    .with_errors(errors)
+}

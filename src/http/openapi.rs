@@ -1,0 +1,148 @@
+//! The OpenAPI 3.1 document, generated from the handlers' and wire types'
+//! annotations (utoipa), served at `/openapi.json`, committed as
+//! `openapi/openapi.json`, and shown offline at `/docs` (Swagger UI,
+//! vendored; no validator is called).
+
+use axum::Router;
+use utoipa::openapi::header::HeaderBuilder;
+use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityRequirement, SecurityScheme};
+use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder, Type};
+use utoipa::{Modify, OpenApi};
+use utoipa_swagger_ui::{Config, SwaggerUi};
+
+use super::auth::OpenRoutes;
+use super::problem::PROBLEM_JSON;
+use super::state::AppState;
+use super::{handlers, jobs, map, ops};
+
+/// The name of the bearer security scheme in the document.
+const BEARER: &str = "bearer";
+
+/// The service's OpenAPI document.
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "graspmap",
+        description = "Grasp planning with the Multiple Aspect Grasp (MAG) index: score where robot \
+            arms should grasp an object, and rank the candidate points of cooperating arms. SI units \
+            throughout (m, kg, s, rad). Errors are RFC 9457 `application/problem+json` with an \
+            `errors` list of `{pointer, detail}`. The unversioned paths `POST /evaluate` and \
+            `POST /pairs` answer exactly as their `/v1/` twins, and so do `POST /map` and `/jobs…`. \
+            Access control is optional: a service started with API keys (`--api-keys`, \
+            `--api-keys-file`) answers 401 to a request without `Authorization: Bearer <key>` on \
+            every operation that lists the `bearer` security requirement; one started without \
+            keys needs none (hence the empty requirement beside it). The operations without a \
+            requirement are open by default (`--open-routes`: health, readiness, docs, web); the \
+            operator may close them, or open `/metrics`.",
+        license(name = "MIT OR Apache-2.0", identifier = "MIT OR Apache-2.0"),
+    ),
+    paths(handlers::evaluate, handlers::pairs, map::map, jobs::submit, jobs::list, jobs::get, jobs::cancel, jobs::delete,
+        jobs::events, ops::healthz, ops::readyz, ops::metrics, ops::openapi_json),
+    modifiers(&Security),
+    tags(
+        (name = "grasps", description = "Evaluate grasp candidates and rank cooperative grasps."),
+        (name = "jobs", description = "Heavy sweeps as durable jobs: submit, follow, fetch, cancel."),
+        (name = "operations", description = "Health, readiness, metrics and this document."),
+    )
+)]
+pub struct ApiDoc;
+
+/// The bearer scheme, and on each operation that is not open by default
+/// (the same [`OpenRoutes`] the middleware uses) the optional requirement
+/// and its 401 answer.
+struct Security;
+
+impl Modify for Security {
+    fn modify(&self, doc: &mut utoipa::openapi::OpenApi) {
+        let scheme = HttpBuilder::new()
+            .scheme(HttpAuthScheme::Bearer)
+            .description(Some(
+                "An API key the service was started with, as `Authorization: Bearer <key>`; \
+                 needed only when the service has keys.",
+            ))
+            .build();
+        doc.components
+            .get_or_insert_with(Default::default)
+            .add_security_scheme(BEARER, SecurityScheme::Http(scheme));
+        let open = OpenRoutes::default();
+        let unauthorized = ResponseBuilder::new()
+            .description(
+                "The service has API keys and the request carries none of them (no, a malformed \
+                 or a wrong `Authorization: Bearer` header).",
+            )
+            .header(
+                "WWW-Authenticate",
+                HeaderBuilder::new()
+                    .schema(Some(utoipa::openapi::schema::Object::with_type(
+                        Type::String,
+                    )))
+                    .description(Some(
+                        "`Bearer realm=\"graspmap\"`, with `error=\"invalid_token\"` when a \
+                         malformed or wrong key was sent.",
+                    ))
+                    .build(),
+            )
+            .content(
+                PROBLEM_JSON,
+                ContentBuilder::new()
+                    .schema(Some(Ref::from_schema_name("Problem")))
+                    .build(),
+            )
+            .build();
+        for (path, item) in &mut doc.paths.paths {
+            if open.is_open(path) {
+                continue;
+            }
+            let operations = [
+                &mut item.get,
+                &mut item.post,
+                &mut item.put,
+                &mut item.delete,
+                &mut item.patch,
+            ];
+            for operation in operations.into_iter().flatten() {
+                operation.security = Some(vec![
+                    SecurityRequirement::default(),
+                    SecurityRequirement::new(BEARER, Vec::<String>::new()),
+                ]);
+                operation
+                    .responses
+                    .responses
+                    .insert("401".to_owned(), unauthorized.clone().into());
+            }
+        }
+    }
+}
+
+/// The paper's example (SPEC §5), the example body of every operation that
+/// takes a scenario: it shows a working request in `/docs`, and lets contract
+/// tests reach the answers, not only the rejections.
+const PAPER: &str = include_str!("../../examples/paper.json");
+
+/// The paper's example as the body of `POST /v1/evaluate`, `/v1/pairs` and `/v1/map`.
+pub fn scenario_example() -> serde_json::Value {
+    // Rendered once, at start-up (the document is built by `AppState::new`);
+    // tests/http/operations.rs posts every example body.
+    serde_json::from_str(PAPER).expect("examples/paper.json is JSON")
+}
+
+/// The paper's example as the body of `POST /v1/jobs`: its pair ranking.
+pub fn job_example() -> serde_json::Value {
+    serde_json::json!({ "kind": "pairs", "scenario": scenario_example() })
+}
+
+/// The document as pretty JSON with a final newline: the committed form.
+pub fn to_json() -> String {
+    let mut text = ApiDoc::openapi()
+        .to_pretty_json()
+        .expect("the OpenAPI document serialises");
+    text.push('\n');
+    text
+}
+
+/// `/docs`: Swagger UI over `/openapi.json`, its assets in the binary.
+pub fn docs() -> Router<AppState> {
+    SwaggerUi::new("/docs")
+        .config(Config::new(["/openapi.json"]).validator_url("none"))
+        .into()
+}

@@ -1,0 +1,477 @@
+//! The answers on the wire (SPEC §6): `/v1/evaluate` and `/v1/pairs`
+//! bodies, built from the engine's results. The command line prints the
+//! same bodies.
+//!
+//! Every score is dimensionless in `[0, 1]`, unrounded; times are s.
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use super::scenario::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
+use graspmap_engine::cooperate::{Row, Sweep};
+use graspmap_engine::evaluate::Evaluation;
+use graspmap_engine::mag::Scores;
+use graspmap_engine::model::{Branch, Dexterity, Normalization, Power, Scenario, Settings};
+use graspmap_engine::track::{Infeasible, Reason};
+
+impl From<Branch> for WireBranch {
+    fn from(b: Branch) -> Self {
+        match b {
+            Branch::Positive => WireBranch::Positive,
+            Branch::Negative => WireBranch::Negative,
+        }
+    }
+}
+
+/// Why a configuration is infeasible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WireReason {
+    /// The wrist point leaves the arm's reach.
+    Unreachable,
+    /// `sigma_min(J) / sigma_max(J) < 1e-9`.
+    Singular,
+    /// A joint angle (wrapped into `(-pi, pi]`) leaves its limits.
+    JointLimit,
+}
+
+impl From<Reason> for WireReason {
+    fn from(r: Reason) -> Self {
+        match r {
+            Reason::Unreachable => WireReason::Unreachable,
+            Reason::Singular => WireReason::Singular,
+            Reason::JointLimit => WireReason::JointLimit,
+        }
+    }
+}
+
+/// The settings an answer was computed with (SPEC §5 defaults filled in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SettingsOut {
+    pub weights: WireWeights,
+    pub normalization: WireNormalization,
+    pub dexterity: WireDexterity,
+    pub power: WirePower,
+    /// The length the grasp matrix's offsets are divided by, m.
+    pub length_scale: f64,
+    /// Gravitational acceleration `[gx, gy]` in the world frame, m/s².
+    pub gravity: Pair,
+    /// The evaluated branches, positive first.
+    pub branches: Vec<WireBranch>,
+}
+
+impl From<&Settings> for SettingsOut {
+    fn from(s: &Settings) -> Self {
+        Self {
+            weights: WireWeights {
+                c: s.weights.c,
+                d: s.weights.d,
+                r: s.weights.r,
+            },
+            normalization: match s.normalization {
+                Normalization::Global => WireNormalization::Global,
+                Normalization::PerInstant => WireNormalization::PerInstant,
+            },
+            dexterity: match s.dexterity {
+                Dexterity::Contact => WireDexterity::Contact,
+                Dexterity::Grasp => WireDexterity::Grasp,
+            },
+            power: match s.power {
+                Power::Net => WirePower::Net,
+                Power::Absolute => WirePower::Absolute,
+            },
+            length_scale: s.length_scale,
+            gravity: Pair([s.gravity.x, s.gravity.y]),
+            branches: s.branches.iter().map(|&b| b.into()).collect(),
+        }
+    }
+}
+
+/// One configuration's result: its scores, or why it is infeasible.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(untagged)]
+pub enum Outcome {
+    Feasible(FeasibleOut),
+    Infeasible(InfeasibleOut),
+}
+
+/// A feasible configuration's index and its three time-averaged terms
+/// (`mag = W1 c + W2 d + W3 r`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct FeasibleOut {
+    /// Always `true`.
+    pub feasible: bool,
+    /// The MAG index, in `[0, 1]`.
+    pub mag: f64,
+    /// The C-index: mean grasp isotropy, in `[0, 1]`.
+    pub c: f64,
+    /// The D-index: mean normalised dexterity, in `[0, 1]`.
+    pub d: f64,
+    /// The R-index: mean `1 - P / P_max`, in `[0, 1]`.
+    pub r: f64,
+}
+
+/// An infeasible configuration: why, and when first.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct InfeasibleOut {
+    /// Always `false`.
+    pub feasible: bool,
+    pub reason: WireReason,
+    /// The first failing sample's time, s.
+    pub at: f64,
+}
+
+impl Outcome {
+    fn of(r: &Result<Scores, Infeasible>) -> Self {
+        match r {
+            Ok(s) => Outcome::Feasible(FeasibleOut {
+                feasible: true,
+                mag: s.mag,
+                c: s.c,
+                d: s.d,
+                r: s.r,
+            }),
+            Err(e) => Outcome::Infeasible(InfeasibleOut {
+                feasible: false,
+                reason: e.reason.into(),
+                at: e.at,
+            }),
+        }
+    }
+}
+
+/// Per requested branch (an absent key: not requested).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, ToSchema)]
+pub struct BranchesOut {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub positive: Option<Outcome>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub negative: Option<Outcome>,
+}
+
+/// One candidate's results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct CandidateOut {
+    pub id: String,
+    /// The contact point `[x, y]` in the object frame, m.
+    pub point: Pair,
+    pub branches: BranchesOut,
+    /// The feasible branch with the higher `mag` (positive on a tie within
+    /// 1e-12); null when none is feasible.
+    pub best_branch: Option<WireBranch>,
+}
+
+/// The best configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct BestOut {
+    pub id: String,
+    pub branch: WireBranch,
+    pub mag: f64,
+}
+
+/// One branch's summary over the candidates feasible on it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SummaryOut {
+    pub feasible: usize,
+    /// Mean `mag`; null when no candidate is feasible.
+    pub mean_mag: Option<f64>,
+    /// Highest `mag`; null when no candidate is feasible.
+    pub best_mag: Option<f64>,
+}
+
+/// Per requested branch.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, ToSchema)]
+pub struct SummariesOut {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub positive: Option<SummaryOut>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub negative: Option<SummaryOut>,
+}
+
+/// The answer of `POST /v1/evaluate` (SPEC §6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct EvaluateResponse {
+    /// The evaluated arm's name.
+    pub manipulator: String,
+    /// Per candidate, in the request's order.
+    pub results: Vec<CandidateOut>,
+    /// The best feasible configuration; null when none is feasible.
+    pub best: Option<BestOut>,
+    /// The branch with the higher mean `mag` over the candidates feasible on
+    /// every requested branch; null when there is no such candidate.
+    pub recommended_branch: Option<WireBranch>,
+    pub branch_summary: SummariesOut,
+    pub settings: SettingsOut,
+    /// With `"pareto": true`: the feasible configurations that no other
+    /// beats on all of `c`, `d`, `r` (at least as good on all three and
+    /// better on one), `mag` descending.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<ParetoOut>>,
+    /// With `series`: the requested configurations' time series.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series: Option<Vec<SeriesOut>>,
+}
+
+/// A configuration on the Pareto front of a one-arm evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ParetoOut {
+    pub id: String,
+    pub branch: WireBranch,
+    /// The MAG index, in `[0, 1]`.
+    pub mag: f64,
+    /// The C-index, in `[0, 1]`.
+    pub c: f64,
+    /// The D-index, in `[0, 1]`.
+    pub d: f64,
+    /// The R-index, in `[0, 1]`.
+    pub r: f64,
+}
+
+/// One configuration's time series, one entry per sample (columns).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SeriesOut {
+    pub id: String,
+    pub branch: WireBranch,
+    /// Whether the configuration follows the whole task; when not, `reason`
+    /// and `at` say why and the columns are absent.
+    pub feasible: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<WireReason>,
+    /// The first failing sample's time, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// Joint angles `[q1, q2, q3]` wrapped into `(-pi, pi]`, rad.
+    pub q: Vec<[f64; 3]>,
+    /// Joint rates, rad/s.
+    pub qdot: Vec<[f64; 3]>,
+    /// Joint accelerations, rad/s².
+    pub qddot: Vec<[f64; 3]>,
+    /// Joint torques, N·m.
+    pub tau: Vec<[f64; 3]>,
+    /// The arm's power `P` (net or absolute, as requested), W.
+    pub power: Vec<f64>,
+    /// The C term at each sample, in `[0, 1]`.
+    pub c: Vec<f64>,
+    /// The normalised dexterity `D / D_max` at each sample, in `[0, 1]`.
+    pub d: Vec<f64>,
+    /// `1 - P / P_max` at each sample, in `[0, 1]`.
+    pub r: Vec<f64>,
+}
+
+impl SeriesOut {
+    /// The series of candidate `id` on `branch`, or why it has none.
+    pub fn new(
+        id: &str,
+        branch: Branch,
+        series: Result<Vec<graspmap_engine::mag::SeriesSample>, Infeasible>,
+    ) -> Self {
+        let mut out = Self {
+            id: id.to_owned(),
+            branch: branch.into(),
+            feasible: series.is_ok(),
+            reason: None,
+            at: None,
+            t: vec![],
+            q: vec![],
+            qdot: vec![],
+            qddot: vec![],
+            tau: vec![],
+            power: vec![],
+            c: vec![],
+            d: vec![],
+            r: vec![],
+        };
+        match series {
+            Err(e) => {
+                out.reason = Some(e.reason.into());
+                out.at = Some(e.at);
+            }
+            Ok(samples) => {
+                let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+                for s in samples {
+                    out.t.push(s.t);
+                    out.q.push(v3(&s.state.q));
+                    out.qdot.push(v3(&s.state.qdot));
+                    out.qddot.push(v3(&s.state.qddot));
+                    out.tau.push(v3(&s.state.tau));
+                    out.power.push(s.state.power);
+                    out.c.push(s.c);
+                    out.d.push(s.d);
+                    out.r.push(s.r);
+                }
+            }
+        }
+        out
+    }
+}
+
+fn slot<'a, T>(
+    positive: &'a mut Option<T>,
+    negative: &'a mut Option<T>,
+    b: Branch,
+) -> &'a mut Option<T> {
+    match b {
+        Branch::Positive => positive,
+        Branch::Negative => negative,
+    }
+}
+
+impl EvaluateResponse {
+    /// The answer for arm `arm` of `scenario`.
+    pub fn new(scenario: &Scenario, arm: usize, ev: &Evaluation) -> Self {
+        let cands = scenario.candidates();
+        let results = cands
+            .iter()
+            .zip(&ev.results)
+            .map(|(c, r)| {
+                let mut br = BranchesOut::default();
+                for (b, o) in &r.branches {
+                    *slot(&mut br.positive, &mut br.negative, *b) = Some(Outcome::of(o));
+                }
+                let p = c.point_in_object();
+                CandidateOut {
+                    id: c.id().to_owned(),
+                    point: Pair([p.x, p.y]),
+                    branches: br,
+                    best_branch: r.best_branch.map(Into::into),
+                }
+            })
+            .collect();
+        let mut summary = SummariesOut::default();
+        for s in &ev.branch_summary {
+            *slot(&mut summary.positive, &mut summary.negative, s.branch) = Some(SummaryOut {
+                feasible: s.feasible,
+                mean_mag: s.mean_mag,
+                best_mag: s.best_mag,
+            });
+        }
+        Self {
+            manipulator: scenario.arms()[arm].name().to_owned(),
+            results,
+            best: ev.best.map(|b| BestOut {
+                id: cands[b.candidate].id().to_owned(),
+                branch: b.branch.into(),
+                mag: b.scores.mag,
+            }),
+            recommended_branch: ev.recommended_branch.map(Into::into),
+            branch_summary: summary,
+            settings: scenario.settings().into(),
+            pareto: None,
+            series: None,
+        }
+    }
+}
+
+/// One ranked configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RankOut {
+    /// 1-based position in the ranking.
+    pub rank: u64,
+    /// Candidate ids, one per arm in the order of `arms`.
+    pub ids: Vec<String>,
+    /// Branches, one per arm in the order of `arms`.
+    pub branches: Vec<WireBranch>,
+    /// The MAG index, in `[0, 1]`.
+    pub mag: f64,
+    /// The C-index of the grasp, in `[0, 1]`.
+    pub c: f64,
+    /// The mean over the arms of their D-index, in `[0, 1]`.
+    pub d: f64,
+    /// The mean over the arms of their R-index, in `[0, 1]`.
+    pub r: f64,
+}
+
+/// An infeasible arm configuration, listed once.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct InfeasibleArmOut {
+    pub arm: String,
+    pub id: String,
+    pub branch: WireBranch,
+    pub reason: WireReason,
+    /// The first failing sample's time, s.
+    pub at: f64,
+}
+
+/// The answer of `POST /v1/pairs` (and of a `pairs` or `cooperate` job).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct RankingResponse {
+    /// The cooperating arms, in the order of the ranking's `ids`.
+    pub arms: Vec<String>,
+    /// Configurations in the set: `k!/(k-n)!` × branch combinations.
+    pub evaluated: u64,
+    /// Of them, feasible (and so ranked).
+    pub feasible: u64,
+    /// The best configurations, best first.
+    pub ranking: Vec<RankOut>,
+    /// Every infeasible arm configuration once.
+    pub infeasible: Vec<InfeasibleArmOut>,
+    pub settings: SettingsOut,
+    /// With `"pareto": true`: the feasible configurations that no other
+    /// beats on all of `c`, `d`, `r`, `mag` descending (`rank` is the
+    /// position in this list).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<RankOut>>,
+}
+
+impl RankingResponse {
+    /// The answer from a finished sweep: `rows` in ranking order.
+    pub fn new(sweep: &Sweep, arms: &[usize], evaluated: u64, feasible: u64, rows: &[Row]) -> Self {
+        let sc = sweep.set().scenario;
+        let cands = sc.candidates();
+        let names: Vec<String> = arms
+            .iter()
+            .map(|&a| sc.arms()[a].name().to_owned())
+            .collect();
+        let ranking = rank_rows(sweep, rows);
+        let infeasible = sweep
+            .infeasible()
+            .into_iter()
+            .map(|x| InfeasibleArmOut {
+                arm: names[x.slot].clone(),
+                id: cands[x.candidate].id().to_owned(),
+                branch: x.branch.into(),
+                reason: x.why.reason.into(),
+                at: x.why.at,
+            })
+            .collect();
+        Self {
+            arms: names,
+            evaluated,
+            feasible,
+            ranking,
+            infeasible,
+            settings: sc.settings().into(),
+            pareto: None,
+        }
+    }
+
+    /// The same answer with the Pareto front `front` (in ranking order).
+    pub fn with_pareto(self, sweep: &Sweep, front: &[Row]) -> Self {
+        Self {
+            pareto: Some(rank_rows(sweep, front)),
+            ..self
+        }
+    }
+}
+
+/// Rows as the wire's ranking entries, ranked in the order given.
+fn rank_rows(sweep: &Sweep, rows: &[Row]) -> Vec<RankOut> {
+    let cands = sweep.set().scenario.candidates();
+    rows.iter()
+        .enumerate()
+        .map(|(i, row)| {
+            let (c, b) = sweep.decode(row);
+            RankOut {
+                rank: i as u64 + 1,
+                ids: c.iter().map(|&j| cands[j].id().to_owned()).collect(),
+                branches: b.into_iter().map(Into::into).collect(),
+                mag: row.scores.mag,
+                c: row.scores.c,
+                d: row.scores.d,
+                r: row.scores.r,
+            }
+        })
+        .collect()
+}

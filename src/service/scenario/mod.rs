@@ -1,0 +1,77 @@
+//! The scenario on the wire (SPEC §5) and its validation into the engine's
+//! [`Scenario`](graspmap_engine::model::Scenario).
+//!
+//! Reading order: the wire types (`wire.rs`) and the request bodies that
+//! hold them (`body.rs`); [`parse_json`] turns request bytes into them
+//! (`parse.rs`), rejecting malformed JSON, unknown, missing and repeated
+//! fields with a JSON pointer; [`WireScenario::validate`] then checks every
+//! documented rule (`validate.rs`, with `arms.rs`, `trajectory.rs` and
+//! `shape.rs` for the outline) and reports *every* violation, each as a
+//! [`FieldError`]; the requests' own fields are checked in `select.rs`.
+
+mod arms;
+mod body;
+mod candidates;
+mod parse;
+mod select;
+mod shape;
+mod trajectory;
+mod validate;
+mod wire;
+
+#[cfg(test)]
+mod tests;
+
+pub use body::{EvaluateRequest, MapRequest, PairsRequest, WireScenario, WireSeriesRequest};
+pub use candidates::{WireCandidates, WireGenerator, WireSpacing};
+pub use parse::{map_only, parse_json, ParseError};
+pub use select::{
+    select_arms, select_manipulator, select_top, EvaluateWork, MapWork, PairsWork, DEFAULT_TOP,
+    MAX_MAP_PAIRS,
+};
+pub use wire::{
+    Pair, WireArm, WireAxis, WireBranch, WireCandidate, WireDexterity, WireInertia, WireLink,
+    WireNormalization, WireObject, WirePower, WireRestToRest, WireTrajectory, WireWeights,
+};
+
+/// One problem with a request: where (an RFC 6901 JSON pointer into the
+/// request body) and what (a plain sentence saying what is wrong and what is
+/// allowed).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, utoipa::ToSchema)]
+pub struct FieldError {
+    /// JSON pointer to the offending value, e.g. `/trajectory/samples`; empty
+    /// for the whole body.
+    pub pointer: String,
+    /// What is wrong and what is allowed, e.g. `must be greater than 0 (got -3)`.
+    pub detail: String,
+}
+
+/// The service's documented limits on a scenario's size. The HTTP layer makes
+/// them configurable; the defaults are those of [`Limits::default`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// At most this many candidates (default 10 000).
+    pub max_candidates: usize,
+    /// At most this many trajectory samples (default 100 001).
+    pub max_samples: usize,
+    /// At most this many manipulators (default 8).
+    pub max_arms: usize,
+    /// At most this many vertices in the outline and its holes together
+    /// (default 10 000): the simple-polygon check is quadratic in them.
+    pub max_outline_vertices: usize,
+    /// At most this many time series (`series`) in one evaluation
+    /// (default 16): each is every sample of a configuration.
+    pub max_series: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_candidates: 10_000,
+            max_samples: 100_001,
+            max_arms: 8,
+            max_outline_vertices: 10_000,
+            max_series: 16,
+        }
+    }
+}

@@ -1,0 +1,381 @@
+//! The endpoints' own fields: which arm to evaluate, which arms cooperate,
+//! how long a ranking to answer.
+//!
+//! The `select_*` functions check these fields against the request's wire
+//! manipulators (whose indices are those of the validated scenario's arms),
+//! so their errors are reported together with the scenario's even when the
+//! scenario itself is invalid. A job request calls them with its own
+//! pointers; [`EvaluateRequest::validate`] and [`PairsRequest::validate`]
+//! do everything for the flat bodies of `/v1/evaluate` and `/v1/pairs`.
+
+use std::collections::{HashMap, HashSet};
+
+use super::body::WireSeriesRequest;
+use super::body::{EvaluateRequest, MapRequest, PairsRequest};
+use super::validate::validate_fields;
+use super::wire::WireArm;
+use super::{FieldError, Limits};
+use graspmap_engine::model::{Branch, Scenario};
+
+/// The number of ranking rows `/v1/pairs` answers when `top` is absent.
+pub const DEFAULT_TOP: usize = 20;
+
+/// A valid `/v1/evaluate` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvaluateWork {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Index of the arm to evaluate in `scenario.arms()`.
+    pub arm: usize,
+    /// Whether to answer the Pareto front.
+    pub pareto: bool,
+    /// The configurations (candidate index, branch) whose time series to answer.
+    pub series: Vec<(usize, Branch)>,
+}
+
+/// A valid `/v1/pairs` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairsWork {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Indices of the cooperating arms in `scenario.arms()`, distinct, in the
+    /// order requested.
+    pub arms: Vec<usize>,
+    /// How many ranking rows to answer, from 1 to the limit.
+    pub top: usize,
+    /// Whether to answer the Pareto front.
+    pub pareto: bool,
+}
+
+impl EvaluateRequest {
+    /// Validates the scenario (pointers from the top of the body) and the
+    /// `manipulator` field, reporting every problem of both.
+    pub fn validate(&self, limits: &Limits) -> Result<EvaluateWork, Vec<FieldError>> {
+        let scenario = validate_fields(&self.fields(), limits, "");
+        let arm = select_manipulator(
+            &self.manipulators,
+            self.manipulator.as_deref(),
+            "/manipulator",
+        );
+        let series = match &scenario {
+            Ok(sc) => select_series(
+                sc,
+                self.series.as_deref().unwrap_or_default(),
+                limits.max_series,
+                "/series",
+            ),
+            Err(_) => Ok(vec![]),
+        };
+        match (scenario, arm, series) {
+            (Ok(scenario), Ok(arm), Ok(series)) => Ok(EvaluateWork {
+                scenario,
+                arm,
+                pareto: self.pareto.unwrap_or(false),
+                series,
+            }),
+            (scenario, arm, series) => {
+                let mut errors = errors_of(scenario.err(), arm.err().map(|e| vec![e]));
+                errors.extend(series.err().into_iter().flatten());
+                Err(errors)
+            }
+        }
+    }
+}
+
+impl PairsRequest {
+    /// Validates the scenario (pointers from the top of the body), `arms`
+    /// and `top` (at most `max_top`), reporting every problem of all three.
+    pub fn validate(&self, limits: &Limits, max_top: usize) -> Result<PairsWork, Vec<FieldError>> {
+        let scenario = validate_fields(&self.fields(), limits, "");
+        let arms = select_arms(&self.manipulators, self.arms.as_deref(), "/arms");
+        let top = select_top(self.top, max_top, "/top");
+        match (scenario, arms, top) {
+            (Ok(scenario), Ok(arms), Ok(top)) => Ok(PairsWork {
+                scenario,
+                arms,
+                top,
+                pareto: self.pareto.unwrap_or(false),
+            }),
+            (scenario, arms, top) => {
+                let mut errors = errors_of(scenario.err(), arms.err());
+                errors.extend(top.err());
+                Err(errors)
+            }
+        }
+    }
+}
+
+/// The errors of two parts, in order.
+fn errors_of(first: Option<Vec<FieldError>>, second: Option<Vec<FieldError>>) -> Vec<FieldError> {
+    first.into_iter().chain(second).flatten().collect()
+}
+
+/// The index of the arm named `name`, or of the first arm when `name` is
+/// absent. `pointer` is the field's (`/manipulator`). An empty list of
+/// manipulators is the scenario's error, not this field's: the index is then
+/// 0 and unused.
+pub fn select_manipulator(
+    manipulators: &[WireArm],
+    name: Option<&str>,
+    pointer: &str,
+) -> Result<usize, FieldError> {
+    let Some(name) = name else {
+        return Ok(0);
+    };
+    manipulators
+        .iter()
+        .position(|arm| arm.name == name)
+        .ok_or_else(|| FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "names no manipulator: {name:?} is not among {}",
+                names(manipulators)
+            ),
+        })
+}
+
+/// The indices of the cooperating arms named in `names`, or of the first
+/// two when absent. `pointer` is the field's (`/arms`). At least two distinct
+/// names of manipulators are needed. An empty list of manipulators is the
+/// scenario's error: the answer is then an empty, unused list.
+pub fn select_arms(
+    manipulators: &[WireArm],
+    names_given: Option<&[String]>,
+    pointer: &str,
+) -> Result<Vec<usize>, Vec<FieldError>> {
+    let Some(requested) = names_given else {
+        return match manipulators.len() {
+            0 => Ok(Vec::new()),
+            1 => Err(vec![FieldError {
+                pointer: pointer.to_owned(),
+                detail: "is absent, so it defaults to the first two manipulators, but there is \
+                         only one; cooperation needs at least two arms"
+                    .to_owned(),
+            }]),
+            _ => Ok(vec![0, 1]),
+        };
+    };
+    let mut errors = Vec::new();
+    if requested.len() < 2 {
+        errors.push(FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "must name at least two arms to cooperate (got {})",
+                requested.len()
+            ),
+        });
+    }
+    // Maps, not scans: both lists come from the body, of any length.
+    let mut index_of: HashMap<&str, usize> = HashMap::new();
+    for (index, arm) in manipulators.iter().enumerate() {
+        index_of.entry(arm.name.as_str()).or_insert(index);
+    }
+    let mut named: HashSet<&str> = HashSet::new();
+    let mut indices = Vec::with_capacity(requested.len());
+    for (k, name) in requested.iter().enumerate() {
+        let at = format!("{pointer}/{k}");
+        if !named.insert(name.as_str()) {
+            errors.push(FieldError {
+                pointer: at,
+                detail: format!("repeats {name:?}; each arm may be named once"),
+            });
+            continue;
+        }
+        match index_of.get(name.as_str()) {
+            Some(&index) => indices.push(index),
+            None => errors.push(FieldError {
+                pointer: at,
+                detail: format!(
+                    "names no manipulator: {name:?} is not among {}",
+                    names(manipulators)
+                ),
+            }),
+        }
+    }
+    if errors.is_empty() {
+        Ok(indices)
+    } else {
+        Err(errors)
+    }
+}
+
+/// The number of ranking rows: `top`, from 1 to `max`, or [`DEFAULT_TOP`]
+/// (at most `max`) when absent. `pointer` is the field's (`/top`).
+pub fn select_top(top: Option<u64>, max: usize, pointer: &str) -> Result<usize, FieldError> {
+    let Some(top) = top else {
+        return Ok(DEFAULT_TOP.min(max));
+    };
+    let error = |detail: String| FieldError {
+        pointer: pointer.to_owned(),
+        detail,
+    };
+    match usize::try_from(top) {
+        Ok(0) => Err(error("must be at least 1 (got 0)".to_owned())),
+        Ok(n) if n <= max => Ok(n),
+        Ok(_) | Err(_) => Err(error(format!(
+            "must be at most {max}, the service's limit (got {top})"
+        ))),
+    }
+}
+
+/// The manipulators' names for a message, the first eight of them.
+fn names(manipulators: &[WireArm]) -> String {
+    const SHOWN: usize = 8;
+    if manipulators.is_empty() {
+        return "the manipulators, of which there are none".to_owned();
+    }
+    let mut text = manipulators
+        .iter()
+        .take(SHOWN)
+        .map(|arm| format!("{:?}", arm.name))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if manipulators.len() > SHOWN {
+        text.push_str(&format!(" and {} more", manipulators.len() - SHOWN));
+    }
+    text
+}
+
+/// The configurations of `wire` as (candidate index, branch): each id must
+/// name a candidate of the valid `scenario` and each branch must be one of
+/// its requested branches; at most `max`.
+pub fn select_series(
+    scenario: &Scenario,
+    wire: &[WireSeriesRequest],
+    max: usize,
+    pointer: &str,
+) -> Result<Vec<(usize, Branch)>, Vec<FieldError>> {
+    let mut errors = vec![];
+    if wire.len() > max {
+        errors.push(FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "must list at most {max} configurations, the service's limit (got {})",
+                wire.len()
+            ),
+        });
+        return Err(errors);
+    }
+    let index: HashMap<&str, usize> = scenario
+        .candidates()
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.id(), i))
+        .collect();
+    let mut out = vec![];
+    for (i, s) in wire.iter().enumerate() {
+        let branch = match s.branch {
+            super::WireBranch::Positive => Branch::Positive,
+            super::WireBranch::Negative => Branch::Negative,
+        };
+        let cand = index.get(s.id.as_str()).copied();
+        if cand.is_none() {
+            errors.push(FieldError {
+                pointer: format!("{pointer}/{i}/id"),
+                detail: format!("names no candidate (got {:?})", s.id),
+            });
+        }
+        if !scenario.settings().branches.contains(&branch) {
+            errors.push(FieldError {
+                pointer: format!("{pointer}/{i}/branch"),
+                detail: format!(
+                    "must be one of the requested branches (got {:?})",
+                    branch.as_str()
+                ),
+            });
+        }
+        if let Some(c) = cand {
+            out.push((c, branch));
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
+}
+
+/// A valid `/v1/map` request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapWork {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// One arm (a one-arm map) or the cooperating arms, scenario indices.
+    pub arms: Vec<usize>,
+    /// A cooperative map's pairs to draw.
+    pub top: usize,
+    pub term: crate::map::Term,
+    pub branch: crate::map::BranchChoice,
+    pub options: crate::map::MapOptions,
+}
+
+/// The most pairs a cooperative map draws.
+pub const MAX_MAP_PAIRS: usize = 50;
+
+impl MapRequest {
+    /// Validates the scenario and the map's own fields, every problem at once.
+    pub fn validate(&self, limits: &Limits) -> Result<MapWork, Vec<FieldError>> {
+        let scenario = validate_fields(&self.fields(), limits, "");
+        let mut errors = vec![];
+        let arms = match &self.arms {
+            Some(names) => select_arms(&self.manipulators, Some(names), "/arms"),
+            None => select_manipulator(
+                &self.manipulators,
+                self.manipulator.as_deref(),
+                "/manipulator",
+            )
+            .map(|a| vec![a])
+            .map_err(|e| vec![e]),
+        };
+        let top = select_top(Some(self.top.unwrap_or(5)), MAX_MAP_PAIRS, "/top");
+        let defaults = crate::map::MapOptions::default();
+        let mut size = |value: Option<u32>, default: u32, pointer: &str| match value {
+            None => default,
+            Some(v) if crate::map::SIZE_RANGE.contains(&v) => v,
+            Some(v) => {
+                errors.push(FieldError {
+                    pointer: pointer.to_owned(),
+                    detail: format!(
+                        "must be from {} to {} pixels (got {v})",
+                        crate::map::SIZE_RANGE.start(),
+                        crate::map::SIZE_RANGE.end()
+                    ),
+                });
+                default
+            }
+        };
+        let width = size(self.width, defaults.width, "/width");
+        let height = size(self.height, defaults.height, "/height");
+        let bands = match self.bands {
+            None => defaults.bands,
+            Some(b) if (1..=crate::map::MAX_BANDS as u32).contains(&b) => b as usize,
+            Some(b) => {
+                errors.push(FieldError {
+                    pointer: "/bands".to_owned(),
+                    detail: format!("must be from 1 to {} (got {b})", crate::map::MAX_BANDS),
+                });
+                defaults.bands
+            }
+        };
+        match (scenario, arms, top) {
+            (Ok(scenario), Ok(arms), Ok(top)) if errors.is_empty() => Ok(MapWork {
+                scenario,
+                arms,
+                top,
+                term: self.term.unwrap_or_default(),
+                branch: self.branch.unwrap_or_default(),
+                options: crate::map::MapOptions {
+                    width,
+                    height,
+                    bands,
+                },
+            }),
+            (scenario, arms, top) => {
+                let mut all = errors_of(scenario.err(), arms.err());
+                all.extend(top.err());
+                all.extend(errors);
+                Err(all)
+            }
+        }
+    }
+}

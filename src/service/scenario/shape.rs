@@ -1,0 +1,385 @@
+//! The object's rules: its inertial parameters, its outline and holes, and
+//! where the candidates may lie in them.
+//!
+//! Lengths in the object frame, m. The rules:
+//! - `mass` is at least 1e-9 kg; `ixx`, `iyy`, `izz` are at least 0;
+//! - the outline and every hole have at least 3 vertices, no vertex within
+//!   [`BOUNDARY_TOLERANCE`] of the one before it (zero-length edges), and no
+//!   self-intersection (a simple polygon, checked in O(n²): the outline and
+//!   the holes together have at most `max_outline_vertices` vertices);
+//! - holes need an outline; each lies strictly inside it (no vertex within
+//!   the tolerance of the outline or outside it, no edge meeting it) and
+//!   holes are disjoint;
+//! - with an outline, every candidate lies inside it or on its boundary
+//!   within the tolerance, and not strictly inside a hole (a hole's boundary,
+//!   within the tolerance, is the object's edge and allowed).
+
+use nalgebra::Vector2;
+
+use super::candidates::WireGenerator;
+use super::validate::{show, Report};
+use super::wire::{Pair, WireObject};
+use super::Limits;
+use graspmap_engine::geometry::{
+    contains, distance_to_boundary, first_crossing, first_self_intersection,
+};
+use graspmap_engine::model::Object;
+
+/// How close to a boundary counts as on it, m (SPEC §5), and the shortest
+/// edge a polygon may have.
+pub(super) const BOUNDARY_TOLERANCE: f64 = 1e-9;
+
+/// The validated outline and holes, for the candidates' checks.
+pub(super) struct Shape {
+    /// The outline, if one was given.
+    outline: Option<Vec<Vector2<f64>>>,
+    /// The holes (none without an outline).
+    holes: Vec<Vec<Vector2<f64>>>,
+}
+
+/// The object, and its shape (valid even when, say, the mass is not, so
+/// that the candidates are still checked against it).
+pub(super) fn object(
+    report: &mut Report,
+    wire: &WireObject,
+    base: &str,
+    limits: &Limits,
+) -> (Option<Object>, Option<Shape>) {
+    let pointer = format!("{base}/object");
+    let mass = report.positive(&format!("{pointer}/mass"), wire.mass);
+    let inertia = format!("{pointer}/inertia");
+    let ixx = report.non_negative(&format!("{inertia}/ixx"), wire.inertia.ixx);
+    let iyy = report.non_negative(&format!("{inertia}/iyy"), wire.inertia.iyy);
+    let izz = report.non_negative(&format!("{inertia}/izz"), wire.inertia.izz);
+    let shape = shape(report, wire, &pointer, limits);
+    let object = match (mass, ixx, iyy, izz, &shape) {
+        (Some(mass), Some(ixx), Some(iyy), Some(izz), Some(shape)) => Some(Object::new(
+            mass,
+            ixx,
+            iyy,
+            izz,
+            shape.outline.clone(),
+            shape.holes.clone(),
+        )),
+        _ => None,
+    };
+    (object, shape)
+}
+
+/// The outline and holes of the object at `pointer`.
+fn shape(report: &mut Report, wire: &WireObject, pointer: &str, limits: &Limits) -> Option<Shape> {
+    let holes_wire = wire.holes.as_deref().unwrap_or_default();
+    let holes_pointer = format!("{pointer}/holes");
+    let outline_pointer = format!("{pointer}/outline");
+    let outline_len = wire.outline.as_ref().map_or(0, Vec::len);
+    let total = outline_len + holes_wire.iter().map(Vec::len).sum::<usize>();
+    let small_enough = total <= limits.max_outline_vertices;
+    if !small_enough {
+        let at = if outline_len > limits.max_outline_vertices {
+            &outline_pointer
+        } else {
+            &holes_pointer
+        };
+        report.push(
+            at,
+            format!(
+                "the outline and holes have {total} vertices together; the service's limit \
+                 is {}",
+                limits.max_outline_vertices
+            ),
+        );
+    }
+    let outline = match &wire.outline {
+        None => Some(None),
+        Some(vertices) => polygon(report, vertices, &outline_pointer, small_enough).map(Some),
+    };
+    if wire.outline.is_none() && !holes_wire.is_empty() {
+        report.push(
+            &holes_pointer,
+            "needs an outline: holes are cut from `outline`, which is absent",
+        );
+    }
+    let holes: Vec<Option<Vec<Vector2<f64>>>> = holes_wire
+        .iter()
+        .enumerate()
+        .map(|(k, hole)| polygon(report, hole, &format!("{holes_pointer}/{k}"), small_enough))
+        .collect();
+    let holes: Vec<Vec<Vector2<f64>>> = holes.into_iter().collect::<Option<_>>()?;
+    let outline = outline?;
+    let fits = match &outline {
+        Some(outline) => holes_fit(report, outline, &holes, &holes_pointer),
+        // Holes without an outline were reported above.
+        None => holes.is_empty(),
+    };
+    fits.then_some(Shape { outline, holes })
+}
+
+/// The vertices of a simple polygon at `pointer`; the shape checks run only
+/// when the vertex count is within the limit (`check_shape`).
+fn polygon(
+    report: &mut Report,
+    vertices: &[Pair],
+    pointer: &str,
+    check_shape: bool,
+) -> Option<Vec<Vector2<f64>>> {
+    let points: Vec<Option<Vector2<f64>>> = vertices
+        .iter()
+        .enumerate()
+        .map(|(k, vertex)| report.pair(&format!("{pointer}/{k}"), vertex))
+        .collect();
+    let n = vertices.len();
+    if n < 3 {
+        report.push(pointer, format!("must have at least 3 vertices (got {n})"));
+        return None;
+    }
+    let points: Vec<Vector2<f64>> = points.into_iter().collect::<Option<_>>()?;
+    if !check_shape {
+        return None;
+    }
+    let mut edges_ok = true;
+    for k in 0..n {
+        let previous = (k + n - 1) % n;
+        if (points[k] - points[previous]).norm() <= BOUNDARY_TOLERANCE {
+            report.push(
+                &format!("{pointer}/{k}"),
+                format!(
+                    "coincides with vertex {previous}, the one before it (within 1e-9 m); \
+                     edges must have non-zero length"
+                ),
+            );
+            edges_ok = false;
+        }
+    }
+    if !edges_ok {
+        return None;
+    }
+    if let Some((i, j)) = first_self_intersection(&points) {
+        report.push(
+            pointer,
+            format!(
+                "is not a simple polygon: edge {i} (vertex {i} to {}) meets edge {j} (vertex {j} \
+                 to {}); the boundary must not cross or touch itself",
+                (i + 1) % n,
+                (j + 1) % n
+            ),
+        );
+        return None;
+    }
+    Some(points)
+}
+
+/// Whether every hole lies strictly inside the outline and apart from the
+/// other holes; reports each hole that does not.
+fn holes_fit(
+    report: &mut Report,
+    outline: &[Vector2<f64>],
+    holes: &[Vec<Vector2<f64>>],
+    holes_pointer: &str,
+) -> bool {
+    let mut ok = true;
+    for (k, hole) in holes.iter().enumerate() {
+        let strictly_inside = |p: Vector2<f64>| {
+            contains(outline, p) && distance_to_boundary(p, outline) > BOUNDARY_TOLERANCE
+        };
+        let problem = if let Some(v) = hole.iter().position(|&p| !strictly_inside(p)) {
+            Some(format!("its vertex {v} does not"))
+        } else {
+            first_crossing(hole, outline)
+                .map(|(i, j)| format!("its edge {i} meets the outline's edge {j}"))
+        };
+        if let Some(problem) = problem {
+            report.push(
+                &format!("{holes_pointer}/{k}"),
+                format!("must lie strictly inside the outline, but {problem}"),
+            );
+            ok = false;
+        }
+    }
+    for b in 0..holes.len() {
+        for a in 0..b {
+            let (first, second) = (&holes[a], &holes[b]);
+            let overlap = first_crossing(first, second).is_some()
+                || contains(first, second[0])
+                || contains(second, first[0]);
+            if overlap {
+                report.push(
+                    &format!("{holes_pointer}/{b}"),
+                    format!("overlaps {holes_pointer}/{a}; holes must be disjoint"),
+                );
+                ok = false;
+            }
+        }
+    }
+    ok
+}
+
+/// Reports a candidate at `pointer` that lies outside the outline or
+/// strictly inside a hole.
+pub(super) fn check_candidate(
+    report: &mut Report,
+    pointer: &str,
+    point: Vector2<f64>,
+    shape: &Shape,
+    holes_pointer: &str,
+) {
+    let Some(outline) = &shape.outline else {
+        return;
+    };
+    if !contains(outline, point) {
+        let distance = distance_to_boundary(point, outline);
+        if distance > BOUNDARY_TOLERANCE {
+            report.push(
+                pointer,
+                format!(
+                    "lies outside the object's outline ({} m from it); candidates must lie \
+                     inside the outline or on its boundary (within 1e-9 m)",
+                    show_distance(distance)
+                ),
+            );
+            return;
+        }
+    }
+    for (k, hole) in shape.holes.iter().enumerate() {
+        if contains(hole, point) {
+            let distance = distance_to_boundary(point, hole);
+            if distance > BOUNDARY_TOLERANCE {
+                report.push(
+                    pointer,
+                    format!(
+                        "lies inside the hole {holes_pointer}/{k} ({} m from its edge); \
+                         candidates may lie on a hole's boundary but not inside it",
+                        show_distance(distance)
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// A distance for a message, m, rounded to the tolerance's resolution (1 nm)
+/// so that rounding noise such as `0.09999999999999999` reads `0.1`.
+fn show_distance(distance: f64) -> String {
+    const NANOMETRES_PER_METRE: f64 = 1e9;
+    show((distance * NANOMETRES_PER_METRE).round() / NANOMETRES_PER_METRE)
+}
+
+/// Grid points examined at most for one `grid` generator (the bounding box
+/// of a thin, slanted outline holds many more points than the outline).
+const GRID_BUDGET: f64 = 4e6;
+
+/// Whether `p` may hold a candidate: inside the outline or on it, and not
+/// strictly inside a hole.
+fn admits(outline: &[Vector2<f64>], holes: &[Vec<Vector2<f64>>], p: Vector2<f64>) -> bool {
+    let inside = contains(outline, p) || distance_to_boundary(p, outline) <= BOUNDARY_TOLERANCE;
+    inside
+        && !holes
+            .iter()
+            .any(|h| contains(h, p) && distance_to_boundary(p, h) > BOUNDARY_TOLERANCE)
+}
+
+/// The points of a candidate generator (see `candidates.rs` for the order),
+/// or `None` with the problem reported at `pointer` (the `candidates` field).
+pub(super) fn generate(
+    report: &mut Report,
+    generator: &WireGenerator,
+    pointer: &str,
+    shape: Option<&Shape>,
+    limits: &Limits,
+) -> Option<Vec<Vector2<f64>>> {
+    let (kind, spacing) = match generator {
+        WireGenerator::Grid(s) => ("grid", s.spacing),
+        WireGenerator::AlongOutline(s) => ("along_outline", s.spacing),
+    };
+    let spacing = report.positive(&format!("{pointer}/{kind}/spacing"), spacing);
+    let shape = shape?;
+    let Some(outline) = &shape.outline else {
+        report.push(pointer, "generated candidates need the object's outline");
+        return None;
+    };
+    let s = spacing?;
+    let too_many = |report: &mut Report, n: f64| {
+        report.push(
+            pointer,
+            format!(
+                "generates {} candidates at spacing {} m, more than the service's limit of {}",
+                show(n.round()),
+                show(s),
+                limits.max_candidates
+            ),
+        );
+    };
+    let points = match generator {
+        WireGenerator::Grid(_) => {
+            let (lo, hi) = outline.iter().fold(
+                (
+                    Vector2::repeat(f64::INFINITY),
+                    Vector2::repeat(f64::NEG_INFINITY),
+                ),
+                |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+            );
+            // The 1e-9 keeps an edge that is a whole number of spacings away
+            // (0.75 / 0.05 = 14.999…) in the grid.
+            let steps = |w: f64| (w / s + 1e-9).floor() + 1.0;
+            let (nx, ny) = (steps(hi.x - lo.x), steps(hi.y - lo.y));
+            if nx * ny > GRID_BUDGET {
+                report.push(
+                    pointer,
+                    format!(
+                        "spacing {} m puts {} grid points over the outline's bounding box; \
+                         at most {} are examined: use a larger spacing",
+                        show(s),
+                        show(nx * ny),
+                        show(GRID_BUDGET)
+                    ),
+                );
+                return None;
+            }
+            let mut points = vec![];
+            for j in 0..ny as usize {
+                for i in 0..nx as usize {
+                    let p = lo + Vector2::new(i as f64 * s, j as f64 * s);
+                    if admits(outline, &shape.holes, p) {
+                        points.push(p);
+                    }
+                }
+            }
+            points
+        }
+        WireGenerator::AlongOutline(_) => {
+            let edges: Vec<(Vector2<f64>, Vector2<f64>)> = (0..outline.len())
+                .map(|i| (outline[i], outline[(i + 1) % outline.len()]))
+                .collect();
+            let perimeter: f64 = edges.iter().map(|(a, b)| (b - a).norm()).sum();
+            let count = (perimeter / s).ceil();
+            if count > limits.max_candidates as f64 {
+                too_many(report, count);
+                return None;
+            }
+            let mut points = vec![];
+            let mut start = 0.0; // arc length at the current edge's start
+            let mut m = 0usize;
+            for (a, b) in edges {
+                let len = (b - a).norm();
+                while (m as f64) * s < start + len && (m as f64) * s < perimeter {
+                    let u = ((m as f64) * s - start) / len;
+                    points.push(a + (b - a) * u);
+                    m += 1;
+                }
+                start += len;
+            }
+            points
+        }
+    };
+    if points.is_empty() {
+        report.push(
+            pointer,
+            format!("generates no candidate at spacing {} m", show(s)),
+        );
+        return None;
+    }
+    if points.len() > limits.max_candidates {
+        too_many(report, points.len() as f64);
+        return None;
+    }
+    Some(points)
+}

@@ -1,0 +1,116 @@
+//! The trajectory's rules: its span, its samples and its axes (the list is
+//! in `validate.rs`). Times s; axis values m for `x`, `y` and rad for `psi`.
+
+use super::validate::{show, Report};
+use super::wire::{WireAxis, WireTrajectory};
+use super::Limits;
+use graspmap_engine::model::{Axis, Trajectory};
+
+/// The shortest task, s. A rest-to-rest axis over a duration `T` has
+/// coefficients of order `1/T⁵` and accelerations of order `1/T²`: below
+/// 1e-20 s or so they overflow to infinity, and the positions computed from
+/// them are NaN. From 1e-9 s on, with every other number at most 1e6, the
+/// joint rates, torques and powers stay far inside the range of `f64`.
+pub(super) const MIN_DURATION: f64 = 1e-9;
+
+/// The trajectory: its span, its samples and its three axes.
+pub(super) fn trajectory(
+    report: &mut Report,
+    wire: &WireTrajectory,
+    base: &str,
+    limits: &Limits,
+) -> Option<Trajectory> {
+    let pointer = format!("{base}/trajectory");
+    let t0 = report.number(&format!("{pointer}/t0"), wire.t0);
+    let tf = report.number(&format!("{pointer}/tf"), wire.tf);
+    let span = match (t0, tf) {
+        (Some(t0), Some(tf)) if tf - t0 >= MIN_DURATION => Some((t0, tf)),
+        (Some(t0), Some(tf)) if tf > t0 => {
+            report.push(
+                &format!("{pointer}/tf"),
+                format!(
+                    "must be at least 1e-9 s after t0 (got tf - t0 = {} s)",
+                    show(tf - t0)
+                ),
+            );
+            None
+        }
+        (Some(t0), Some(tf)) => {
+            report.push(
+                &format!("{pointer}/tf"),
+                format!(
+                    "must be greater than t0 (got tf = {} and t0 = {})",
+                    show(tf),
+                    show(t0)
+                ),
+            );
+            None
+        }
+        _ => None,
+    };
+    let samples_pointer = format!("{pointer}/samples");
+    let samples = match usize::try_from(wire.samples) {
+        Ok(n) if (2..=limits.max_samples).contains(&n) => Some(n),
+        Ok(n) if n < 2 => {
+            report.push(&samples_pointer, format!("must be at least 2 (got {n})"));
+            None
+        }
+        Ok(_) | Err(_) => {
+            report.push(
+                &samples_pointer,
+                format!(
+                    "must be at most {}, the service's limit (got {})",
+                    limits.max_samples, wire.samples
+                ),
+            );
+            None
+        }
+    };
+    let x = axis(report, &wire.x, &format!("{pointer}/x"));
+    let y = axis(report, &wire.y, &format!("{pointer}/y"));
+    let psi = axis(report, &wire.psi, &format!("{pointer}/psi"));
+    let (t0, tf) = span?;
+    Some(Trajectory::new(t0, tf, samples?, x?, y?, psi?))
+}
+
+/// One trajectory axis, at `pointer` (`/trajectory/x` and so on).
+fn axis(report: &mut Report, wire: &WireAxis, pointer: &str) -> Option<Axis> {
+    match wire {
+        WireAxis::Constant(value) => report
+            .number(&format!("{pointer}/constant"), *value)
+            .map(Axis::Constant),
+        WireAxis::Quintic(coefficients) => {
+            let quintic_pointer = format!("{pointer}/quintic");
+            let checked: Vec<Option<f64>> = coefficients
+                .iter()
+                .enumerate()
+                .map(|(k, &a)| report.number(&format!("{quintic_pointer}/{k}"), a))
+                .collect();
+            let six: Result<[f64; 6], Vec<f64>> = checked
+                .into_iter()
+                .collect::<Option<Vec<f64>>>()?
+                .try_into();
+            match six {
+                Ok(six) => Some(Axis::Quintic(six)),
+                Err(other) => {
+                    report.push(
+                        &quintic_pointer,
+                        format!(
+                            "must have exactly 6 coefficients a0..a5 (got {})",
+                            other.len()
+                        ),
+                    );
+                    None
+                }
+            }
+        }
+        WireAxis::RestToRest(rest) => {
+            let from = report.number(&format!("{pointer}/rest_to_rest/from"), rest.from);
+            let to = report.number(&format!("{pointer}/rest_to_rest/to"), rest.to);
+            Some(Axis::RestToRest {
+                from: from?,
+                to: to?,
+            })
+        }
+    }
+}

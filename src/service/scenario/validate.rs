@@ -1,0 +1,374 @@
+//! The documented rules of a scenario, checked all at once.
+//!
+//! Every rule that fails adds one [`FieldError`] at the pointer of the value
+//! it is about (the pointers start with the caller's `base`, so a job's
+//! scenario is reported under `/scenario`). Nothing stops at the first
+//! problem; a value whose own checks failed only skips the checks that
+//! depend on it (a mass that is not a number is not also compared with 0).
+//!
+//! The rules (SI units throughout):
+//! - every number is finite and of magnitude at most [`MAX_MAGNITUDE`];
+//! - masses, link lengths and `length_scale` are at least [`MIN_POSITIVE`];
+//!   inertias are at least 0; a link's `com` may be any number;
+//! - `weights` are each at least 0 and sum to 1 within
+//!   [`WEIGHT_SUM_TOLERANCE`] (absent: 1/3 each);
+//! - the trajectory has `2 <= samples <= max_samples` and `tf > t0`, by at
+//!   least [`trajectory::MIN_DURATION`] (1e-9 s); a
+//!   quintic has exactly 6 coefficients;
+//! - there are 1 to `max_arms` manipulators with unique names of 1 to
+//!   [`MAX_NAME_CHARS`] characters, each with exactly three links and, when
+//!   given, one `[min, max]` joint limit per link with `min <= max`;
+//! - there are 1 to `max_candidates` candidates; ids default to the 1-based
+//!   position as text, are 1 to [`MAX_NAME_CHARS`] characters, and are unique
+//!   after defaulting (reported at the later one);
+//! - `branches`, when given, are non-empty without repeats, and are kept in
+//!   the canonical order (positive, negative);
+//! - the outline, holes and the candidates' places in them: see `shape.rs`.
+//!
+//! The arms' checks are in `arms.rs`, the trajectory's in `trajectory.rs`.
+
+use std::collections::HashMap;
+
+use nalgebra::Vector2;
+
+use super::body::{Fields, WireScenario};
+use super::candidates::WireCandidates;
+use super::shape::{self, Shape};
+use super::wire::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
+use super::{arms, trajectory, FieldError, Limits};
+use graspmap_engine::model::{
+    Branch, Candidate, Dexterity, Normalization, Power, Scenario, Settings, Weights,
+};
+
+/// The largest magnitude any number may have. Nothing in a table-top grasp
+/// comes near it in SI units, so a larger value is a typo, and it keeps
+/// products such as `m L² ω²` far from overflow.
+pub(super) const MAX_MAGNITUDE: f64 = 1e6;
+
+/// The smallest mass, length or length scale: below it the mass matrix and
+/// the grasp matrix are singular to rounding.
+pub(super) const MIN_POSITIVE: f64 = 1e-9;
+
+/// How far the weights' sum may be from 1 (SPEC §3).
+pub(super) const WEIGHT_SUM_TOLERANCE: f64 = 1e-6;
+
+/// The longest manipulator name or candidate id, in characters.
+pub(super) const MAX_NAME_CHARS: usize = 64;
+
+/// Gravity when absent, m/s²: the arms move in a vertical plane (SPEC §2).
+const DEFAULT_GRAVITY: [f64; 2] = [0.0, -9.81];
+
+/// `length_scale` when absent, m (SPEC §2).
+const DEFAULT_LENGTH_SCALE: f64 = 1.0;
+
+/// Each weight when `weights` is absent: equal weights, as in the paper.
+const DEFAULT_WEIGHT: f64 = 1.0 / 3.0;
+
+impl WireScenario {
+    /// Checks every rule (see the module's documentation) and builds the
+    /// engine's scenario, or returns every violation, each at a pointer that
+    /// starts with `base` (`""` for a scenario at the top of the body,
+    /// `"/scenario"` inside a job request).
+    pub fn validate(&self, limits: &Limits, base: &str) -> Result<Scenario, Vec<FieldError>> {
+        validate_fields(&self.fields(), limits, base)
+    }
+}
+
+/// [`WireScenario::validate`] for the scenario fields of any request.
+pub(super) fn validate_fields(
+    fields: &Fields<'_>,
+    limits: &Limits,
+    base: &str,
+) -> Result<Scenario, Vec<FieldError>> {
+    let mut report = Report::default();
+    let (object, shape) = shape::object(&mut report, fields.object, base, limits);
+    let arms = arms::arms(&mut report, fields.manipulators, base, limits);
+    let trajectory = trajectory::trajectory(&mut report, fields.trajectory, base, limits);
+    let candidates = candidates(&mut report, fields.candidates, base, limits, shape.as_ref());
+    let settings = settings(&mut report, fields, base);
+    match (object, arms, trajectory, candidates, settings) {
+        (Some(object), Some(arms), Some(trajectory), Some(candidates), Some(settings))
+            if report.errors.is_empty() =>
+        {
+            Ok(Scenario::new(
+                object, arms, trajectory, candidates, settings,
+            ))
+        }
+        _ => {
+            debug_assert!(!report.errors.is_empty(), "a part failed without an error");
+            Err(report.errors)
+        }
+    }
+}
+
+/// The errors found so far, and the checks of single values.
+#[derive(Default)]
+pub(super) struct Report {
+    pub(super) errors: Vec<FieldError>,
+}
+
+impl Report {
+    /// Records a problem at `pointer`.
+    pub(super) fn push(&mut self, pointer: &str, detail: impl Into<String>) {
+        self.errors.push(FieldError {
+            pointer: pointer.to_owned(),
+            detail: detail.into(),
+        });
+    }
+
+    /// `value` if it is finite and at most [`MAX_MAGNITUDE`] in magnitude.
+    pub(super) fn number(&mut self, pointer: &str, value: f64) -> Option<f64> {
+        if !value.is_finite() {
+            self.push(
+                pointer,
+                format!("must be a finite number (got {})", show(value)),
+            );
+            None
+        } else if value.abs() > MAX_MAGNITUDE {
+            self.push(
+                pointer,
+                format!(
+                    "has an absurd magnitude: must be at most 1e6 in absolute value (got {})",
+                    show(value)
+                ),
+            );
+            None
+        } else {
+            Some(value)
+        }
+    }
+
+    /// `value` if it is a number of at least [`MIN_POSITIVE`].
+    pub(super) fn positive(&mut self, pointer: &str, value: f64) -> Option<f64> {
+        let value = self.number(pointer, value)?;
+        if value <= 0.0 {
+            self.push(
+                pointer,
+                format!("must be greater than 0 (got {})", show(value)),
+            );
+            None
+        } else if value < MIN_POSITIVE {
+            self.push(
+                pointer,
+                format!("must be at least 1e-9 (got {})", show(value)),
+            );
+            None
+        } else {
+            Some(value)
+        }
+    }
+
+    /// `value` if it is a number of at least 0.
+    pub(super) fn non_negative(&mut self, pointer: &str, value: f64) -> Option<f64> {
+        let value = self.number(pointer, value)?;
+        if value < 0.0 {
+            self.push(pointer, format!("must be at least 0 (got {})", show(value)));
+            None
+        } else {
+            Some(value)
+        }
+    }
+
+    /// The pair as a vector if both its numbers pass [`Report::number`].
+    pub(super) fn pair(&mut self, pointer: &str, pair: &Pair) -> Option<Vector2<f64>> {
+        let [a, b] = pair.0;
+        let a = self.number(&format!("{pointer}/0"), a);
+        let b = self.number(&format!("{pointer}/1"), b);
+        Some(Vector2::new(a?, b?))
+    }
+}
+
+/// A number for a message: plain, or in scientific notation when tiny or huge.
+pub(super) fn show(value: f64) -> String {
+    let magnitude = value.abs();
+    if value != 0.0 && magnitude.is_finite() && !(1e-4..1e7).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
+/// A manipulator name or candidate id: 1 to [`MAX_NAME_CHARS`] characters.
+pub(super) fn id_text(report: &mut Report, pointer: &str, text: &str) -> Option<String> {
+    let chars = text.chars().count();
+    if chars == 0 {
+        report.push(pointer, "must not be empty");
+        None
+    } else if chars > MAX_NAME_CHARS {
+        report.push(
+            pointer,
+            format!("must be at most 64 characters long (got {chars})"),
+        );
+        None
+    } else {
+        Some(text.to_owned())
+    }
+}
+
+/// The candidates: their number, their ids and their points.
+fn candidates(
+    report: &mut Report,
+    wire: &WireCandidates,
+    base: &str,
+    limits: &Limits,
+    shape: Option<&Shape>,
+) -> Option<Vec<Candidate>> {
+    let pointer = format!("{base}/candidates");
+    let wire = match wire {
+        WireCandidates::List(list) => list,
+        WireCandidates::Generated(generator) => {
+            let points = shape::generate(report, generator, &pointer, shape, limits)?;
+            let ids = (1..).map(|i: usize| i.to_string());
+            return Some(
+                ids.zip(points)
+                    .map(|(id, p)| Candidate::new(id, p))
+                    .collect(),
+            );
+        }
+    };
+    if wire.is_empty() {
+        report.push(&pointer, "must list at least one candidate");
+        return None;
+    }
+    let count_ok = wire.len() <= limits.max_candidates;
+    if !count_ok {
+        report.push(
+            &pointer,
+            format!(
+                "must list at most {} candidates, the service's limit (got {})",
+                limits.max_candidates,
+                wire.len()
+            ),
+        );
+    }
+    let holes_pointer = format!("{base}/object/holes");
+    let mut first_with_id: HashMap<String, usize> = HashMap::new();
+    let mut candidates = Vec::with_capacity(wire.len());
+    for (i, candidate) in wire.iter().enumerate() {
+        let id_pointer = format!("{pointer}/{i}/id");
+        let id = match &candidate.id {
+            Some(given) => id_text(report, &id_pointer, given),
+            None => Some((i + 1).to_string()),
+        };
+        let id = id.and_then(|id| match first_with_id.get(&id) {
+            Some(first) => {
+                let what = match candidate.id {
+                    Some(_) => format!("repeats the id {id:?} of {pointer}/{first}"),
+                    None => format!(
+                        "is absent, so it defaults to {id:?}, the candidate's 1-based \
+                         position, which repeats the id of {pointer}/{first}"
+                    ),
+                };
+                report.push(&id_pointer, format!("{what}; ids must be unique"));
+                None
+            }
+            None => {
+                first_with_id.insert(id.clone(), i);
+                Some(id)
+            }
+        });
+        let point_pointer = format!("{pointer}/{i}/point");
+        let point = report.pair(&point_pointer, &candidate.point);
+        if let (Some(point), Some(shape), true) = (point, shape, count_ok) {
+            shape::check_candidate(report, &point_pointer, point, shape, &holes_pointer);
+        }
+        candidates.push(match (id, point) {
+            (Some(id), Some(point)) => Some(Candidate::new(id, point)),
+            _ => None,
+        });
+    }
+    let candidates: Option<Vec<Candidate>> = candidates.into_iter().collect();
+    candidates.filter(|_| count_ok)
+}
+
+/// The settings, with their defaults.
+fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Settings> {
+    let weights = match fields.weights {
+        Some(wire) => weights(report, wire, &format!("{base}/weights")),
+        None => Some(Weights {
+            c: DEFAULT_WEIGHT,
+            d: DEFAULT_WEIGHT,
+            r: DEFAULT_WEIGHT,
+        }),
+    };
+    let normalization = match fields.normalization {
+        None | Some(WireNormalization::Global) => Normalization::Global,
+        Some(WireNormalization::PerInstant) => Normalization::PerInstant,
+    };
+    let dexterity = match fields.dexterity {
+        None | Some(WireDexterity::Contact) => Dexterity::Contact,
+        Some(WireDexterity::Grasp) => Dexterity::Grasp,
+    };
+    let power = match fields.power {
+        None | Some(WirePower::Net) => Power::Net,
+        Some(WirePower::Absolute) => Power::Absolute,
+    };
+    let length_scale = match fields.length_scale {
+        Some(scale) => report.positive(&format!("{base}/length_scale"), scale),
+        None => Some(DEFAULT_LENGTH_SCALE),
+    };
+    let gravity = match &fields.gravity {
+        Some(pair) => report.pair(&format!("{base}/gravity"), pair),
+        None => Some(Vector2::from(DEFAULT_GRAVITY)),
+    };
+    let branches = match fields.branches {
+        Some(listed) => branches(report, listed, &format!("{base}/branches")),
+        None => Some(vec![Branch::Positive, Branch::Negative]),
+    };
+    Some(Settings {
+        weights: weights?,
+        normalization,
+        dexterity,
+        power,
+        length_scale: length_scale?,
+        gravity: gravity?,
+        branches: branches?,
+    })
+}
+
+/// Weights each at least 0, summing to 1.
+fn weights(report: &mut Report, wire: &WireWeights, pointer: &str) -> Option<Weights> {
+    let c = report.non_negative(&format!("{pointer}/c"), wire.c);
+    let d = report.non_negative(&format!("{pointer}/d"), wire.d);
+    let r = report.non_negative(&format!("{pointer}/r"), wire.r);
+    let (c, d, r) = (c?, d?, r?);
+    let sum = c + d + r;
+    if (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
+        report.push(
+            pointer,
+            format!("must sum to 1 within 1e-6 (got c + d + r = {})", show(sum)),
+        );
+        return None;
+    }
+    Some(Weights { c, d, r })
+}
+
+/// The requested branches, in canonical order.
+fn branches(report: &mut Report, listed: &[WireBranch], pointer: &str) -> Option<Vec<Branch>> {
+    if listed.is_empty() {
+        report.push(pointer, "must list at least one branch");
+        return None;
+    }
+    let mut ok = true;
+    let mut seen: Vec<Branch> = Vec::with_capacity(2);
+    for (i, wire) in listed.iter().enumerate() {
+        let branch = match wire {
+            WireBranch::Positive => Branch::Positive,
+            WireBranch::Negative => Branch::Negative,
+        };
+        if seen.contains(&branch) {
+            report.push(
+                &format!("{pointer}/{i}"),
+                format!(
+                    "repeats {:?}; each branch may be listed once",
+                    branch.as_str()
+                ),
+            );
+            ok = false;
+        } else {
+            seen.push(branch);
+        }
+    }
+    seen.sort();
+    ok.then_some(seen)
+}

@@ -19,6 +19,7 @@ pub mod kinematics;
 pub mod mag;
 pub mod model;
 pub mod pareto;
+pub mod spatial;
 pub mod track;
 pub mod trajectory;
 

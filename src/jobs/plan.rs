@@ -8,7 +8,7 @@ use std::ops::Range;
 
 use super::store::Kind;
 use crate::service::job::{JobKind, JobWork};
-use graspmap_engine::cooperate::assignment_count;
+use graspmap_engine::assignment;
 
 /// The most chunks of one job: bounds the rows a submission inserts.
 pub const MAX_CHUNKS: u64 = 10_000;
@@ -33,7 +33,7 @@ pub fn chunks(work: &JobWork, chunk_configurations: u64) -> (u64, Vec<Range<u64>
         JobKind::Pairs | JobKind::Cooperate => {
             let n = work.arms.len();
             // The cost check ran before: both fit in 64 bits.
-            let assignments = assignment_count(k, n).unwrap_or(0);
+            let assignments = assignment::count(k, n).unwrap_or(0);
             let combos = nb.saturating_pow(n as u32).max(1);
             if assignments == 0 {
                 return (0, std::iter::once(0..0).collect());

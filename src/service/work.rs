@@ -133,7 +133,7 @@ impl Cost {
             .checked_mul(k)?
             .checked_mul(nb)?
             .checked_mul(t)?;
-        let assignments = graspmap_engine::cooperate::assignment_count(k as usize, slots)?;
+        let assignments = graspmap_engine::assignment::count(k as usize, slots)?;
         let configurations = assignments.checked_mul(nb.checked_pow(slots as u32)?)?;
         Some(Self {
             samples,

@@ -5,12 +5,14 @@
 //! O(n k T) for k candidates and T samples, in [`super::mag`]), so a
 //! configuration costs O(n) — `C` is constant along the task and the D and
 //! power terms of an arm depend on its own candidate only. The assignments
-//! are numbered in lexicographic order and swept in chunks whose
-//! [`Partial`] results merge associatively (top-K lists and counts), so the
-//! same code serves one thread, many threads and many machines.
+//! are numbered in lexicographic order ([`super::assignment`]) and swept in
+//! chunks whose [`Partial`] results merge associatively (top-K lists and
+//! counts), so the same code serves one thread, many threads and many
+//! machines.
 
 use std::ops::Range;
 
+use super::assignment;
 use super::mag::{ConfigSet, Scores};
 use super::model::Branch;
 use super::track::Infeasible;
@@ -18,48 +20,6 @@ use super::Error;
 
 /// Scores within this of each other count as tied (SPEC §3).
 pub const RANK_TIE: f64 = 1e-12;
-
-/// `k! / (k - n)!`: the number of assignments of distinct candidates to `n`
-/// arms; `None` when it does not fit in a `u64`.
-pub fn assignment_count(k: usize, n: usize) -> Option<u64> {
-    if n > k {
-        return Some(0);
-    }
-    (0..n).try_fold(1u64, |acc, i| acc.checked_mul((k - i) as u64))
-}
-
-/// The assignment with lexicographic index `idx` among the tuples of `out.len()`
-/// distinct candidates out of `k`.
-pub fn decode_assignment(mut idx: u64, k: usize, out: &mut [usize]) {
-    let n = out.len();
-    if n == 2 {
-        let (a, b) = (
-            (idx / (k as u64 - 1)) as usize,
-            (idx % (k as u64 - 1)) as usize,
-        );
-        out[0] = a;
-        out[1] = b + usize::from(b >= a);
-        return;
-    }
-    for i in 0..n {
-        // completions of a prefix of length i + 1: (k-i-1)! / (k-n)!
-        let per: u64 = (i + 1..n).map(|j| (k - j) as u64).product();
-        let mut digit = (idx / per) as usize;
-        idx %= per;
-        // the digit-th smallest candidate not used by slots 0..i
-        let mut c = 0;
-        loop {
-            if !out[..i].contains(&c) {
-                if digit == 0 {
-                    break;
-                }
-                digit -= 1;
-            }
-            c += 1;
-        }
-        out[i] = c;
-    }
-}
 
 /// One ranked configuration, compactly: its scores and its keys.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -309,7 +269,7 @@ impl<'s> Sweep<'s> {
         let n = set.slots();
         let nb = set.branches().len() as u32;
         let combos = nb.checked_pow(n as u32).ok_or(Error::TooLarge)?;
-        let assignments = assignment_count(k, n).ok_or(Error::TooLarge)?;
+        let assignments = assignment::count(k, n).ok_or(Error::TooLarge)?;
         assignments
             .checked_mul(u64::from(combos))
             .ok_or(Error::TooLarge)?;
@@ -345,7 +305,7 @@ impl<'s> Sweep<'s> {
     pub fn decode(&self, row: &Row) -> (Vec<usize>, Vec<Branch>) {
         let n = self.set.slots();
         let mut cands = vec![0; n];
-        decode_assignment(row.assignment, self.k, &mut cands);
+        assignment::decode(row.assignment, self.k, &mut cands);
         (
             cands,
             self.branch_indices(row.combo)
@@ -374,14 +334,21 @@ impl<'s> Sweep<'s> {
         let n = self.set.slots();
         let nb = self.set.branches().len();
         let mut cands = vec![0; n];
+        let range_start = range.start;
         let combos: Vec<Vec<usize>> = (0..self.combos).map(|c| self.branch_indices(c)).collect();
         // Whether each (slot, candidate) is feasible on some branch.
         let live: Vec<bool> = (0..n * self.k)
             .map(|i| (0..nb).any(|b| self.set.arm_terms(i / self.k, i % self.k, b).is_ok()))
             .collect();
         out.evaluated += (range.end - range.start) * u64::from(self.combos);
+        if range.is_empty() {
+            return out;
+        }
+        assignment::decode(range.start, self.k, &mut cands);
         for idx in range {
-            decode_assignment(idx, self.k, &mut cands);
+            if idx > range_start {
+                assignment::advance(self.k, &mut cands);
+            }
             if !cands.iter().enumerate().all(|(s, &c)| live[s * self.k + c]) {
                 continue;
             }
@@ -432,38 +399,6 @@ impl<'s> Sweep<'s> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn assignments_are_numbered_in_lexicographic_order() {
-        for (k, n) in [(4, 1), (5, 2), (5, 3), (4, 4)] {
-            let total = assignment_count(k, n).expect("small");
-            let mut seen = vec![];
-            let mut out = vec![0; n];
-            for idx in 0..total {
-                decode_assignment(idx, k, &mut out);
-                seen.push(out.clone());
-            }
-            // All distinct tuples of n out of k, by brute force, in order.
-            let mut brute = vec![];
-            let mut t = vec![0; n];
-            fn rec(i: usize, k: usize, t: &mut Vec<usize>, brute: &mut Vec<Vec<usize>>) {
-                if i == t.len() {
-                    brute.push(t.clone());
-                    return;
-                }
-                for c in 0..k {
-                    if !t[..i].contains(&c) {
-                        t[i] = c;
-                        rec(i + 1, k, t, brute);
-                    }
-                }
-            }
-            rec(0, k, &mut t, &mut brute);
-            assert_eq!(seen, brute, "k {k} n {n}");
-        }
-        assert_eq!(assignment_count(16, 2), Some(240));
-        assert_eq!(assignment_count(2, 3), Some(0));
-    }
 
     fn row(mag: f64, assignment: u64, combo: u32) -> Row {
         Row {

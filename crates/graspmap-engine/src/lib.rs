@@ -9,6 +9,7 @@
 //! [`pareto`] (the non-dominated configurations), [`compute`] (the bounded
 //! CPU pool that runs sweeps in chunks).
 
+pub mod assignment;
 pub mod compute;
 pub mod cooperate;
 pub mod dynamics;

@@ -309,11 +309,11 @@ fn best_grasp_factors(
     let mut cands = vec![0usize; n];
     let mut pts = vec![Vector2::zeros(); n];
     // A set too large to count cannot be swept either (`Sweep::new` says so).
-    let Some(total) = super::cooperate::assignment_count(k, n) else {
+    let Some(total) = super::assignment::count(k, n) else {
         return best;
     };
     for idx in 0..total {
-        super::cooperate::decode_assignment(idx, k, &mut cands);
+        super::assignment::decode(idx, k, &mut cands);
         if !(0..n).all(|s| any_feasible[s * k + cands[s]]) {
             continue;
         }

@@ -6,8 +6,10 @@
 
 pub mod chain;
 pub mod dynamics;
+pub mod ik;
 pub mod inertia;
 pub mod kinematics;
+pub mod subproblems;
 
 #[cfg(test)]
 mod fixtures;

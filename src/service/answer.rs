@@ -33,6 +33,10 @@ pub enum WireReason {
     Singular,
     /// A joint angle (wrapped into `(-pi, pi]`) leaves its limits.
     JointLimit,
+    /// A joint's rate exceeds its velocity limit.
+    VelocityLimit,
+    /// A joint's torque exceeds its effort limit.
+    TorqueLimit,
 }
 
 impl From<Reason> for WireReason {
@@ -41,6 +45,8 @@ impl From<Reason> for WireReason {
             Reason::Unreachable => WireReason::Unreachable,
             Reason::Singular => WireReason::Singular,
             Reason::JointLimit => WireReason::JointLimit,
+            Reason::VelocityLimit => WireReason::VelocityLimit,
+            Reason::TorqueLimit => WireReason::TorqueLimit,
         }
     }
 }

@@ -27,6 +27,10 @@ pub enum Reason {
     Singular,
     /// A wrapped joint angle leaves its limits.
     JointLimit,
+    /// A joint's rate exceeds its velocity limit.
+    VelocityLimit,
+    /// A joint's torque exceeds its effort limit.
+    TorqueLimit,
 }
 
 impl Reason {
@@ -36,6 +40,8 @@ impl Reason {
             Reason::Unreachable => "unreachable",
             Reason::Singular => "singular",
             Reason::JointLimit => "joint_limit",
+            Reason::VelocityLimit => "velocity_limit",
+            Reason::TorqueLimit => "torque_limit",
         }
     }
 }

@@ -2,14 +2,20 @@
 //! its kinematics, dynamics and inverse kinematics, and the 6 × 6n grasp.
 //!
 //! Reading order: [`inertia`] (bodies), [`chain`] (the checked, folded
-//! chain), [`kinematics`] (FK, Jacobian, drift), [`dynamics`] (Newton–Euler).
+//! chain), [`kinematics`] (FK, Jacobian, drift), [`dynamics`] (Newton–Euler),
+//! [`subproblems`] and [`ik`] (every solution at t0), [`motion`] (the object's
+//! six-axis trajectory and the contacts' motion), [`track`] (one arm
+//! configuration along the task), [`grasp`] (the 6 × 6n grasp matrix).
 
 pub mod chain;
 pub mod dynamics;
+pub mod grasp;
 pub mod ik;
 pub mod inertia;
 pub mod kinematics;
+pub mod motion;
 pub mod subproblems;
+pub mod track;
 
 #[cfg(test)]
 mod fixtures;

@@ -264,3 +264,131 @@ fn solutions_are_ordered_lexicographically_and_labelled_by_their_branch_joints()
     labels.dedup();
     assert_eq!(labels, ["++", "+-", "-+", "--"]);
 }
+
+/// UR5's Denavit–Hartenberg table (Universal Robots' published parameters):
+/// `T_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`.
+const UR5_D: [f64; 6] = [0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823];
+const UR5_A: [f64; 6] = [0.0, -0.425, -0.39225, 0.0, 0.0, 0.0];
+const UR5_ALPHA: [f64; 6] = [PI / 2.0, 0.0, 0.0, PI / 2.0, -PI / 2.0, 0.0];
+
+fn dh(i: usize, theta: f64) -> nalgebra::Matrix4<f64> {
+    let (st, ct) = theta.sin_cos();
+    let (sa, ca) = UR5_ALPHA[i].sin_cos();
+    nalgebra::Matrix4::new(
+        ct,
+        -st * ca,
+        st * sa,
+        UR5_A[i] * ct,
+        st,
+        ct * ca,
+        -ct * sa,
+        UR5_A[i] * st,
+        0.0,
+        sa,
+        ca,
+        UR5_D[i],
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    )
+}
+
+fn dh_forward(q: &Joints) -> nalgebra::Matrix4<f64> {
+    (0..6).fold(nalgebra::Matrix4::identity(), |t, i| t * dh(i, q[i]))
+}
+
+/// Hawkins' closed form (K. Hawkins, "Analytic inverse kinematics for the
+/// Universal Robots UR-5/UR-10 arms", 2013) for the DH pose `t06`: up to 8.
+fn hawkins(t06: &nalgebra::Matrix4<f64>) -> Vec<Joints> {
+    let [_, _, _, d4, _, d6] = UR5_D;
+    let (a2, a3) = (UR5_A[1], UR5_A[2]);
+    let p05 = t06 * nalgebra::Vector4::new(0.0, 0.0, -d6, 1.0);
+    let psi = p05.y.atan2(p05.x);
+    let phi = (d4 / p05.x.hypot(p05.y)).acos();
+    let t60 = t06.try_inverse().expect("a pose");
+    let mut out = Vec::new();
+    for s1 in [1.0, -1.0] {
+        let q1 = psi + s1 * phi + PI / 2.0;
+        let (sn1, cs1) = q1.sin_cos();
+        let c5 = (t06[(0, 3)] * sn1 - t06[(1, 3)] * cs1 - d4) / d6;
+        for s5 in [1.0, -1.0] {
+            let q5 = s5 * c5.clamp(-1.0, 1.0).acos();
+            let sn5 = q5.sin();
+            // X60, Y60: the first two columns of T60's rotation.
+            let q6 = ((-t60[(1, 0)] * sn1 + t60[(1, 1)] * cs1) / sn5)
+                .atan2((t60[(0, 0)] * sn1 - t60[(0, 1)] * cs1) / sn5);
+            let t01 = dh(0, q1);
+            let t45 = dh(4, q5);
+            let t56 = dh(5, q6);
+            let t14 = t01.try_inverse().expect("rigid")
+                * t06
+                * t56.try_inverse().expect("rigid")
+                * t45.try_inverse().expect("rigid");
+            let p13 = t14 * nalgebra::Vector4::new(0.0, -d4, 0.0, 1.0)
+                - nalgebra::Vector4::new(0.0, 0.0, 0.0, 1.0);
+            let n = p13.xyz().norm();
+            let c3 = (n * n - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+            if c3.abs() > 1.0 {
+                continue;
+            }
+            for s3 in [1.0, -1.0] {
+                let q3 = s3 * c3.acos();
+                let q2 = -p13.y.atan2(-p13.x) + (a3 * q3.sin() / n).asin();
+                let t13 = dh(1, q2) * dh(2, q3);
+                let t34 = t13.try_inverse().expect("rigid") * t14;
+                let q4 = t34[(1, 0)].atan2(t34[(0, 0)]);
+                out.push(Joints::from([q1, q2, q3, q4, q5, q6]));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_ur5_has_exactly_the_eight_solutions_of_hawkins_closed_form() {
+    let chain = Chain::new(&fixtures::ur5()).expect("valid");
+    let solver = Solver::new(&chain);
+    // The URDF's base_link is the DH base turned by π about z (its `base`
+    // link says so), and tool0 is DH frame 6: T_urdf(q) = Rz(π) T_dh(q),
+    // checked at every joint vector below, to the URDF's rounding of π/2
+    // (1.57079632679).
+    let rz = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), PI).to_homogeneous();
+    let urdf = |q: &Joints| world_from_tool(&chain, q).to_homogeneous();
+    let mut rng = Rng(0x5151_7777_0000_1234);
+    let mut poses = 0;
+    while poses < 40 {
+        // Well inside the workspace: elbow bent, wrist away from its singularities.
+        let q = Joints::from([
+            rng.uniform(-PI, PI),
+            rng.uniform(-2.5, -0.6),
+            rng.uniform(0.6, 2.3),
+            rng.uniform(-PI, PI),
+            rng.uniform(0.5, 2.6),
+            rng.uniform(-PI, PI),
+        ]);
+        let gap = (rz * dh_forward(&q) - urdf(&q)).abs().max();
+        assert!(gap < 1e-10, "the frames relate: {gap} at {q}");
+        let target = world_from_tool(&chain, &q);
+        let t06 = rz.try_inverse().expect("rigid") * target.to_homogeneous();
+        let closed: Vec<Joints> = hawkins(&t06);
+        // Keep the poses where every closed-form solution is well conditioned.
+        if closed.len() != 8 || closed.iter().any(|c| ratio(&chain, c) < 1e-3) {
+            continue;
+        }
+        poses += 1;
+        let sols = found(solver.solve(&target, &[], &never()).expect("not cancelled"));
+        assert_eq!(sols.len(), 8);
+        for c in &closed {
+            assert!((rz * dh_forward(c) - urdf(c)).abs().max() < 1e-10);
+            assert!(
+                (urdf(c) - target.to_homogeneous()).abs().max() < 1e-9,
+                "Hawkins meets the target"
+            );
+            assert!(
+                sols.iter().any(|s| same_angles(&s.q0, c, 1e-7)),
+                "{c} missing"
+            );
+        }
+    }
+}

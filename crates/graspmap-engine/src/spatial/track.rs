@@ -1,0 +1,473 @@
+//! One spatial arm configuration (arm, candidate, solution) along the task:
+//! Newton tracking from the solution's representative, the reasons a sample
+//! fails (in the order unreachable, singular, joint_limit, velocity_limit,
+//! torque_limit; the earliest failing sample decides), joint rates and
+//! accelerations, torques, `det(J)²`, power and the actuator peaks.
+//!
+//! Frames and units: the world frame; joints rad (m), rates rad/s (m/s),
+//! accelerations rad/s² (m/s²), torques N·m (N), power W.
+
+use nalgebra::{IsometryMatrix3, Vector3};
+
+use super::chain::{Chain, Motion, ACTIVE_JOINTS};
+use super::dynamics::{inverse_dynamics, power};
+use super::ik::{is_singular, newton, Solution, LIMIT_TOLERANCE};
+use super::inertia::Inertia;
+use super::kinematics::{drift_of, frames, jacobian_of, Joints};
+use super::motion::Sample;
+use crate::model::Power;
+use crate::track::{Infeasible, Profile, Reason, Track};
+
+/// A tracked joint may move at most this far from the predictor in one
+/// sample (rad, or m) before tracking counts as lost.
+pub const MAX_JUMP: f64 = 0.5;
+
+/// Under the Euler-rate reading a sample with `|cos pitch|` below this is
+/// singular for every configuration.
+pub const EULER_SINGULAR_COS: f64 = 1e-6;
+
+/// How the object's angular rates enter `G` and `D`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AngularRates {
+    /// The angular velocity `omega` (default).
+    Velocity,
+    /// The Euler-angle rates `etadot` (the paper's eq. 1 literally).
+    Euler,
+}
+
+/// Which limit checks run (each may be switched off for a what-if study).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LimitChecks {
+    pub position: bool,
+    pub velocity: bool,
+    pub torque: bool,
+}
+
+/// What one arm configuration needs that does not change along the task.
+#[derive(Debug, Clone)]
+pub struct ArmConfig<'c> {
+    pub chain: &'c Chain,
+    /// The contact frame in the object frame (the tool coincides with it).
+    pub object_from_contact: IsometryMatrix3<f64>,
+    /// The chain's bodies with this arm's share of the object on the tip.
+    pub bodies: [Inertia; ACTIVE_JOINTS],
+    /// World frame, m/s².
+    pub gravity: Vector3<f64>,
+    pub power: Power,
+    pub angular_rates: AngularRates,
+    pub limits: LimitChecks,
+}
+
+impl<'c> ArmConfig<'c> {
+    /// The configuration of `chain` grasping at `object_from_contact`,
+    /// carrying `object` (its inertia about its CoM in the object frame)
+    /// divided among `arms` arms.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        chain: &'c Chain,
+        object_from_contact: IsometryMatrix3<f64>,
+        object: &Inertia,
+        arms: usize,
+        gravity: Vector3<f64>,
+        power: Power,
+        angular_rates: AngularRates,
+        limits: LimitChecks,
+    ) -> Self {
+        // tip_from_object = tip_from_tool · (object_from_contact)⁻¹, and the
+        // tool frame is last_from_tool in the last active frame.
+        let last_from_object = chain.last_from_tool() * object_from_contact.inverse();
+        let share = object.share(arms).transformed(&last_from_object);
+        let mut bodies = *chain.bodies();
+        bodies[ACTIVE_JOINTS - 1] = bodies[ACTIVE_JOINTS - 1].combined(&share);
+        Self {
+            chain,
+            object_from_contact,
+            bodies,
+            gravity,
+            power,
+            angular_rates,
+            limits,
+        }
+    }
+}
+
+/// A feasible configuration's profiles and actuator peaks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmTrack {
+    /// `D` before the grasp factor (`det(J)²`, over `cos² pitch` in the
+    /// Euler reading) and the power `P`.
+    pub track: Track,
+    /// `max |qdot_j| / velocity_limit_j` over samples and limited joints.
+    pub peak_velocity_ratio: Option<f64>,
+    /// `max |tau_j| / torque_limit_j` likewise.
+    pub peak_torque_ratio: Option<f64>,
+}
+
+/// One sample's state of a configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleState {
+    pub q: Joints,
+    pub qdot: Joints,
+    pub qddot: Joints,
+    pub tau: Joints,
+    pub det_jacobian: f64,
+}
+
+fn max_ratio(values: &Joints, limits: impl Iterator<Item = Option<f64>>) -> Option<f64> {
+    values
+        .iter()
+        .zip(limits)
+        .filter_map(|(v, l)| l.map(|l| v.abs() / l))
+        .reduce(f64::max)
+}
+
+fn outside(motion: Motion, v: f64) -> bool {
+    motion
+        .bounds()
+        .is_some_and(|(lo, hi)| v < lo - LIMIT_TOLERANCE || v > hi + LIMIT_TOLERANCE)
+}
+
+/// Follows `solution` along `samples` (with their trapezoid `weights`);
+/// stops at the first failing sample. `observe` sees every feasible
+/// sample's state (tests use it; pass `|_| ()`).
+pub fn follow(
+    cfg: &ArmConfig,
+    solution: &Solution,
+    samples: &[Sample],
+    weights: &[f64],
+    keep_series: bool,
+    mut observe: impl FnMut(&SampleState),
+) -> Result<ArmTrack, Infeasible> {
+    let chain = cfg.chain;
+    let joints = chain.joints();
+    let cap = if keep_series { samples.len() } else { 0 };
+    let (mut dex, mut pow) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
+    let (mut dex_mean, mut dex_max, mut pow_mean, mut pow_max) = (0.0, 0.0_f64, 0.0, 0.0_f64);
+    let (mut peak_v, mut peak_t): (Option<f64>, Option<f64>) = (None, None);
+    let mut prev: Option<(f64, SampleState)> = None;
+    for (s, w) in samples.iter().zip(weights) {
+        let fail = |reason| Infeasible { reason, at: s.t };
+        let contact = s.contact(&cfg.object_from_contact);
+        let q = match prev {
+            None => newton(chain, &contact.target, solution.q0).ok_or(fail(Reason::Unreachable))?,
+            Some((t, p)) => {
+                let dt = s.t - t;
+                let pred = p.q + p.qdot * dt + p.qddot * (0.5 * dt * dt);
+                let q = newton(chain, &contact.target, pred).ok_or(fail(Reason::Unreachable))?;
+                if (q - pred).amax() > MAX_JUMP {
+                    return Err(fail(Reason::Unreachable));
+                }
+                q
+            }
+        };
+        let f = frames(chain, &q);
+        let j = jacobian_of(chain, &f);
+        let det = j.determinant();
+        let cos_pitch = s.eta.y.cos();
+        if cfg.angular_rates == AngularRates::Euler && cos_pitch.abs() < EULER_SINGULAR_COS {
+            return Err(fail(Reason::Singular));
+        }
+        if prev.is_some_and(|(_, p)| p.det_jacobian * det < 0.0) || is_singular(&j, det) {
+            return Err(fail(Reason::Singular));
+        }
+        if cfg.limits.position
+            && joints
+                .iter()
+                .zip(q.iter())
+                .any(|(jt, v)| outside(jt.motion, *v))
+        {
+            return Err(fail(Reason::JointLimit));
+        }
+        let lu = j.lu();
+        let qdot = lu.solve(&contact.twist).ok_or(fail(Reason::Singular))?;
+        let qddot = lu
+            .solve(&(contact.acceleration - drift_of(chain, &f, &qdot)))
+            .ok_or(fail(Reason::Singular))?;
+        let over = |values: &Joints, limit: fn(&super::chain::ActiveJoint) -> Option<f64>| {
+            joints
+                .iter()
+                .zip(values.iter())
+                .any(|(jt, v)| limit(jt).is_some_and(|l| v.abs() > l))
+        };
+        if cfg.limits.velocity && over(&qdot, |jt| jt.velocity_limit) {
+            return Err(fail(Reason::VelocityLimit));
+        }
+        let tau = inverse_dynamics(chain, &cfg.bodies, &q, &qdot, &qddot, &cfg.gravity);
+        if cfg.limits.torque && over(&tau, |jt| jt.torque_limit) {
+            return Err(fail(Reason::TorqueLimit));
+        }
+        let max_of = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        peak_v = max_of(
+            peak_v,
+            max_ratio(&qdot, joints.iter().map(|jt| jt.velocity_limit)),
+        );
+        peak_t = max_of(
+            peak_t,
+            max_ratio(&tau, joints.iter().map(|jt| jt.torque_limit)),
+        );
+        let d = match cfg.angular_rates {
+            AngularRates::Velocity => det * det,
+            AngularRates::Euler => det * det / (cos_pitch * cos_pitch),
+        };
+        let p = power(cfg.power, &qdot, &tau);
+        dex_mean += w * d;
+        dex_max = dex_max.max(d);
+        pow_mean += w * p;
+        pow_max = pow_max.max(p);
+        if keep_series {
+            dex.push(d);
+            pow.push(p);
+        }
+        let state = SampleState {
+            q,
+            qdot,
+            qddot,
+            tau,
+            det_jacobian: det,
+        };
+        observe(&state);
+        prev = Some((s.t, state));
+    }
+    let series = |v: Vec<f64>| keep_series.then_some(v);
+    Ok(ArmTrack {
+        track: Track {
+            dexterity: Profile {
+                mean: dex_mean,
+                max: dex_max,
+                series: series(dex),
+            },
+            power: Profile {
+                mean: pow_mean,
+                max: pow_max,
+                series: series(pow),
+            },
+        },
+        peak_velocity_ratio: peak_v,
+        peak_torque_ratio: peak_t,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Axis;
+    use crate::spatial::fixtures;
+    use crate::spatial::ik::{Solutions, Solver};
+    use crate::spatial::motion::Trajectory;
+    use nalgebra::{Matrix3, Rotation3, Translation3};
+    use std::sync::atomic::AtomicBool;
+
+    const ALL: LimitChecks = LimitChecks {
+        position: true,
+        velocity: true,
+        torque: true,
+    };
+    const NONE: LimitChecks = LimitChecks {
+        position: false,
+        velocity: false,
+        torque: false,
+    };
+
+    fn task(samples: usize, seconds: f64) -> Trajectory {
+        Trajectory {
+            t0: 0.0,
+            tf: seconds,
+            samples,
+            axes: [
+                Axis::RestToRest {
+                    from: 0.35,
+                    to: 0.5,
+                },
+                Axis::Quintic([0.15, 0.05, -0.02, 0.0, 0.0, 0.0]),
+                Axis::RestToRest { from: 0.3, to: 0.4 },
+                Axis::Quintic([0.0, 0.1, -0.05, 0.0, 0.0, 0.0]),
+                Axis::Constant(0.1),
+                Axis::RestToRest { from: 0.0, to: 0.4 },
+            ],
+        }
+    }
+
+    fn object() -> Inertia {
+        Inertia::new(
+            2.0,
+            Vector3::zeros(),
+            Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)),
+        )
+        .expect("valid")
+    }
+
+    fn contact() -> IsometryMatrix3<f64> {
+        IsometryMatrix3::from_parts(
+            Translation3::new(0.05, 0.0, 0.08),
+            Rotation3::from_euler_angles(std::f64::consts::PI, 0.0, 0.0),
+        )
+    }
+
+    fn solutions(cfg: &ArmConfig, traj: &Trajectory) -> Vec<Solution> {
+        let target = traj
+            .state_at(traj.t0)
+            .contact(&cfg.object_from_contact)
+            .target;
+        match Solver::new(cfg.chain)
+            .solve(&target, &[], &AtomicBool::new(false))
+            .expect("runs")
+        {
+            Solutions::Found(v) => v,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// The first solution that follows the whole task without limits.
+    fn feasible(cfg: &ArmConfig, traj: &Trajectory) -> Solution {
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        solutions(cfg, traj)
+            .into_iter()
+            .find(|s| follow(cfg, s, &samples, &w, false, |_| ()).is_ok())
+            .expect("a feasible solution")
+    }
+
+    fn config<'c>(chain: &'c Chain, arms: usize, limits: LimitChecks) -> ArmConfig<'c> {
+        ArmConfig::new(
+            chain,
+            contact(),
+            &object(),
+            arms,
+            Vector3::new(0.0, 0.0, -9.81),
+            Power::Net,
+            AngularRates::Velocity,
+            limits,
+        )
+    }
+
+    #[test]
+    fn tracked_rates_and_accelerations_equal_finite_differences_of_tracked_q() {
+        let chain = Chain::new(&fixtures::ur5()).expect("valid");
+        let cfg = config(&chain, 1, NONE);
+        let traj = task(2001, 2.0);
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        let mut checked = 0;
+        for sol in solutions(&cfg, &traj) {
+            let mut states = Vec::new();
+            if follow(&cfg, &sol, &samples, &w, false, |s| states.push(*s)).is_err() {
+                continue;
+            }
+            checked += 1;
+            let h = 2.0 / 2000.0;
+            for k in (100..1900).step_by(150) {
+                let (a, b, c) = (states[k - 1].q, states[k].q, states[k + 1].q);
+                let qdot = (c - a) / (2.0 * h);
+                let qddot = (c - 2.0 * b + a) / (h * h);
+                assert!(
+                    (qdot - states[k].qdot).amax() < 1e-5 * (1.0 + states[k].qdot.amax()),
+                    "qdot at {k}"
+                );
+                assert!(
+                    (qddot - states[k].qddot).amax() < 1e-3 * (1.0 + states[k].qddot.amax()),
+                    "qddot at {k}"
+                );
+                // The tracked pose is the contact's.
+                let target = samples[k].contact(&cfg.object_from_contact).target;
+                let at = crate::spatial::kinematics::world_from_tool(&chain, &states[k].q);
+                assert!((at.translation.vector - target.translation.vector).norm() <= 1e-10);
+            }
+        }
+        assert!(checked >= 2, "only {checked} feasible solutions");
+    }
+
+    #[test]
+    fn a_torque_limit_that_fails_one_arm_can_pass_as_one_of_a_pair() {
+        let mut spec = fixtures::ur5();
+        let traj = task(41, 2.0);
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        // Measure the peak shoulder-lift torque alone and as one of two, with no limits.
+        let free = Chain::new(&spec).expect("valid");
+        let sol = feasible(&config(&free, 1, NONE), &traj);
+        let peak = |arms: usize| {
+            let mut peak = 0.0_f64;
+            follow(&config(&free, arms, NONE), &sol, &samples, &w, false, |s| {
+                peak = peak.max(s.tau[1].abs())
+            })
+            .expect("feasible");
+            peak
+        };
+        let (alone, pair) = (peak(1), peak(2));
+        assert!(alone > pair, "{alone} vs {pair}");
+        spec.joints[1].limits.effort = Some(0.5 * (alone + pair));
+        let limited = Chain::new(&spec).expect("valid");
+        let err =
+            follow(&config(&limited, 1, ALL), &sol, &samples, &w, false, |_| ()).expect_err("over");
+        assert_eq!(err.reason, Reason::TorqueLimit);
+        let ok =
+            follow(&config(&limited, 2, ALL), &sol, &samples, &w, false, |_| ()).expect("within");
+        assert!(ok.peak_torque_ratio.expect("limited joints") <= 1.0);
+        // Switched off, the alone case passes and reports a peak above one.
+        let off = LimitChecks {
+            torque: false,
+            ..ALL
+        };
+        let over = follow(&config(&limited, 1, off), &sol, &samples, &w, false, |_| ())
+            .expect("unchecked");
+        assert!(over.peak_torque_ratio.expect("limited") > 1.0);
+    }
+
+    #[test]
+    fn a_velocity_limit_fails_at_the_first_sample_that_exceeds_it() {
+        let mut spec = fixtures::ur5();
+        let traj = task(41, 2.0);
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        let free = Chain::new(&spec).expect("valid");
+        let sol = feasible(&config(&free, 1, NONE), &traj);
+        let mut rates = Vec::new();
+        follow(&config(&free, 1, NONE), &sol, &samples, &w, false, |s| {
+            rates.push(s.qdot.amax())
+        })
+        .expect("feasible");
+        let limit = 0.5 * rates.iter().copied().fold(0.0, f64::max);
+        for j in &mut spec.joints {
+            j.limits.velocity = Some(limit);
+        }
+        let limited = Chain::new(&spec).expect("valid");
+        let err = follow(&config(&limited, 1, ALL), &sol, &samples, &w, false, |_| ())
+            .expect_err("too fast");
+        let first = rates.iter().position(|r| *r > limit).expect("some");
+        assert_eq!(
+            err,
+            Infeasible {
+                reason: Reason::VelocityLimit,
+                at: traj.time(first)
+            }
+        );
+    }
+
+    #[test]
+    fn leaving_the_workspace_is_unreachable_at_the_first_sample_out_of_reach() {
+        let chain = Chain::new(&fixtures::ur5()).expect("valid");
+        let cfg = config(&chain, 1, NONE);
+        let mut traj = task(21, 1.0);
+        traj.axes[0] = Axis::Quintic([0.35, 2.0, 0.0, 0.0, 0.0, 0.0]);
+        let samples = traj.all_samples();
+        let sol = solutions(&cfg, &traj).remove(0);
+        let err = follow(
+            &cfg,
+            &sol,
+            &samples,
+            &traj.trapezoid_weights(),
+            false,
+            |_| (),
+        )
+        .expect_err("out");
+        assert!(
+            matches!(err.reason, Reason::Unreachable | Reason::Singular),
+            "{err:?}"
+        );
+        // UR5 reaches about 0.95 m from the shoulder: 0.35 + 2 t > 1.2 well before the end.
+        assert!(err.at < 0.5, "{err:?}");
+    }
+}

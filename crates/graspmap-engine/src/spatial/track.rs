@@ -470,4 +470,149 @@ mod tests {
         // UR5 reaches about 0.95 m from the shoulder: 0.35 + 2 t > 1.2 well before the end.
         assert!(err.at < 0.5, "{err:?}");
     }
+
+    #[test]
+    fn crossing_the_wrist_singularity_between_samples_is_singular() {
+        // A UR5 whose wrist-2 axis is the world's z at q*, with q5* = 0 (the
+        // wrist singularity: axes 4 and 6 parallel). Turning the object about
+        // that axis turns joint 5 alone, so the tracked q5 passes through 0
+        // between two samples and det J changes sign.
+        let mut spec = fixtures::ur5();
+        let q_star = Joints::from([0.3, -1.1, 1.4, -0.9, 0.0, 0.6]);
+        let chain0 = Chain::new(&spec).expect("valid");
+        let f = crate::spatial::kinematics::frames(&chain0, &q_star);
+        let (h5, w) = (f.axes[4], f.origins[4]);
+        // world_from_base: turn h5 onto +z and put the wrist-2 origin at the world origin.
+        let turn = Rotation3::rotation_between(&h5, &Vector3::z()).expect("not opposite");
+        let world_from_base = IsometryMatrix3::from_parts(Translation3::from(-(turn * w)), turn);
+        spec.world_from_base = nalgebra::Isometry3::from_parts(
+            world_from_base.translation,
+            nalgebra::UnitQuaternion::from_rotation_matrix(&world_from_base.rotation),
+        );
+        let chain = Chain::new(&spec).expect("valid");
+        let tool = crate::spatial::kinematics::world_from_tool(&chain, &q_star);
+        // The object sits at the world origin with yaw 0 at the crossing: its
+        // contact frame is the tool at q*.
+        let contact = tool;
+        let traj = Trajectory {
+            t0: 0.0,
+            tf: 2.0,
+            samples: 20,
+            axes: [
+                Axis::Constant(0.0),
+                Axis::Constant(0.0),
+                Axis::Constant(0.0),
+                Axis::Constant(0.0),
+                Axis::Constant(0.0),
+                Axis::RestToRest {
+                    from: -0.2,
+                    to: 0.2,
+                },
+            ],
+        };
+        let cfg = ArmConfig {
+            object_from_contact: contact,
+            ..config(&chain, 1, NONE)
+        };
+        let sols = solutions(&cfg, &traj);
+        // The solution that is q* turned back by 0.2 about the axis: q5 = ±0.2.
+        let start = sols
+            .iter()
+            .find(|s| {
+                (s.q0 - q_star).iter().enumerate().all(|(i, d)| {
+                    if i == 4 {
+                        (d.abs() - 0.2).abs() < 1e-6
+                    } else {
+                        d.abs() < 1e-6
+                    }
+                })
+            })
+            .expect("the turned-back solution");
+        let samples = traj.all_samples();
+        let mut q5 = Vec::new();
+        let err = follow(
+            &cfg,
+            start,
+            &samples,
+            &traj.trapezoid_weights(),
+            false,
+            |s| q5.push(s.q[4]),
+        )
+        .expect_err("crosses");
+        assert_eq!(err.reason, Reason::Singular);
+        // It fails at the first sample past the crossing (t = 1), where q5 changed sign.
+        assert_eq!(err.at, traj.time(10));
+        assert!(q5
+            .iter()
+            .all(|v| v.abs() > 1e-3 && v.signum() == q5[0].signum()));
+    }
+
+    #[test]
+    fn the_euler_reading_is_singular_at_a_quarter_turn_of_pitch_and_the_velocity_reading_is_not() {
+        let chain = Chain::new(&fixtures::ur5()).expect("valid");
+        let mut traj = task(11, 1.0);
+        traj.axes[3] = Axis::Constant(0.0);
+        traj.axes[4] = Axis::Constant(std::f64::consts::FRAC_PI_2);
+        let velocity = config(&chain, 1, NONE);
+        let sol = feasible(&velocity, &traj);
+        let euler = ArmConfig {
+            angular_rates: AngularRates::Euler,
+            ..velocity.clone()
+        };
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        let err = follow(&euler, &sol, &samples, &w, false, |_| ()).expect_err("singular");
+        assert_eq!(
+            err,
+            Infeasible {
+                reason: Reason::Singular,
+                at: 0.0
+            }
+        );
+    }
+
+    #[test]
+    fn a_representative_outside_its_limits_fails_joint_limit_at_t0_unless_waived() {
+        let chain = Chain::new(&fixtures::panda()).expect("valid");
+        let traj = task(11, 1.0);
+        let on = config(&chain, 1, ALL);
+        let off = config(
+            &chain,
+            1,
+            LimitChecks {
+                position: false,
+                ..ALL
+            },
+        );
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        let sols = solutions(&on, &traj);
+        assert!(
+            sols.iter().any(|s| s.outside_limits),
+            "some Panda solution lies outside its limits"
+        );
+        for s in &sols {
+            let checked = follow(&on, s, &samples, &w, false, |_| ());
+            if s.outside_limits {
+                assert_eq!(
+                    checked,
+                    Err(Infeasible {
+                        reason: Reason::JointLimit,
+                        at: 0.0
+                    })
+                );
+                let waived = follow(&off, s, &samples, &w, false, |_| ());
+                assert!(
+                    waived
+                        .as_ref()
+                        .map_or_else(|e| e.reason != Reason::JointLimit, |_| true),
+                    "{waived:?}"
+                );
+            } else {
+                assert!(checked
+                    .as_ref()
+                    .map_or_else(|e| e.at > 0.0 || e.reason != Reason::JointLimit, |_| true));
+            }
+        }
+    }
 }

@@ -392,3 +392,57 @@ fn a_ur5_has_exactly_the_eight_solutions_of_hawkins_closed_form() {
         }
     }
 }
+
+/// Panda and xArm7 with another joint than 7 locked (at a value within its
+/// limits): outside the closed-form families, so searched.
+fn other_locks() -> Vec<(&'static str, Chain)> {
+    let mut out = Vec::new();
+    for (name, lock, value) in [
+        ("panda j3", 2, 0.4),
+        ("panda j5", 4, -0.6),
+        ("xarm7 j3", 2, 0.5),
+        ("xarm7 j1", 0, 0.2),
+    ] {
+        let mut spec = if name.starts_with("panda") {
+            fixtures::panda()
+        } else {
+            fixtures::xarm7()
+        };
+        spec.joints[6].locked = None;
+        spec.joints[lock].locked = Some(value);
+        out.push((name, Chain::new(&spec).expect("valid")));
+    }
+    out
+}
+
+#[test]
+fn seven_joint_arms_with_another_joint_locked_are_searched_completely() {
+    let mut rng = Rng(0x0BAD_CAFE_1234_5678);
+    for (name, chain) in other_locks() {
+        let solver = Solver::new(&chain);
+        println!("{name}: {:?}", solver.method());
+        for _ in 0..3 {
+            let q = rng.joints();
+            if ratio(&chain, &q) < 1e-3 {
+                continue;
+            }
+            let target = world_from_tool(&chain, &q);
+            let sols = found(solver.solve(&target, &[], &never()).expect("not cancelled"));
+            assert!(
+                sols.iter().any(|s| same_angles(&s.q0, &q, 1e-7)),
+                "{name}: the known vector"
+            );
+            let brute = brute_force(&chain, &target, 4000, &mut rng);
+            let missed = brute
+                .iter()
+                .filter(|b| !sols.iter().any(|s| same_angles(&s.q0, b, 1e-6)))
+                .count();
+            println!(
+                "{name}: solver {} brute force {} missed {missed}",
+                sols.len(),
+                brute.len()
+            );
+            assert_eq!(missed, 0, "{name}");
+        }
+    }
+}

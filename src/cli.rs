@@ -16,6 +16,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde::Serialize;
 
 use crate::http::auth::{keys_in_file, DEFAULT_OPEN_ROUTES};
+use crate::http::limits::table as limit;
 use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
 use crate::jobs::JobSettings;
@@ -151,54 +152,54 @@ struct ServeArgs {
     threads: usize,
     /// Evaluate/pairs requests admitted at once (running or queued); the
     /// next one is shed with 503 and Retry-After.
-    #[arg(long, env = "GRASPMAP_MAX_IN_FLIGHT", default_value_t = 64, value_parser = within(1..=100_000))]
+    #[arg(long = limit::IN_FLIGHT.flag, env = limit::IN_FLIGHT.variable,
+          default_value_t = limit::IN_FLIGHT.default_as::<usize>(), value_parser = limit::IN_FLIGHT.parser::<usize>())]
     max_in_flight: usize,
     /// Seconds a request may take before it is answered 503.
-    #[arg(long, env = "GRASPMAP_REQUEST_TIMEOUT", default_value_t = 30, value_parser = within_u64(1..=3_600))]
+    #[arg(long = limit::REQUEST_TIMEOUT.flag, env = limit::REQUEST_TIMEOUT.variable,
+          default_value_t = limit::REQUEST_TIMEOUT.default_as::<u64>(), value_parser = limit::REQUEST_TIMEOUT.parser::<u64>())]
     request_timeout: u64,
     /// The largest request body accepted, bytes.
-    #[arg(long, env = "GRASPMAP_BODY_LIMIT", default_value_t = ServiceLimits::default().max_body_bytes,
-          value_parser = within(1_024..=1 << 30))]
+    #[arg(long = limit::BODY_BYTES.flag, env = limit::BODY_BYTES.variable,
+          default_value_t = limit::BODY_BYTES.default_as::<usize>(), value_parser = limit::BODY_BYTES.parser::<usize>())]
     body_limit: usize,
     /// Candidates a scenario may list or generate.
-    #[arg(long, env = "GRASPMAP_MAX_CANDIDATES", default_value_t = Limits::default().max_candidates,
-          value_parser = within(1..=1_000_000))]
+    #[arg(long = limit::CANDIDATES.flag, env = limit::CANDIDATES.variable,
+          default_value_t = limit::CANDIDATES.default_as::<usize>(), value_parser = limit::CANDIDATES.parser::<usize>())]
     max_candidates: usize,
     /// Trajectory samples a scenario may ask for.
-    #[arg(long, env = "GRASPMAP_MAX_SAMPLES", default_value_t = Limits::default().max_samples,
-          value_parser = within(2..=10_000_000))]
+    #[arg(long = limit::SAMPLES.flag, env = limit::SAMPLES.variable,
+          default_value_t = limit::SAMPLES.default_as::<usize>(), value_parser = limit::SAMPLES.parser::<usize>())]
     max_samples: usize,
     /// Manipulators a scenario may list.
-    #[arg(long, env = "GRASPMAP_MAX_ARMS", default_value_t = Limits::default().max_arms,
-          value_parser = within(1..=64))]
+    #[arg(long = limit::ARMS.flag, env = limit::ARMS.variable,
+          default_value_t = limit::ARMS.default_as::<usize>(), value_parser = limit::ARMS.parser::<usize>())]
     max_arms: usize,
     /// Vertices of the outline and its holes together.
-    #[arg(long, env = "GRASPMAP_MAX_OUTLINE_VERTICES", default_value_t = Limits::default().max_outline_vertices,
-          value_parser = within(3..=100_000))]
+    #[arg(long = limit::OUTLINE_VERTICES.flag, env = limit::OUTLINE_VERTICES.variable,
+          default_value_t = limit::OUTLINE_VERTICES.default_as::<usize>(), value_parser = limit::OUTLINE_VERTICES.parser::<usize>())]
     max_outline_vertices: usize,
     /// Time series (`series`) one evaluation may ask for.
-    #[arg(long, env = "GRASPMAP_MAX_SERIES", default_value_t = Limits::default().max_series,
-          value_parser = within(1..=1_000))]
+    #[arg(long = limit::SERIES.flag, env = limit::SERIES.variable,
+          default_value_t = limit::SERIES.default_as::<usize>(), value_parser = limit::SERIES.parser::<usize>())]
     max_series: usize,
     /// Arm-configuration samples (arms × candidates × branches × samples)
     /// a synchronous request may need.
-    #[arg(long, env = "GRASPMAP_MAX_SYNC_SAMPLES", default_value_t = ServiceLimits::default().max_sync_samples,
-          value_parser = within_u64(1..=100_000_000_000))]
+    #[arg(long = limit::SYNC_SAMPLES.flag, env = limit::SYNC_SAMPLES.variable,
+          default_value_t = limit::SYNC_SAMPLES.default_as::<u64>(), value_parser = limit::SYNC_SAMPLES.parser::<u64>())]
     max_sync_samples: u64,
     /// Configurations (assignments × branch combinations) a synchronous
     /// request may need.
-    #[arg(long, env = "GRASPMAP_MAX_SYNC_CONFIGURATIONS",
-          default_value_t = ServiceLimits::default().max_sync_configurations,
-          value_parser = within_u64(1..=1_000_000_000_000))]
+    #[arg(long = limit::SYNC_CONFIGURATIONS.flag, env = limit::SYNC_CONFIGURATIONS.variable,
+          default_value_t = limit::SYNC_CONFIGURATIONS.default_as::<u64>(), value_parser = limit::SYNC_CONFIGURATIONS.parser::<u64>())]
     max_sync_configurations: u64,
     /// The largest `top` of `/v1/pairs`.
-    #[arg(long, env = "GRASPMAP_MAX_TOP", default_value_t = ServiceLimits::default().max_top,
-          value_parser = within(1..=1_000_000))]
+    #[arg(long = limit::TOP.flag, env = limit::TOP.variable,
+          default_value_t = limit::TOP.default_as::<usize>(), value_parser = limit::TOP.parser::<usize>())]
     max_top: usize,
     /// Configurations a cooperative `/v1/map` may score (it keeps them all).
-    #[arg(long, env = "GRASPMAP_MAX_MAP_CONFIGURATIONS",
-          default_value_t = ServiceLimits::default().max_map_configurations,
-          value_parser = within_u64(1..=100_000_000))]
+    #[arg(long = limit::MAP_CONFIGURATIONS.flag, env = limit::MAP_CONFIGURATIONS.variable,
+          default_value_t = limit::MAP_CONFIGURATIONS.default_as::<u64>(), value_parser = limit::MAP_CONFIGURATIONS.parser::<u64>())]
     max_map_configurations: u64,
     /// Browser origins allowed by CORS, comma-separated (`*`: any; default none).
     #[arg(long, env = "GRASPMAP_CORS_ORIGINS", value_delimiter = ',')]
@@ -238,16 +239,16 @@ struct ServeArgs {
           value_parser = within(1..=64))]
     job_workers: usize,
     /// Jobs queued or running at most; the next submission is answered 503.
-    #[arg(long, env = "GRASPMAP_JOB_QUEUE", default_value_t = JobSettings::default().max_active,
-          value_parser = within_u64(1..=100_000))]
+    #[arg(long = limit::JOB_QUEUE.flag, env = limit::JOB_QUEUE.variable,
+          default_value_t = limit::JOB_QUEUE.default_as::<u64>(), value_parser = limit::JOB_QUEUE.parser::<u64>())]
     job_queue: u64,
     /// Seconds a finished job and its result are kept (default 7 days).
-    #[arg(long, env = "GRASPMAP_JOB_RETENTION", default_value_t = JobSettings::default().retention.as_secs(),
-          value_parser = within_u64(1..=10 * 365 * 24 * 3600))]
+    #[arg(long = limit::JOB_RETENTION.flag, env = limit::JOB_RETENTION.variable,
+          default_value_t = limit::JOB_RETENTION.default_as::<u64>(), value_parser = limit::JOB_RETENTION.parser::<u64>())]
     job_retention: u64,
     /// Finished jobs kept at most: the reaper removes the oldest beyond.
-    #[arg(long, env = "GRASPMAP_JOBS_RETAINED", default_value_t = JobSettings::default().retained,
-          value_parser = within_u64(1..=100_000_000))]
+    #[arg(long = limit::JOBS_RETAINED.flag, env = limit::JOBS_RETAINED.variable,
+          default_value_t = limit::JOBS_RETAINED.default_as::<u64>(), value_parser = limit::JOBS_RETAINED.parser::<u64>())]
     jobs_retained: u64,
     /// Seconds a chunk's lease lasts without renewal.
     #[arg(long, env = "GRASPMAP_JOB_LEASE", default_value_t = JobSettings::default().lease.as_secs(),
@@ -262,17 +263,16 @@ struct ServeArgs {
           value_parser = within_u64(1..=1_000_000_000_000))]
     job_chunk: u64,
     /// Arm-configuration samples a job may need.
-    #[arg(long, env = "GRASPMAP_MAX_JOB_SAMPLES", default_value_t = JobSettings::default().max_samples,
-          value_parser = within_u64(1..=1_000_000_000_000))]
+    #[arg(long = limit::JOB_SAMPLES.flag, env = limit::JOB_SAMPLES.variable,
+          default_value_t = limit::JOB_SAMPLES.default_as::<u64>(), value_parser = limit::JOB_SAMPLES.parser::<u64>())]
     max_job_samples: u64,
     /// Configurations a job may need.
-    #[arg(long, env = "GRASPMAP_MAX_JOB_CONFIGURATIONS",
-          default_value_t = JobSettings::default().max_configurations,
-          value_parser = within_u64(1..=1_000_000_000_000_000))]
+    #[arg(long = limit::JOB_CONFIGURATIONS.flag, env = limit::JOB_CONFIGURATIONS.variable,
+          default_value_t = limit::JOB_CONFIGURATIONS.default_as::<u64>(), value_parser = limit::JOB_CONFIGURATIONS.parser::<u64>())]
     max_job_configurations: u64,
     /// The largest `top` of a job.
-    #[arg(long, env = "GRASPMAP_MAX_JOB_TOP", default_value_t = JobSettings::default().max_top,
-          value_parser = within(1..=1_000_000))]
+    #[arg(long = limit::JOB_TOP.flag, env = limit::JOB_TOP.variable,
+          default_value_t = limit::JOB_TOP.default_as::<usize>(), value_parser = limit::JOB_TOP.parser::<usize>())]
     max_job_top: usize,
     /// Log format; the level comes from RUST_LOG (default `info`).
     #[arg(long, env = "GRASPMAP_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]

@@ -63,67 +63,27 @@ fn an_unknown_manipulator_is_a_clear_error() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("/manipulator"));
 }
 
-/// Every limit flag of `graspmap serve`, its variable and its accepted range
-/// (the README's *Limits* table).
-const LIMIT_FLAGS: &[(&str, &str, u64, u64)] = &[
-    ("--max-in-flight", "GRASPMAP_MAX_IN_FLIGHT", 1, 100_000),
-    ("--request-timeout", "GRASPMAP_REQUEST_TIMEOUT", 1, 3_600),
-    ("--body-limit", "GRASPMAP_BODY_LIMIT", 1_024, 1 << 30),
-    ("--max-candidates", "GRASPMAP_MAX_CANDIDATES", 1, 1_000_000),
-    ("--max-samples", "GRASPMAP_MAX_SAMPLES", 2, 10_000_000),
-    ("--max-arms", "GRASPMAP_MAX_ARMS", 1, 64),
-    (
-        "--max-outline-vertices",
-        "GRASPMAP_MAX_OUTLINE_VERTICES",
-        3,
-        100_000,
-    ),
-    ("--max-series", "GRASPMAP_MAX_SERIES", 1, 1_000),
-    (
-        "--max-sync-samples",
-        "GRASPMAP_MAX_SYNC_SAMPLES",
-        1,
-        100_000_000_000,
-    ),
-    (
-        "--max-sync-configurations",
-        "GRASPMAP_MAX_SYNC_CONFIGURATIONS",
-        1,
-        1_000_000_000_000,
-    ),
-    ("--max-top", "GRASPMAP_MAX_TOP", 1, 1_000_000),
-    (
-        "--max-map-configurations",
-        "GRASPMAP_MAX_MAP_CONFIGURATIONS",
-        1,
-        100_000_000,
-    ),
+/// The ranged settings of `graspmap serve` that are not limits: flag,
+/// variable and accepted range.
+const SETTING_FLAGS: &[(&str, &str, u64, u64)] = &[
     ("--retry-after", "GRASPMAP_RETRY_AFTER", 1, 3_600),
     ("--job-workers", "GRASPMAP_JOB_WORKERS", 1, 64),
-    ("--job-queue", "GRASPMAP_JOB_QUEUE", 1, 100_000),
-    (
-        "--job-retention",
-        "GRASPMAP_JOB_RETENTION",
-        1,
-        10 * 365 * 24 * 3600,
-    ),
     ("--job-lease", "GRASPMAP_JOB_LEASE", 1, 3_600),
     ("--job-attempts", "GRASPMAP_JOB_ATTEMPTS", 1, 100),
     ("--job-chunk", "GRASPMAP_JOB_CHUNK", 1, 1_000_000_000_000),
-    (
-        "--max-job-samples",
-        "GRASPMAP_MAX_JOB_SAMPLES",
-        1,
-        1_000_000_000_000,
-    ),
-    (
-        "--max-job-configurations",
-        "GRASPMAP_MAX_JOB_CONFIGURATIONS",
-        1,
-        1_000_000_000_000_000,
-    ),
-    ("--max-job-top", "GRASPMAP_MAX_JOB_TOP", 1, 1_000_000),
 ];
+
+/// Every ranged flag of `graspmap serve`, its variable and its accepted
+/// range: the limits table's rows (the docs' *Limits*) and the settings.
+fn ranged_flags() -> Vec<(String, &'static str, u64, u64)> {
+    let limits = graspmap::http::limits::table::LIMITS
+        .iter()
+        .map(|l| (format!("--{}", l.flag), l.variable, l.min, l.max));
+    let settings = SETTING_FLAGS
+        .iter()
+        .map(|&(flag, variable, low, high)| (flag.to_owned(), variable, low, high));
+    limits.chain(settings).collect()
+}
 
 /// `graspmap serve` with `args` and `envs` on a loopback port 0 and a
 /// scratch store: its exit status and stderr if it exits within 10 s, or
@@ -182,7 +142,8 @@ fn serve(args: &[String], envs: &[(&str, String)]) -> Option<(Option<i32>, Strin
 
 #[test]
 fn serve_refuses_a_zero_or_absurd_limit_at_start_naming_the_flag() {
-    for &(flag, variable, low, high) in LIMIT_FLAGS {
+    for (flag, variable, low, high) in ranged_flags() {
+        let flag = flag.as_str();
         for bad in [low - 1, high + 1] {
             let by_flag = serve(&[flag.to_owned(), bad.to_string()], &[]);
             let (code, err) = by_flag.unwrap_or_else(|| panic!("{flag} {bad} was accepted"));
@@ -202,9 +163,9 @@ fn serve_refuses_a_zero_or_absurd_limit_at_start_naming_the_flag() {
 #[test]
 fn serve_starts_with_every_limit_at_either_end_of_its_range() {
     for end in [0, 1] {
-        let args: Vec<String> = LIMIT_FLAGS
-            .iter()
-            .flat_map(|&(flag, _, low, high)| [flag.to_owned(), [low, high][end].to_string()])
+        let args: Vec<String> = ranged_flags()
+            .into_iter()
+            .flat_map(|(flag, _, low, high)| [flag, [low, high][end].to_string()])
             .collect();
         if let Some((code, err)) = serve(&args, &[]) {
             panic!("serve refused the range's ends ({code:?}): {err}");

@@ -9,7 +9,7 @@ use std::time::Duration;
 use tokio::sync::Semaphore;
 
 use super::auth::{ApiKeys, OpenRoutes};
-use super::limits::ServiceLimits;
+use super::limits::{table, ServiceLimits};
 use super::metrics::Metrics;
 use super::offload::Compute;
 use crate::jobs::Jobs;
@@ -39,8 +39,8 @@ impl Default for HttpSettings {
     fn default() -> Self {
         Self {
             limits: ServiceLimits::default(),
-            max_in_flight: 64,
-            request_timeout: Duration::from_secs(30),
+            max_in_flight: table::IN_FLIGHT.default_as(),
+            request_timeout: Duration::from_secs(table::REQUEST_TIMEOUT.default),
             retry_after_secs: 1,
             cors_origins: Vec::new(),
             api_keys: ApiKeys::default(),

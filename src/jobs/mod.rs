@@ -57,20 +57,25 @@ pub struct JobSettings {
     pub max_top: usize,
 }
 
+impl JobSettings {
+    /// The defaults (the HTTP layer's limits table reads them from here).
+    pub const DEFAULT: Self = Self {
+        workers: 2,
+        max_active: 64,
+        retention: Duration::from_secs(7 * 24 * 3600),
+        retained: 10_000,
+        lease: Duration::from_secs(15),
+        max_attempts: 3,
+        chunk_configurations: 1 << 20,
+        max_samples: 20_000_000,
+        max_configurations: 10_000_000_000,
+        max_top: 100_000,
+    };
+}
+
 impl Default for JobSettings {
     fn default() -> Self {
-        Self {
-            workers: 2,
-            max_active: 64,
-            retention: Duration::from_secs(7 * 24 * 3600),
-            retained: 10_000,
-            lease: Duration::from_secs(15),
-            max_attempts: 3,
-            chunk_configurations: 1 << 20,
-            max_samples: 20_000_000,
-            max_configurations: 10_000_000_000,
-            max_top: 100_000,
-        }
+        Self::DEFAULT
     }
 }
 

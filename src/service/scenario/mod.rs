@@ -64,14 +64,19 @@ pub struct Limits {
     pub max_series: usize,
 }
 
+impl Limits {
+    /// The defaults (the HTTP layer's limits table reads them from here).
+    pub const DEFAULT: Self = Self {
+        max_candidates: 10_000,
+        max_samples: 100_001,
+        max_arms: 8,
+        max_outline_vertices: 10_000,
+        max_series: 16,
+    };
+}
+
 impl Default for Limits {
     fn default() -> Self {
-        Self {
-            max_candidates: 10_000,
-            max_samples: 100_001,
-            max_arms: 8,
-            max_outline_vertices: 10_000,
-            max_series: 16,
-        }
+        Self::DEFAULT
     }
 }

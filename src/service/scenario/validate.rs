@@ -128,7 +128,7 @@ impl Report {
             self.push(
                 pointer,
                 format!(
-                    "has an absurd magnitude: must be at most 1e6 in absolute value (got {})",
+                    "has an absurd magnitude: must be at most {MAX_MAGNITUDE:e} in absolute value (got {})",
                     show(value)
                 ),
             );
@@ -197,7 +197,7 @@ pub(super) fn id_text(report: &mut Report, pointer: &str, text: &str) -> Option<
     } else if chars > MAX_NAME_CHARS {
         report.push(
             pointer,
-            format!("must be at most 64 characters long (got {chars})"),
+            format!("must be at most {MAX_NAME_CHARS} characters long (got {chars})"),
         );
         None
     } else {

@@ -1,6 +1,9 @@
 //! The documented limits of the synchronous endpoints, and the cost check
 //! that runs before any work: a request beyond them is answered 422 with
-//! its size, the limit, and a pointer to `POST /v1/jobs`.
+//! its size, the limit, and a pointer to `POST /v1/jobs`. Every
+//! configurable limit is a row of [`table`].
+
+pub mod table;
 
 use axum::http::StatusCode;
 
@@ -9,26 +12,25 @@ use crate::service::scenario::{FieldError, Limits};
 use crate::service::work::Cost;
 use graspmap_engine::model::Scenario;
 
-/// Limits of the HTTP service (defaults in [`ServiceLimits::default`]).
+/// Limits of the HTTP service (defaults: the rows of [`table`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ServiceLimits {
     /// The scenario's own limits (candidates, samples, arms, outline).
     pub scenario: Limits,
     /// At most this many arm-configuration samples per synchronous request:
-    /// arms × candidates × branches × samples (default 2 000 000; about
-    /// half a second of one core).
+    /// arms × candidates × branches × samples ([`table::SYNC_SAMPLES`]).
     pub max_sync_samples: u64,
     /// At most this many configurations per synchronous request:
-    /// `k!/(k-n)!` × branch combinations (default 20 000 000; about half a
-    /// second of one core).
+    /// `k!/(k-n)!` × branch combinations ([`table::SYNC_CONFIGURATIONS`]).
     pub max_sync_configurations: u64,
-    /// At most this many ranking rows (`top`) from `/v1/pairs` (default 1 000).
+    /// At most this many ranking rows (`top`) from `/v1/pairs` ([`table::TOP`]).
     pub max_top: usize,
-    /// At most this many bytes of request body (default 2 MiB).
+    /// At most this many bytes of request body ([`table::BODY_BYTES`]).
     pub max_body_bytes: usize,
-    /// At most this many configurations in a cooperative map (default
-    /// 250 000): it scores and keeps every one of them to give each
-    /// candidate its best value, so it is bounded more tightly than pairs.
+    /// At most this many configurations in a cooperative map
+    /// ([`table::MAP_CONFIGURATIONS`]): it scores and keeps every one of them
+    /// to give each candidate its best value, so it is bounded more tightly
+    /// than pairs.
     pub max_map_configurations: u64,
 }
 
@@ -36,11 +38,11 @@ impl Default for ServiceLimits {
     fn default() -> Self {
         Self {
             scenario: Limits::default(),
-            max_sync_samples: 2_000_000,
-            max_sync_configurations: 20_000_000,
-            max_top: 1_000,
-            max_body_bytes: 2 * 1024 * 1024,
-            max_map_configurations: 250_000,
+            max_sync_samples: table::SYNC_SAMPLES.default,
+            max_sync_configurations: table::SYNC_CONFIGURATIONS.default,
+            max_top: table::TOP.default_as(),
+            max_body_bytes: table::BODY_BYTES.default_as(),
+            max_map_configurations: table::MAP_CONFIGURATIONS.default,
         }
     }
 }

@@ -30,7 +30,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use nalgebra::{IsometryMatrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
 
 use super::chain::{Chain, Motion, ACTIVE_JOINTS};
-use super::kinematics::{frames, jacobian_of, log3, Joints};
+use super::kinematics::{frames, jacobian_of, log3, Frames, Joints};
 use super::subproblems::{rotate, sp1, sp2, sp3, sp4};
 use crate::Error;
 
@@ -365,13 +365,18 @@ pub fn is_singular(j: &Matrix6<f64>, det: f64) -> bool {
 
 /// Newton's method `q ← q + J⁻¹ e` from `q` until both errors are at most
 /// [`NEWTON_TOLERANCE`] (tested before each step and after the last of
-/// [`NEWTON_STEPS`]); `None` when it has not converged.
-pub fn newton(chain: &Chain, target: &IsometryMatrix3<f64>, mut q: Joints) -> Option<Joints> {
+/// [`NEWTON_STEPS`]); `None` when it has not converged. Returns the
+/// converged joints with their frames.
+pub fn newton(
+    chain: &Chain,
+    target: &IsometryMatrix3<f64>,
+    mut q: Joints,
+) -> Option<(Joints, Frames)> {
     for step in 0..=NEWTON_STEPS {
         let f = frames(chain, &q);
         let e = pose_error(target, &f.tool);
         if within(&e, NEWTON_TOLERANCE, NEWTON_TOLERANCE) {
-            return Some(q);
+            return Some((q, f));
         }
         if step == NEWTON_STEPS || !e.iter().all(|v| v.is_finite()) {
             return None;
@@ -513,10 +518,9 @@ impl<'c> Solver<'c> {
         let mut singular = false;
         let mut kept: Vec<Joints> = Vec::new();
         for raw in self.candidates(target, stop)? {
-            let Some(q) = newton(self.chain, target, raw) else {
+            let Some((q, f)) = newton(self.chain, target, raw) else {
                 continue;
             };
-            let f = frames(self.chain, &q);
             if !within(
                 &pose_error(target, &f.tool),
                 POSITION_TOLERANCE,

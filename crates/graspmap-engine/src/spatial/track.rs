@@ -13,7 +13,7 @@ use super::chain::{Chain, Motion, ACTIVE_JOINTS};
 use super::dynamics::{inverse_dynamics, power};
 use super::ik::{is_singular, newton, Solution, LIMIT_TOLERANCE};
 use super::inertia::Inertia;
-use super::kinematics::{drift_of, frames, jacobian_of, Joints};
+use super::kinematics::{drift_of, jacobian_of, Joints};
 use super::motion::Sample;
 use crate::model::Power;
 use crate::track::{Infeasible, Profile, Reason, Track};
@@ -148,19 +148,19 @@ pub fn follow(
     for (s, w) in samples.iter().zip(weights) {
         let fail = |reason| Infeasible { reason, at: s.t };
         let contact = s.contact(&cfg.object_from_contact);
-        let q = match prev {
+        let (q, f) = match prev {
             None => newton(chain, &contact.target, solution.q0).ok_or(fail(Reason::Unreachable))?,
             Some((t, p)) => {
                 let dt = s.t - t;
                 let pred = p.q + p.qdot * dt + p.qddot * (0.5 * dt * dt);
-                let q = newton(chain, &contact.target, pred).ok_or(fail(Reason::Unreachable))?;
+                let (q, f) =
+                    newton(chain, &contact.target, pred).ok_or(fail(Reason::Unreachable))?;
                 if (q - pred).amax() > MAX_JUMP {
                     return Err(fail(Reason::Unreachable));
                 }
-                q
+                (q, f)
             }
         };
-        let f = frames(chain, &q);
         let j = jacobian_of(chain, &f);
         let det = j.determinant();
         let cos_pitch = s.eta.y.cos();
@@ -614,5 +614,27 @@ mod tests {
                     .map_or_else(|e| e.at > 0.0 || e.reason != Reason::JointLimit, |_| true));
             }
         }
+    }
+
+    #[test]
+    fn the_object_share_rides_on_the_tip_at_the_inverse_of_the_contact_frame() {
+        // tip_from_object = tip_from_tool · (object_from_contact)⁻¹, with a tool offset.
+        let mut spec = fixtures::ur5();
+        spec.tip_from_tool = fixtures::pose([0.01, 0.02, 0.15], [0.2, -0.1, 0.4]);
+        let chain = Chain::new(&spec).expect("valid");
+        let cfg = config(&chain, 3, NONE);
+        let c = contact();
+        let contact_q = nalgebra::Isometry3::from_parts(
+            c.translation,
+            nalgebra::UnitQuaternion::from_rotation_matrix(&c.rotation),
+        );
+        let tip_from_object = spec.tip_from_tool * contact_q.inverse();
+        let expected = chain.bodies_with_payload(&object().share(3), &tip_from_object);
+        for (a, b) in cfg.bodies.iter().zip(expected.iter()) {
+            assert!((a.mass() - b.mass()).abs() < 1e-15);
+            assert!((a.com() - b.com()).norm() < 1e-15);
+            assert!((a.about_com() - b.about_com()).abs().max() < 1e-15);
+        }
+        assert!((cfg.bodies[5].mass() - (chain.bodies()[5].mass() + 2.0 / 3.0)).abs() < 1e-15);
     }
 }

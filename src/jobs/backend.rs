@@ -1,22 +1,27 @@
-//! The body of a SQL backend of [`super::store::Store`], written once for
-//! SQLite and PostgreSQL: `sql_store!` expands, in a backend's module, to
-//! the row decoding, the statements' sequences (each write in one
-//! transaction) and the `Store` impl, all over the shared SQL of
-//! [`super::sql`].
-//!
-//! The backend type provides the few things that differ, as inherent items:
-//! - `const CLAIM_LOCK: &str`, the row lock of the claim's sub-select;
-//! - `async fn begin_write(&self) -> sqlx::Result<Transaction<'static, DB>>`,
-//!   a transaction that will write;
-//! - `async fn serialise(tx: &mut Transaction<'_, DB>, what: Serialised) -> sqlx::Result<bool>`,
-//!   taking the lock that makes submissions (check then insert) or the
-//!   reaper exclusive across processes; false when another process reaps;
-//! - `async fn announce(&self, tx: &mut Transaction<'_, DB>, signal: Signal, job: &str) -> sqlx::Result<()>`,
-//!   telling other processes about the change at commit;
-//! - `fn subscribe(&self) -> Option<broadcast::Receiver<Signal>>`, the
-//!   announcements of the others.
+//! The SQL job store, written once for SQLite and PostgreSQL: [`SqlStore`]
+//! runs the shared statements of [`super::sql`] (each write in one
+//! transaction) and implements [`Store`]; its [`Dialect`] holds the few
+//! things the two databases do differently: how a writing transaction
+//! begins, the claim's row lock, what serialises submissions and the reaper
+//! across processes, and how other processes hear of a change.
 
-/// What `sql_store!`'s backends serialise across processes.
+use std::fmt::Debug;
+use std::future::Future;
+
+use sqlx::{
+    ColumnIndex, Database, Decode, Encode, Executor, FromRow, IntoArguments, Pool, Transaction,
+    Type,
+};
+use tokio::sync::broadcast;
+use uuid::Uuid;
+
+use super::sql;
+use super::store::{
+    Claim, Completed, Failure, JobRecord, Kind, Lease, NewJob, Outcome, Reaped, Reaping, Signal,
+    Status, Store, StoreError, StoreFuture, Submitted, Window,
+};
+
+/// What a [`Dialect`] serialises across processes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Serialised {
     /// A submission: its idempotency and queue-size checks, then its insert.
@@ -25,573 +30,527 @@ pub enum Serialised {
     Reaper,
 }
 
-/// Expands to the shared body of a SQL backend: `sql_store!(Type, RowType)`.
-macro_rules! sql_store {
-    ($store:ty, $row:ty) => {
-        use sqlx::Row as _;
-        use $crate::jobs::backend::Serialised;
-        use $crate::jobs::sql;
-        use $crate::jobs::store::{
-            Completed, JobRecord, Kind, Lease, NewJob, Outcome, Reaped, Signal, Status, Store,
-            StoreError, StoreFuture, Submitted,
-        };
+/// What one database does its own way; the rest of the store is shared.
+pub trait Dialect: Debug + Send + Sync + 'static {
+    /// The sqlx driver.
+    type Db: Database;
 
-        fn to_i64(n: u64) -> i64 {
-            i64::try_from(n).unwrap_or(i64::MAX)
+    /// The row lock of the claim's sub-select (`""` when the transaction
+    /// already excludes every other writer).
+    const CLAIM_LOCK: &'static str;
+
+    /// A transaction that will write.
+    fn begin_write(
+        pool: &Pool<Self::Db>,
+    ) -> impl Future<Output = sqlx::Result<Transaction<'static, Self::Db>>> + Send;
+
+    /// Takes the lock that makes `what` exclusive across processes; false
+    /// when another process holds it and `what` is to be skipped.
+    fn serialise(
+        tx: &mut Transaction<'_, Self::Db>,
+        what: Serialised,
+    ) -> impl Future<Output = sqlx::Result<bool>> + Send;
+
+    /// Tells other processes about the change to job `job` at commit.
+    fn announce(
+        &self,
+        tx: &mut Transaction<'_, Self::Db>,
+        signal: Signal,
+        job: &str,
+    ) -> impl Future<Output = sqlx::Result<()>> + Send;
+
+    /// The changes other processes announce; `None` when only this process
+    /// writes.
+    fn signals(&self) -> Option<broadcast::Receiver<Signal>>;
+
+    /// The rows a statement changed.
+    fn rows_affected(result: &<Self::Db as Database>::QueryResult) -> u64;
+}
+
+/// The job store over a database of dialect `D`.
+#[derive(Debug, Clone)]
+pub struct SqlStore<D: Dialect> {
+    pool: Pool<D::Db>,
+    dialect: D,
+    /// [`sql::CLAIM`] with the dialect's row lock.
+    claim: String,
+}
+
+impl<D: Dialect> SqlStore<D> {
+    /// The store over `pool`, whose schema is up to date.
+    pub(crate) fn new(pool: Pool<D::Db>, dialect: D) -> Self {
+        Self {
+            pool,
+            dialect,
+            claim: sql::claim(D::CLAIM_LOCK),
         }
+    }
 
-        fn to_u64(n: i64) -> u64 {
-            u64::try_from(n).unwrap_or(0)
-        }
+    /// The connection pool (for tests that look at the tables).
+    pub fn pool(&self) -> &Pool<D::Db> {
+        &self.pool
+    }
+}
 
-        fn job_from(row: &$row) -> Result<JobRecord, StoreError> {
-            let id: String = row.try_get("id")?;
-            let kind: String = row.try_get("kind")?;
-            let status: String = row.try_get("status")?;
-            Ok(JobRecord {
-                id: uuid::Uuid::parse_str(&id)
-                    .map_err(|e| StoreError::Corrupt(format!("job id {id:?}: {e}")))?,
-                kind: Kind::parse(&kind)
-                    .ok_or_else(|| StoreError::Corrupt(format!("job kind {kind:?}")))?,
-                status: Status::parse(&status)
-                    .ok_or_else(|| StoreError::Corrupt(format!("job status {status:?}")))?,
-                request: row.try_get("request")?,
-                total: to_u64(row.try_get("total")?),
-                done: to_u64(row.try_get("done")?),
-                chunk_count: to_u64(row.try_get("chunk_count")?),
-                result: row.try_get("result")?,
-                error: row.try_get("error")?,
-                created_at: row.try_get("created_at")?,
-                started_at: row.try_get("started_at")?,
-                finished_at: row.try_get("finished_at")?,
-            })
-        }
+fn to_i64(n: u64) -> i64 {
+    i64::try_from(n).unwrap_or(i64::MAX)
+}
 
-        impl $store {
-            async fn job_now(&self, id: uuid::Uuid) -> Result<Option<JobRecord>, StoreError> {
-                let row = sqlx::query(sql::JOB)
-                    .bind(id.to_string())
-                    .fetch_optional(&self.pool)
+/// A count or position read back: never negative in a store this version
+/// wrote.
+fn count(what: &str, n: i64) -> Result<u64, StoreError> {
+    u64::try_from(n).map_err(|_| StoreError::Corrupt(format!("{what} {n} is negative")))
+}
+
+fn job_id(text: &str) -> Result<Uuid, StoreError> {
+    Uuid::parse_str(text).map_err(|e| StoreError::Corrupt(format!("job id {text:?}: {e}")))
+}
+
+fn status(name: &str) -> Result<Status, StoreError> {
+    Status::parse(name).ok_or_else(|| StoreError::Corrupt(format!("job status {name:?}")))
+}
+
+/// A job's row as stored (the columns of [`sql::JOB`]).
+#[derive(FromRow)]
+struct JobRow {
+    id: String,
+    kind: String,
+    status: String,
+    request: String,
+    total: i64,
+    done: i64,
+    chunk_count: i64,
+    result: Option<String>,
+    error: Option<String>,
+    created_at: i64,
+    started_at: Option<i64>,
+    finished_at: Option<i64>,
+}
+
+impl TryFrom<JobRow> for JobRecord {
+    type Error = StoreError;
+
+    fn try_from(row: JobRow) -> Result<Self, StoreError> {
+        Ok(JobRecord {
+            id: job_id(&row.id)?,
+            kind: Kind::parse(&row.kind)
+                .ok_or_else(|| StoreError::Corrupt(format!("job kind {:?}", row.kind)))?,
+            status: status(&row.status)?,
+            request: row.request,
+            total: count("total", row.total)?,
+            done: count("done", row.done)?,
+            chunk_count: count("chunk_count", row.chunk_count)?,
+            result: row.result,
+            error: row.error,
+            created_at: row.created_at,
+            started_at: row.started_at,
+            finished_at: row.finished_at,
+        })
+    }
+}
+
+/// The store over any database whose driver converts what it stores.
+impl<D: Dialect> Store for SqlStore<D>
+where
+    for<'c> &'c mut <D::Db as Database>::Connection: Executor<'c, Database = D::Db>,
+    <D::Db as Database>::Arguments: IntoArguments<D::Db>,
+    for<'r> JobRow: FromRow<'r, <D::Db as Database>::Row>,
+    for<'r> String: Encode<'r, D::Db> + Decode<'r, D::Db> + Type<D::Db>,
+    for<'r> Option<String>: Encode<'r, D::Db>,
+    for<'r> &'r str: Encode<'r, D::Db> + Type<D::Db>,
+    for<'r> i64: Encode<'r, D::Db> + Decode<'r, D::Db> + Type<D::Db>,
+    usize: ColumnIndex<<D::Db as Database>::Row>,
+{
+    fn submit(&self, job: NewJob, max_active: u64) -> StoreFuture<'_, Submitted> {
+        Box::pin(async move {
+            let mut tx = D::begin_write(&self.pool).await?;
+            D::serialise(&mut tx, Serialised::Submission).await?;
+            if let Some(key) = &job.idempotency_key {
+                let row: Option<JobRow> = sqlx::query_as(sql::JOB_BY_KEY)
+                    .bind(key)
+                    .fetch_optional(&mut *tx)
                     .await?;
-                row.as_ref().map(job_from).transpose()
-            }
-
-            async fn submit_now(
-                &self,
-                job: NewJob,
-                max_active: u64,
-            ) -> Result<Submitted, StoreError> {
-                let mut tx = self.begin_write().await?;
-                Self::serialise(&mut tx, Serialised::Submission).await?;
-                if let Some(key) = &job.idempotency_key {
-                    let row = sqlx::query(sql::JOB_BY_KEY)
-                        .bind(key)
-                        .fetch_optional(&mut *tx)
-                        .await?;
-                    if let Some(row) = row {
-                        let existing = job_from(&row)?;
-                        return Ok(if existing.request == job.request {
-                            Submitted::Existing(existing)
-                        } else {
-                            Submitted::KeyReused
-                        });
-                    }
-                }
-                let active: i64 = sqlx::query_scalar(sql::ACTIVE).fetch_one(&mut *tx).await?;
-                if to_u64(active) >= max_active {
-                    return Ok(Submitted::Full {
-                        active: to_u64(active),
+                if let Some(row) = row {
+                    let existing = JobRecord::try_from(row)?;
+                    return Ok(if existing.request == job.request {
+                        Submitted::Existing(existing)
+                    } else {
+                        Submitted::KeyReused
                     });
                 }
-                let id = job.id.to_string();
-                sqlx::query(sql::INSERT_JOB)
-                    .bind(&id)
-                    .bind(job.kind.as_str())
-                    .bind(&job.request)
-                    .bind(&job.idempotency_key)
-                    .bind(to_i64(job.total))
-                    .bind(job.chunks.len() as i64)
-                    .bind(job.created_at)
-                    .execute(&mut *tx)
-                    .await?;
-                let numbered: Vec<(i64, i64, i64)> = job
-                    .chunks
-                    .iter()
-                    .enumerate()
-                    .map(|(seq, r)| (seq as i64, to_i64(r.start), to_i64(r.end)))
-                    .collect();
-                for batch in numbered.chunks(sql::CHUNKS_PER_INSERT) {
-                    let mut insert = sqlx::QueryBuilder::new(sql::INSERT_CHUNKS);
-                    insert.push_values(batch, |mut row, &(seq, start, end)| {
-                        row.push_bind(id.clone())
-                            .push_bind(seq)
-                            .push_bind(start)
-                            .push_bind(end)
-                            .push("'pending'");
-                    });
-                    insert.build().execute(&mut *tx).await?;
-                }
-                let row = sqlx::query(sql::JOB).bind(&id).fetch_one(&mut *tx).await?;
-                let created = job_from(&row)?;
-                self.announce(&mut tx, Signal::Work, &id).await?;
-                tx.commit().await?;
-                Ok(Submitted::Created(created))
             }
-
-            async fn list_now(
-                &self,
-                status: Option<Status>,
-                offset: u64,
-                limit: u64,
-            ) -> Result<(Vec<JobRecord>, u64), StoreError> {
-                let (rows, total): (Vec<$row>, i64) = match status {
-                    None => (
-                        sqlx::query(sql::LIST_ALL)
-                            .bind(to_i64(limit))
-                            .bind(to_i64(offset))
-                            .fetch_all(&self.pool)
-                            .await?,
-                        sqlx::query_scalar(sql::COUNT_ALL)
-                            .fetch_one(&self.pool)
-                            .await?,
-                    ),
-                    Some(status) => (
-                        sqlx::query(sql::LIST_WITH_STATUS)
-                            .bind(to_i64(limit))
-                            .bind(to_i64(offset))
-                            .bind(status.as_str())
-                            .fetch_all(&self.pool)
-                            .await?,
-                        sqlx::query_scalar(sql::COUNT_WITH_STATUS)
-                            .bind(status.as_str())
-                            .fetch_one(&self.pool)
-                            .await?,
-                    ),
-                };
-                let jobs = rows.iter().map(job_from).collect::<Result<_, _>>()?;
-                Ok((jobs, to_u64(total)))
+            let active: i64 = sqlx::query_scalar(sql::ACTIVE).fetch_one(&mut *tx).await?;
+            let active = count("a count of active jobs", active)?;
+            if active >= max_active {
+                return Ok(Submitted::Full { active });
             }
-
-            async fn cancel_now(
-                &self,
-                id: uuid::Uuid,
-                now: i64,
-            ) -> Result<Option<JobRecord>, StoreError> {
-                let text = id.to_string();
-                let mut tx = self.begin_write().await?;
-                let cancelled = sqlx::query(sql::CANCEL)
-                    .bind(&text)
-                    .bind(now)
-                    .execute(&mut *tx)
-                    .await?;
-                if cancelled.rows_affected() == 1 {
-                    self.announce(&mut tx, Signal::Change, &text).await?;
-                }
-                tx.commit().await?;
-                self.job_now(id).await
+            let id = job.id.to_string();
+            sqlx::query(sql::INSERT_JOB)
+                .bind(&id)
+                .bind(job.kind.as_str())
+                .bind(&job.request)
+                .bind(&job.idempotency_key)
+                .bind(to_i64(job.total))
+                .bind(to_i64(job.chunks.len() as u64))
+                .bind(job.created_at)
+                .execute(&mut *tx)
+                .await?;
+            let numbered: Vec<(i64, i64, i64)> = job
+                .chunks
+                .iter()
+                .enumerate()
+                .map(|(seq, r)| (to_i64(seq as u64), to_i64(r.start), to_i64(r.end)))
+                .collect();
+            for batch in numbered.chunks(sql::CHUNKS_PER_INSERT) {
+                let mut insert = sqlx::QueryBuilder::new(sql::INSERT_CHUNKS);
+                insert.push_values(batch, |mut row, &(seq, start, end)| {
+                    row.push_bind(id.clone())
+                        .push_bind(seq)
+                        .push_bind(start)
+                        .push_bind(end)
+                        .push("'pending'");
+                });
+                insert.build().execute(&mut *tx).await?;
             }
+            let row: JobRow = sqlx::query_as(sql::JOB)
+                .bind(&id)
+                .fetch_one(&mut *tx)
+                .await?;
+            let created = JobRecord::try_from(row)?;
+            self.dialect.announce(&mut tx, Signal::Work, &id).await?;
+            tx.commit().await?;
+            Ok(Submitted::Created(created))
+        })
+    }
 
-            async fn remove_now(&self, id: uuid::Uuid) -> Result<bool, StoreError> {
-                let text = id.to_string();
-                let mut tx = self.begin_write().await?;
-                sqlx::query(sql::REMOVE_CHUNKS)
-                    .bind(&text)
-                    .execute(&mut *tx)
-                    .await?;
-                let removed = sqlx::query(sql::REMOVE_JOB)
-                    .bind(&text)
-                    .execute(&mut *tx)
-                    .await?;
-                if removed.rows_affected() == 1 {
-                    self.announce(&mut tx, Signal::Change, &text).await?;
-                }
-                tx.commit().await?;
-                Ok(removed.rows_affected() == 1)
+    fn job(&self, id: Uuid) -> StoreFuture<'_, Option<JobRecord>> {
+        Box::pin(async move {
+            let row: Option<JobRow> = sqlx::query_as(sql::JOB)
+                .bind(id.to_string())
+                .fetch_optional(&self.pool)
+                .await?;
+            row.map(JobRecord::try_from).transpose()
+        })
+    }
+
+    fn status(&self, id: Uuid) -> StoreFuture<'_, Option<Status>> {
+        Box::pin(async move {
+            let name: Option<String> = sqlx::query_scalar(sql::STATUS)
+                .bind(id.to_string())
+                .fetch_optional(&self.pool)
+                .await?;
+            name.as_deref().map(status).transpose()
+        })
+    }
+
+    fn list(
+        &self,
+        status: Option<Status>,
+        window: Window,
+    ) -> StoreFuture<'_, (Vec<JobRecord>, u64)> {
+        Box::pin(async move {
+            let (rows, counted) = match status {
+                None => (
+                    sqlx::query_as(sql::LIST_ALL),
+                    sqlx::query_scalar(sql::COUNT_ALL),
+                ),
+                Some(status) => (
+                    sqlx::query_as(sql::LIST_WITH_STATUS),
+                    sqlx::query_scalar(sql::COUNT_WITH_STATUS).bind(status.as_str()),
+                ),
+            };
+            let mut rows = rows.bind(to_i64(window.limit)).bind(to_i64(window.offset));
+            if let Some(status) = status {
+                rows = rows.bind(status.as_str());
             }
+            let rows: Vec<JobRow> = rows.fetch_all(&self.pool).await?;
+            let total: i64 = counted.fetch_one(&self.pool).await?;
+            let jobs = rows.into_iter().map(JobRecord::try_from);
+            Ok((
+                jobs.collect::<Result<_, _>>()?,
+                count("a count of jobs", total)?,
+            ))
+        })
+    }
 
-            async fn next_job_now(
-                &self,
-                skip: Vec<uuid::Uuid>,
-            ) -> Result<Option<JobRecord>, StoreError> {
-                let ids: Vec<String> = sqlx::query_scalar(sql::NEXT_JOBS)
-                    .bind(skip.len() as i64 + 1)
-                    .fetch_all(&self.pool)
+    fn cancel(&self, id: Uuid, now: i64) -> StoreFuture<'_, Option<JobRecord>> {
+        Box::pin(async move {
+            let text = id.to_string();
+            let mut tx = D::begin_write(&self.pool).await?;
+            let cancelled = sqlx::query(sql::CANCEL)
+                .bind(&text)
+                .bind(now)
+                .execute(&mut *tx)
+                .await?;
+            if D::rows_affected(&cancelled) == 1 {
+                self.dialect
+                    .announce(&mut tx, Signal::Change, &text)
                     .await?;
-                let skipped: Vec<String> = skip.iter().map(uuid::Uuid::to_string).collect();
-                let Some(id) = ids.into_iter().find(|id| !skipped.contains(id)) else {
-                    return Ok(None);
-                };
-                let id = uuid::Uuid::parse_str(&id)
-                    .map_err(|e| StoreError::Corrupt(format!("job id {id:?}: {e}")))?;
-                self.job_now(id).await
             }
+            tx.commit().await?;
+            self.job(id).await
+        })
+    }
 
-            async fn claim_now(
-                &self,
-                job: uuid::Uuid,
-                owner: String,
-                now: i64,
-                until: i64,
-            ) -> Result<Option<Lease>, StoreError> {
-                let token = uuid::Uuid::new_v4().to_string();
-                let id = job.to_string();
-                let mut tx = self.begin_write().await?;
-                let row = sqlx::query(sqlx::AssertSqlSafe(sql::claim(Self::CLAIM_LOCK)))
+    fn remove(&self, id: Uuid) -> StoreFuture<'_, bool> {
+        Box::pin(async move {
+            let text = id.to_string();
+            let mut tx = D::begin_write(&self.pool).await?;
+            sqlx::query(sql::REMOVE_CHUNKS)
+                .bind(&text)
+                .execute(&mut *tx)
+                .await?;
+            let removed = sqlx::query(sql::REMOVE_JOB)
+                .bind(&text)
+                .execute(&mut *tx)
+                .await?;
+            let removed = D::rows_affected(&removed) == 1;
+            if removed {
+                self.dialect
+                    .announce(&mut tx, Signal::Change, &text)
+                    .await?;
+            }
+            tx.commit().await?;
+            Ok(removed)
+        })
+    }
+
+    fn active(&self) -> StoreFuture<'_, u64> {
+        Box::pin(async move {
+            let active: i64 = sqlx::query_scalar(sql::ACTIVE)
+                .fetch_one(&self.pool)
+                .await?;
+            count("a count of active jobs", active)
+        })
+    }
+
+    fn next_job(&self, skip: Vec<Uuid>) -> StoreFuture<'_, Option<JobRecord>> {
+        Box::pin(async move {
+            let ids: Vec<String> = sqlx::query_scalar(sql::NEXT_JOBS)
+                .bind(to_i64(skip.len() as u64 + 1))
+                .fetch_all(&self.pool)
+                .await?;
+            let skipped: Vec<String> = skip.iter().map(Uuid::to_string).collect();
+            match ids.into_iter().find(|id| !skipped.contains(id)) {
+                Some(id) => self.job(job_id(&id)?).await,
+                None => Ok(None),
+            }
+        })
+    }
+
+    fn claim(&self, job: Uuid, claim: Claim) -> StoreFuture<'_, Option<Lease>> {
+        Box::pin(async move {
+            let token = Uuid::new_v4().to_string();
+            let id = job.to_string();
+            let mut tx = D::begin_write(&self.pool).await?;
+            let leased: Option<(i64, i64, i64, i64)> =
+                sqlx::query_as(sqlx::AssertSqlSafe(self.claim.as_str()))
                     .bind(&token)
-                    .bind(&owner)
-                    .bind(until)
+                    .bind(&claim.owner)
+                    .bind(claim.until)
                     .bind(&id)
                     .fetch_optional(&mut *tx)
                     .await?;
-                let Some(row) = row else {
-                    return Ok(None);
-                };
-                let started = sqlx::query(sql::START_JOB)
-                    .bind(&id)
-                    .bind(now)
-                    .execute(&mut *tx)
-                    .await?;
-                if started.rows_affected() == 1 {
-                    self.announce(&mut tx, Signal::Change, &id).await?;
-                }
-                tx.commit().await?;
-                Ok(Some(Lease {
-                    job,
-                    seq: to_u64(row.try_get("seq")?),
-                    range: to_u64(row.try_get("range_start")?)..to_u64(row.try_get("range_end")?),
-                    token,
-                    attempts: to_u64(row.try_get("attempts")?),
-                }))
+            let Some((seq, start, end, attempts)) = leased else {
+                return Ok(None);
+            };
+            let started = sqlx::query(sql::START_JOB)
+                .bind(&id)
+                .bind(claim.now)
+                .execute(&mut *tx)
+                .await?;
+            if D::rows_affected(&started) == 1 {
+                self.dialect.announce(&mut tx, Signal::Change, &id).await?;
             }
+            tx.commit().await?;
+            Ok(Some(Lease {
+                job,
+                seq: count("seq", seq)?,
+                range: count("range_start", start)?..count("range_end", end)?,
+                token,
+                attempts: count("attempts", attempts)?,
+            }))
+        })
+    }
 
-            async fn renew_now(&self, lease: Lease, until: i64) -> Result<bool, StoreError> {
-                let renewed = sqlx::query(sql::RENEW)
-                    .bind(lease.job.to_string())
-                    .bind(to_i64(lease.seq))
-                    .bind(&lease.token)
-                    .bind(until)
-                    .execute(&self.pool)
-                    .await?;
-                Ok(renewed.rows_affected() == 1)
+    fn renew(&self, lease: Lease, until: i64) -> StoreFuture<'_, bool> {
+        Box::pin(async move {
+            let renewed = sqlx::query(sql::RENEW)
+                .bind(lease.job.to_string())
+                .bind(to_i64(lease.seq))
+                .bind(&lease.token)
+                .bind(until)
+                .execute(&self.pool)
+                .await?;
+            Ok(D::rows_affected(&renewed) == 1)
+        })
+    }
+
+    fn complete(&self, lease: Lease, evaluated: u64, result: String) -> StoreFuture<'_, Completed> {
+        Box::pin(async move {
+            let id = lease.job.to_string();
+            let mut tx = D::begin_write(&self.pool).await?;
+            let stored = sqlx::query(sql::COMPLETE)
+                .bind(&id)
+                .bind(to_i64(lease.seq))
+                .bind(&lease.token)
+                .bind(to_i64(evaluated))
+                .bind(result)
+                .execute(&mut *tx)
+                .await?;
+            if D::rows_affected(&stored) != 1 {
+                return Ok(Completed::Stale);
             }
+            // The job's row lock (taken here) orders concurrent
+            // completions, so that exactly one sees none remaining.
+            sqlx::query(sql::ADD_DONE)
+                .bind(&id)
+                .bind(to_i64(evaluated))
+                .execute(&mut *tx)
+                .await?;
+            let remaining: i64 = sqlx::query_scalar(sql::REMAINING)
+                .bind(&id)
+                .fetch_one(&mut *tx)
+                .await?;
+            self.dialect.announce(&mut tx, Signal::Change, &id).await?;
+            tx.commit().await?;
+            Ok(Completed::Accepted {
+                remaining: count("a count of chunks", remaining)?,
+            })
+        })
+    }
 
-            async fn complete_now(
-                &self,
-                lease: Lease,
-                evaluated: u64,
-                result: String,
-            ) -> Result<Completed, StoreError> {
-                let id = lease.job.to_string();
-                let mut tx = self.begin_write().await?;
-                let stored = sqlx::query(sql::COMPLETE)
-                    .bind(&id)
-                    .bind(to_i64(lease.seq))
-                    .bind(&lease.token)
-                    .bind(to_i64(evaluated))
-                    .bind(result)
-                    .execute(&mut *tx)
-                    .await?;
-                if stored.rows_affected() != 1 {
-                    return Ok(Completed::Stale);
-                }
-                // The job's row lock (taken here) orders concurrent
-                // completions, so that exactly one sees none remaining.
-                sqlx::query(sql::ADD_DONE)
-                    .bind(&id)
-                    .bind(to_i64(evaluated))
-                    .execute(&mut *tx)
-                    .await?;
-                let remaining: i64 = sqlx::query_scalar(sql::REMAINING)
-                    .bind(&id)
-                    .fetch_one(&mut *tx)
-                    .await?;
-                self.announce(&mut tx, Signal::Change, &id).await?;
-                tx.commit().await?;
-                Ok(Completed::Accepted {
-                    remaining: to_u64(remaining),
-                })
-            }
-
-            async fn release_now(
-                &self,
-                lease: Lease,
-                error: Option<String>,
-                max_attempts: u64,
-                now: i64,
-            ) -> Result<(), StoreError> {
-                let id = lease.job.to_string();
-                let mut tx = self.begin_write().await?;
-                match error {
-                    Some(error) if lease.attempts >= max_attempts => {
-                        let failed = sqlx::query(sql::FAIL_CHUNK)
-                            .bind(&id)
-                            .bind(to_i64(lease.seq))
-                            .bind(&lease.token)
-                            .bind(&error)
-                            .execute(&mut *tx)
-                            .await?;
-                        if failed.rows_affected() == 1 {
-                            let reason = format!(
-                                "chunk {} failed on each of {} attempts: {error}",
-                                lease.seq, lease.attempts
-                            );
-                            sqlx::query(sql::FINISH)
-                                .bind(&id)
-                                .bind(Status::Failed.as_str())
-                                .bind(None::<String>)
-                                .bind(reason)
-                                .bind(now)
-                                .execute(&mut *tx)
-                                .await?;
-                            self.announce(&mut tx, Signal::Change, &id).await?;
-                        }
-                    }
-                    error => {
-                        let released = sqlx::query(sql::RELEASE)
-                            .bind(&id)
-                            .bind(to_i64(lease.seq))
-                            .bind(&lease.token)
-                            .bind(i64::from(error.is_some()))
-                            .bind(error)
-                            .execute(&mut *tx)
-                            .await?;
-                        if released.rows_affected() == 1 {
-                            self.announce(&mut tx, Signal::Work, &id).await?;
-                        }
-                    }
-                }
-                tx.commit().await?;
-                Ok(())
-            }
-
-            async fn results_now(&self, job: uuid::Uuid) -> Result<Vec<String>, StoreError> {
-                let results: Vec<String> = sqlx::query_scalar(sql::RESULTS)
-                    .bind(job.to_string())
-                    .fetch_all(&self.pool)
-                    .await?;
-                Ok(results)
-            }
-
-            async fn finish_now(
-                &self,
-                job: uuid::Uuid,
-                outcome: Outcome,
-                now: i64,
-            ) -> Result<bool, StoreError> {
-                let (status, result, error) = match outcome {
-                    Outcome::Succeeded(result) => (Status::Succeeded, Some(result), None),
-                    Outcome::Failed(error) => (Status::Failed, None, Some(error)),
-                };
-                let id = job.to_string();
-                let mut tx = self.begin_write().await?;
-                let done = sqlx::query(sql::FINISH)
-                    .bind(&id)
-                    .bind(status.as_str())
-                    .bind(result)
-                    .bind(error)
-                    .bind(now)
-                    .execute(&mut *tx)
-                    .await?;
-                let ended = done.rows_affected() == 1;
-                if ended {
-                    self.announce(&mut tx, Signal::Change, &id).await?;
-                }
-                tx.commit().await?;
-                Ok(ended)
-            }
-
-            async fn reap_now(
-                &self,
-                now: i64,
-                max_attempts: u64,
-                purge_before: i64,
-                retained: u64,
-            ) -> Result<Reaped, StoreError> {
-                let mut tx = self.begin_write().await?;
-                if !Self::serialise(&mut tx, Serialised::Reaper).await? {
-                    return Ok(Reaped::default());
-                }
-                let returned = sqlx::query(sql::RETURN_EXPIRED)
-                    .bind(now)
-                    .bind(to_i64(max_attempts))
-                    .execute(&mut *tx)
-                    .await?
-                    .rows_affected();
-                sqlx::query(sql::FAIL_EXPIRED)
-                    .bind(now)
-                    .bind(to_i64(max_attempts))
-                    .execute(&mut *tx)
-                    .await?;
-                let failed_chunks = sqlx::query(sql::FAILED_CHUNKS).fetch_all(&mut *tx).await?;
-                let mut failed = 0;
-                for row in &failed_chunks {
-                    let id: String = row.try_get("job_id")?;
-                    let seq: i64 = row.try_get("seq")?;
-                    let attempts: i64 = row.try_get("attempts")?;
-                    let error: Option<String> = row.try_get("error")?;
-                    let reason = format!(
-                        "chunk {seq} failed on each of {attempts} attempts: {}",
-                        error.as_deref().unwrap_or("no reason recorded")
-                    );
-                    let ended = sqlx::query(sql::FINISH)
+    fn release(&self, lease: Lease, failure: Option<Failure>, now: i64) -> StoreFuture<'_, ()> {
+        Box::pin(async move {
+            let id = lease.job.to_string();
+            let mut tx = D::begin_write(&self.pool).await?;
+            match failure {
+                Some(failure) if lease.attempts >= failure.max_attempts => {
+                    sqlx::query(sql::FAIL_CHUNK)
                         .bind(&id)
-                        .bind(Status::Failed.as_str())
-                        .bind(None::<String>)
-                        .bind(reason)
-                        .bind(now)
+                        .bind(to_i64(lease.seq))
+                        .bind(&lease.token)
+                        .bind(&failure.error)
                         .execute(&mut *tx)
-                        .await?
-                        .rows_affected();
-                    if ended == 1 {
-                        self.announce(&mut tx, Signal::Change, &id).await?;
+                        .await?;
+                    let failed: Vec<String> = sqlx::query_scalar(sql::FAIL_JOB)
+                        .bind(now)
+                        .bind(&id)
+                        .fetch_all(&mut *tx)
+                        .await?;
+                    for id in &failed {
+                        self.dialect.announce(&mut tx, Signal::Change, id).await?;
                     }
-                    failed += ended;
                 }
-                sqlx::query(sql::PURGE_CHUNKS)
-                    .bind(purge_before)
-                    .bind(to_i64(retained))
-                    .execute(&mut *tx)
-                    .await?;
-                let purged = sqlx::query(sql::PURGE_JOBS)
-                    .bind(purge_before)
-                    .bind(to_i64(retained))
-                    .execute(&mut *tx)
-                    .await?
-                    .rows_affected();
-                if returned > 0 {
-                    self.announce(&mut tx, Signal::Work, "").await?;
+                failure => {
+                    let released = sqlx::query(sql::RELEASE)
+                        .bind(&id)
+                        .bind(to_i64(lease.seq))
+                        .bind(&lease.token)
+                        .bind(i64::from(failure.is_some()))
+                        .bind(failure.map(|f| f.error))
+                        .execute(&mut *tx)
+                        .await?;
+                    if D::rows_affected(&released) == 1 {
+                        self.dialect.announce(&mut tx, Signal::Work, &id).await?;
+                    }
                 }
-                tx.commit().await?;
-                Ok(Reaped {
-                    returned,
-                    failed,
-                    purged,
-                })
             }
+            tx.commit().await?;
+            Ok(())
+        })
+    }
 
-            async fn status_now(&self, id: uuid::Uuid) -> Result<Option<Status>, StoreError> {
-                let status: Option<String> = sqlx::query_scalar(sql::STATUS)
-                    .bind(id.to_string())
-                    .fetch_optional(&self.pool)
-                    .await?;
-                status
-                    .map(|s| {
-                        Status::parse(&s).ok_or(StoreError::Corrupt(format!("job status {s:?}")))
-                    })
-                    .transpose()
-            }
+    fn results(&self, job: Uuid) -> StoreFuture<'_, Vec<String>> {
+        Box::pin(async move {
+            let results: Vec<String> = sqlx::query_scalar(sql::RESULTS)
+                .bind(job.to_string())
+                .fetch_all(&self.pool)
+                .await?;
+            Ok(results)
+        })
+    }
 
-            async fn active_now(&self) -> Result<u64, StoreError> {
-                let n: i64 = sqlx::query_scalar(sql::ACTIVE)
-                    .fetch_one(&self.pool)
-                    .await?;
-                Ok(to_u64(n))
+    fn finish(&self, job: Uuid, outcome: Outcome, now: i64) -> StoreFuture<'_, bool> {
+        Box::pin(async move {
+            let (status, result, error) = match outcome {
+                Outcome::Succeeded(result) => (Status::Succeeded, Some(result), None),
+                Outcome::Failed(error) => (Status::Failed, None, Some(error)),
+            };
+            let id = job.to_string();
+            let mut tx = D::begin_write(&self.pool).await?;
+            let done = sqlx::query(sql::FINISH)
+                .bind(&id)
+                .bind(status.as_str())
+                .bind(result)
+                .bind(error)
+                .bind(now)
+                .execute(&mut *tx)
+                .await?;
+            let ended = D::rows_affected(&done) == 1;
+            if ended {
+                self.dialect.announce(&mut tx, Signal::Change, &id).await?;
             }
+            tx.commit().await?;
+            Ok(ended)
+        })
+    }
 
-            async fn ping_now(&self) -> Result<(), StoreError> {
-                sqlx::query(sql::PING).execute(&self.pool).await?;
-                Ok(())
+    fn reap(&self, pass: Reaping) -> StoreFuture<'_, Reaped> {
+        Box::pin(async move {
+            let mut tx = D::begin_write(&self.pool).await?;
+            if !D::serialise(&mut tx, Serialised::Reaper).await? {
+                return Ok(Reaped::default());
             }
-        }
+            let returned = sqlx::query(sql::RETURN_EXPIRED)
+                .bind(pass.now)
+                .bind(to_i64(pass.max_attempts))
+                .execute(&mut *tx)
+                .await?;
+            let returned = D::rows_affected(&returned);
+            sqlx::query(sql::FAIL_EXPIRED)
+                .bind(pass.now)
+                .bind(to_i64(pass.max_attempts))
+                .execute(&mut *tx)
+                .await?;
+            let failed: Vec<String> = sqlx::query_scalar(sql::FAIL_JOBS)
+                .bind(pass.now)
+                .fetch_all(&mut *tx)
+                .await?;
+            for id in &failed {
+                self.dialect.announce(&mut tx, Signal::Change, id).await?;
+            }
+            sqlx::query(sql::PURGE_CHUNKS)
+                .bind(pass.purge_before)
+                .bind(to_i64(pass.retained))
+                .execute(&mut *tx)
+                .await?;
+            let purged = sqlx::query(sql::PURGE_JOBS)
+                .bind(pass.purge_before)
+                .bind(to_i64(pass.retained))
+                .execute(&mut *tx)
+                .await?;
+            let purged = D::rows_affected(&purged);
+            if returned > 0 {
+                self.dialect.announce(&mut tx, Signal::Work, "").await?;
+            }
+            tx.commit().await?;
+            Ok(Reaped {
+                returned,
+                failed: failed.len() as u64,
+                purged,
+            })
+        })
+    }
 
-        impl Store for $store {
-            fn submit(&self, job: NewJob, max_active: u64) -> StoreFuture<'_, Submitted> {
-                Box::pin(self.submit_now(job, max_active))
-            }
+    fn ping(&self) -> StoreFuture<'_, ()> {
+        Box::pin(async move {
+            sqlx::query(sql::PING).execute(&self.pool).await?;
+            Ok(())
+        })
+    }
 
-            fn job(&self, id: uuid::Uuid) -> StoreFuture<'_, Option<JobRecord>> {
-                Box::pin(self.job_now(id))
-            }
-
-            fn status(&self, id: uuid::Uuid) -> StoreFuture<'_, Option<Status>> {
-                Box::pin(self.status_now(id))
-            }
-
-            fn list(
-                &self,
-                status: Option<Status>,
-                offset: u64,
-                limit: u64,
-            ) -> StoreFuture<'_, (Vec<JobRecord>, u64)> {
-                Box::pin(self.list_now(status, offset, limit))
-            }
-
-            fn cancel(&self, id: uuid::Uuid, now: i64) -> StoreFuture<'_, Option<JobRecord>> {
-                Box::pin(self.cancel_now(id, now))
-            }
-
-            fn remove(&self, id: uuid::Uuid) -> StoreFuture<'_, bool> {
-                Box::pin(self.remove_now(id))
-            }
-
-            fn active(&self) -> StoreFuture<'_, u64> {
-                Box::pin(self.active_now())
-            }
-
-            fn next_job(&self, skip: Vec<uuid::Uuid>) -> StoreFuture<'_, Option<JobRecord>> {
-                Box::pin(self.next_job_now(skip))
-            }
-
-            fn claim(
-                &self,
-                job: uuid::Uuid,
-                owner: String,
-                now: i64,
-                until: i64,
-            ) -> StoreFuture<'_, Option<Lease>> {
-                Box::pin(self.claim_now(job, owner, now, until))
-            }
-
-            fn renew(&self, lease: Lease, until: i64) -> StoreFuture<'_, bool> {
-                Box::pin(self.renew_now(lease, until))
-            }
-
-            fn complete(
-                &self,
-                lease: Lease,
-                evaluated: u64,
-                result: String,
-            ) -> StoreFuture<'_, Completed> {
-                Box::pin(self.complete_now(lease, evaluated, result))
-            }
-
-            fn release(
-                &self,
-                lease: Lease,
-                error: Option<String>,
-                max_attempts: u64,
-                now: i64,
-            ) -> StoreFuture<'_, ()> {
-                Box::pin(self.release_now(lease, error, max_attempts, now))
-            }
-
-            fn results(&self, job: uuid::Uuid) -> StoreFuture<'_, Vec<String>> {
-                Box::pin(self.results_now(job))
-            }
-
-            fn finish(&self, job: uuid::Uuid, outcome: Outcome, now: i64) -> StoreFuture<'_, bool> {
-                Box::pin(self.finish_now(job, outcome, now))
-            }
-
-            fn reap(
-                &self,
-                now: i64,
-                max_attempts: u64,
-                purge_before: i64,
-                retained: u64,
-            ) -> StoreFuture<'_, Reaped> {
-                Box::pin(self.reap_now(now, max_attempts, purge_before, retained))
-            }
-
-            fn ping(&self) -> StoreFuture<'_, ()> {
-                Box::pin(self.ping_now())
-            }
-
-            fn signals(&self) -> Option<tokio::sync::broadcast::Receiver<Signal>> {
-                self.subscribe()
-            }
-        }
-    };
+    fn signals(&self) -> Option<broadcast::Receiver<Signal>> {
+        self.dialect.signals()
+    }
 }
-
-pub(crate) use sql_store;

@@ -3,9 +3,9 @@
 //!
 //! Reading order: [`store`] (the trait over the durable state: jobs,
 //! chunks under leases, idempotent chunk results, the reaper), [`sql`] (its
-//! statements, shared by the backends), [`backend`] (the backends' shared
-//! body), [`sqlite`] (the embedded backend), [`postgres`] (the backend
-//! that several replicas share),
+//! statements, shared by the backends), [`backend`] (the store written once
+//! over a SQL [`Dialect`](backend::Dialect)), [`sqlite`] (the embedded
+//! backend), [`postgres`] (the backend that several replicas share),
 //! [`codec`] (a chunk's [`Partial`](graspmap_engine::cooperate::Partial) as
 //! stored), [`plan`] (a valid request into its chunks), [`worker`] (the
 //! workers and the reaper). This layer knows the engine and the wire
@@ -13,8 +13,6 @@
 
 pub mod backend;
 pub mod codec;
-#[cfg(test)]
-pub(crate) mod conformance;
 pub mod plan;
 pub mod postgres;
 pub mod sql;

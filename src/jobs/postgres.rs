@@ -1,6 +1,6 @@
 //! The shared job store for several replicas: PostgreSQL, through sqlx,
-//! with the same migrations (`migrations/`) and the same statements
-//! ([`super::backend`]) as the SQLite file.
+//! with the same migrations (`migrations/`) and the same store
+//! ([`super::backend`]) as the SQLite file, in PostgreSQL's [`Dialect`].
 //!
 //! Every replica claims chunks of any job: the claim's sub-select takes
 //! the chunk's row with `FOR UPDATE SKIP LOCKED`, so concurrent claimers
@@ -19,10 +19,13 @@ use std::str::FromStr;
 use std::sync::Arc;
 use std::time::Duration;
 
-use sqlx::postgres::{PgConnectOptions, PgListener, PgPool, PgPoolOptions, PgRow};
+use sqlx::postgres::{PgConnectOptions, PgListener, PgPool, PgPoolOptions, PgQueryResult};
 use sqlx::{Postgres, Transaction};
 use tokio::sync::broadcast;
 use tokio::task::JoinHandle;
+
+use super::backend::{Dialect, Serialised, SqlStore};
+use super::store::{Signal, StoreError};
 
 /// The notification channel of the job store in the `public` schema; in
 /// another schema (a `search_path` option), this and the schema's name, so
@@ -48,9 +51,11 @@ const REAPER_LOCK: i64 = SUBMISSION_LOCK + 1;
 pub const MIN_CONNECTIONS: u32 = 2;
 
 /// The shared store.
+pub type PgStore = SqlStore<PgDialect>;
+
+/// PostgreSQL's ways: row locks, advisory locks, `LISTEN`/`NOTIFY`.
 #[derive(Debug, Clone)]
-pub struct PgStore {
-    pool: PgPool,
+pub struct PgDialect {
     /// The notification channel of the store's schema.
     channel: String,
     signals: broadcast::Sender<Signal>,
@@ -100,24 +105,23 @@ impl PgStore {
         }
         let (signals, _) = broadcast::channel(256);
         let task = tokio::spawn(listen(pool.clone(), channel.clone(), signals.clone()));
-        Ok(Self {
-            pool,
+        let dialect = PgDialect {
             channel,
             signals,
             listener: Arc::new(Listener(task)),
-        })
+        };
+        Ok(Self::new(pool, dialect))
     }
+}
 
-    /// The connection pool (for tests that look at the tables).
-    pub fn pool(&self) -> &PgPool {
-        &self.pool
-    }
+impl Dialect for PgDialect {
+    type Db = Postgres;
 
     /// The claim's sub-select skips the chunks other claimers hold.
     const CLAIM_LOCK: &'static str = " FOR UPDATE SKIP LOCKED";
 
-    async fn begin_write(&self) -> sqlx::Result<Transaction<'static, Postgres>> {
-        self.pool.begin().await
+    async fn begin_write(pool: &PgPool) -> sqlx::Result<Transaction<'static, Postgres>> {
+        pool.begin().await
     }
 
     async fn serialise(tx: &mut Transaction<'_, Postgres>, what: Serialised) -> sqlx::Result<bool> {
@@ -156,10 +160,14 @@ impl PgStore {
         Ok(())
     }
 
-    fn subscribe(&self) -> Option<broadcast::Receiver<Signal>> {
+    fn signals(&self) -> Option<broadcast::Receiver<Signal>> {
         // The listener lives as long as this store.
         let _ = &self.listener;
         Some(self.signals.subscribe())
+    }
+
+    fn rows_affected(result: &PgQueryResult) -> u64 {
+        result.rows_affected()
     }
 }
 
@@ -204,94 +212,5 @@ async fn listen(pool: PgPool, channel: String, signals: broadcast::Sender<Signal
                 }
             }
         }
-    }
-}
-
-super::backend::sql_store!(PgStore, PgRow);
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::jobs::conformance::{self, on_postgres};
-
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn opening_leaves_other_replicas_leases_alone() {
-        on_postgres(
-            "opening_leaves_other_replicas_leases_alone",
-            |store, options| async move {
-                let job =
-                    conformance::created(store.as_ref(), conformance::new_job(None, "{}", 2)).await;
-                let held = conformance::claim(store.as_ref(), job.id, 0)
-                    .await
-                    .expect("a chunk");
-                let other = PgStore::open_with(options, 2)
-                    .await
-                    .expect("a second replica");
-                let next = conformance::claim(&other, job.id, 0)
-                    .await
-                    .expect("a chunk");
-                assert_eq!((held.seq, next.seq), (0, 1), "the held chunk stayed leased");
-                assert_eq!(conformance::claim(&other, job.id, 0).await, None);
-                let done = store
-                    .complete(held, 10, "r".to_owned())
-                    .await
-                    .expect("completes");
-                assert_eq!(done, Completed::Accepted { remaining: 1 });
-            },
-        )
-        .await;
-    }
-
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn another_replica_hears_of_new_work_and_changes() {
-        on_postgres(
-            "another_replica_hears_of_new_work_and_changes",
-            |store, options| async move {
-                let other = PgStore::open_with(options, 2)
-                    .await
-                    .expect("a second replica");
-                let mut signals = other.signals().expect("PostgreSQL announces changes");
-                // The listener's first signal says it is listening.
-                let first = tokio::time::timeout(Duration::from_secs(10), signals.recv()).await;
-                assert_eq!(first.expect("listens").expect("a signal"), Signal::Work);
-                let job =
-                    conformance::created(store.as_ref(), conformance::new_job(None, "{}", 1)).await;
-                let heard = tokio::time::timeout(Duration::from_secs(10), signals.recv()).await;
-                assert_eq!(heard.expect("in time").expect("a signal"), Signal::Work);
-                store.cancel(job.id, 5).await.expect("cancels");
-                let heard = tokio::time::timeout(Duration::from_secs(10), signals.recv()).await;
-                assert_eq!(heard.expect("in time").expect("a signal"), Signal::Change);
-            },
-        )
-        .await;
-    }
-
-    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-    async fn two_replicas_reaping_at_once_return_each_lease_once() {
-        on_postgres(
-            "two_replicas_reaping_at_once_return_each_lease_once",
-            |store, options| async move {
-                let other: Arc<dyn Store> =
-                    Arc::new(PgStore::open_with(options, 4).await.expect("a replica"));
-                let job =
-                    conformance::created(store.as_ref(), conformance::new_job(None, "{}", 8)).await;
-                while conformance::claim(store.as_ref(), job.id, 0)
-                    .await
-                    .is_some()
-                {}
-                let passes: Vec<_> = [Arc::clone(&store), Arc::clone(&other), store, other]
-                    .into_iter()
-                    .map(|s| {
-                        tokio::spawn(async move { s.reap(1_000, 3, 0, 100).await.expect("reaps") })
-                    })
-                    .collect();
-                let mut returned = 0;
-                for pass in passes {
-                    returned += pass.await.expect("a reaper").returned;
-                }
-                assert_eq!(returned, 8);
-            },
-        )
-        .await;
     }
 }

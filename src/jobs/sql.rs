@@ -137,10 +137,26 @@ pub const FAIL_EXPIRED: &str = "UPDATE chunks SET status = 'failed', lease = NUL
      lease_until = NULL, error = 'the lease expired on every attempt' \
      WHERE status = 'leased' AND lease_until < $1 AND attempts >= $2";
 
-/// Live jobs with a failed chunk, and that chunk's error.
-pub const FAILED_CHUNKS: &str = "SELECT chunks.job_id, chunks.seq, chunks.attempts, chunks.error \
-     FROM chunks JOIN jobs ON jobs.id = chunks.job_id \
-     WHERE chunks.status = 'failed' AND jobs.status IN ('queued', 'running')";
+/// The one failure path: live jobs with a failed chunk fail at `$1` with
+/// that chunk's reason (the first failed chunk's, if several); their ids.
+macro_rules! fail_jobs {
+    () => {
+        "UPDATE jobs SET status = 'failed', finished_at = $1, error = (\
+           SELECT 'chunk ' || chunks.seq || ' failed on each of ' || chunks.attempts \
+             || ' attempts: ' || COALESCE(chunks.error, 'no reason recorded') \
+           FROM chunks WHERE chunks.job_id = jobs.id AND chunks.status = 'failed' \
+           ORDER BY chunks.seq LIMIT 1) \
+         WHERE status IN ('queued', 'running') \
+         AND EXISTS (SELECT 1 FROM chunks WHERE chunks.job_id = jobs.id \
+           AND chunks.status = 'failed')"
+    };
+}
+
+/// Every live job with a failed chunk fails (the reaper).
+pub const FAIL_JOBS: &str = concat!(fail_jobs!(), " RETURNING id");
+
+/// The job `$2` fails if one of its chunks failed (a release).
+pub const FAIL_JOB: &str = concat!(fail_jobs!(), " AND jobs.id = $2 RETURNING id");
 
 /// The finished jobs to remove: finished before `$1`, or older than the
 /// newest `$2` finished jobs.

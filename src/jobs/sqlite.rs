@@ -1,6 +1,6 @@
 //! The embedded job store: one SQLite file (WAL journal), through sqlx, with
-//! the migrations of `migrations/` and the shared body of
-//! [`super::backend`].
+//! the migrations of `migrations/` and the shared store of
+//! [`super::backend`] in SQLite's [`Dialect`].
 //!
 //! One process owns the file: on opening, the leases a killed process left
 //! behind go straight back to the queue, so its running jobs resume at once
@@ -15,11 +15,14 @@ use std::time::Duration;
 
 use sqlx::migrate::MigrateError;
 use sqlx::sqlite::{
-    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow,
+    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteQueryResult,
     SqliteSynchronous,
 };
 use sqlx::{Sqlite, Transaction};
 use tokio::sync::broadcast;
+
+use super::backend::{Dialect, Serialised, SqlStore};
+use super::store::{Signal, StoreError};
 
 /// How long a statement waits for the file's write lock.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
@@ -28,10 +31,11 @@ const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
 const ACQUIRE_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// The embedded store.
-#[derive(Debug, Clone)]
-pub struct SqliteStore {
-    pool: SqlitePool,
-}
+pub type SqliteStore = SqlStore<SqliteDialect>;
+
+/// SQLite's ways: one writer at a time, and only this process writes.
+#[derive(Debug, Clone, Copy)]
+pub struct SqliteDialect;
 
 impl SqliteStore {
     /// Opens (creating it if missing) the database file at `path` with at
@@ -89,19 +93,18 @@ impl SqliteStore {
         )
         .execute(&pool)
         .await?;
-        Ok(Self { pool })
+        Ok(Self::new(pool, SqliteDialect))
     }
+}
 
-    /// The connection pool (for tests that look at the tables).
-    pub fn pool(&self) -> &SqlitePool {
-        &self.pool
-    }
+impl Dialect for SqliteDialect {
+    type Db = Sqlite;
 
     /// No row lock: the `IMMEDIATE` transaction holds the file's write lock.
     const CLAIM_LOCK: &'static str = "";
 
-    async fn begin_write(&self) -> sqlx::Result<Transaction<'static, Sqlite>> {
-        self.pool.begin_with("BEGIN IMMEDIATE").await
+    async fn begin_write(pool: &SqlitePool) -> sqlx::Result<Transaction<'static, Sqlite>> {
+        pool.begin_with("BEGIN IMMEDIATE").await
     }
 
     /// The write lock already serialises every writer.
@@ -119,8 +122,12 @@ impl SqliteStore {
         Ok(())
     }
 
-    fn subscribe(&self) -> Option<broadcast::Receiver<Signal>> {
+    fn signals(&self) -> Option<broadcast::Receiver<Signal>> {
         None
+    }
+
+    fn rows_affected(result: &SqliteQueryResult) -> u64 {
+        result.rows_affected()
     }
 }
 
@@ -191,48 +198,4 @@ fn one_line(text: &str) -> String {
         shown.push_str(&format!("; and {} more lines", lines.len() - 3));
     }
     shown
-}
-
-super::backend::sql_store!(SqliteStore, SqliteRow);
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::jobs::conformance;
-
-    #[tokio::test]
-    async fn opening_the_file_again_returns_a_dead_process_s_leases() {
-        let path =
-            std::env::temp_dir().join(format!("graspmap-leases-{}.db", uuid::Uuid::new_v4()));
-        let path = path.to_string_lossy().into_owned();
-        let store = SqliteStore::open(&path, 2).await.expect("a store");
-        let job = conformance::created(&store, conformance::new_job(None, "{}", 2)).await;
-        let lease = conformance::claim(&store, job.id, 0)
-            .await
-            .expect("a chunk");
-        store.pool().close().await;
-        let reopened = SqliteStore::open(&path, 2).await.expect("opens again");
-        let again = conformance::claim(&reopened, job.id, 0)
-            .await
-            .expect("a chunk");
-        reopened.pool().close().await;
-        for suffix in ["", "-wal", "-shm"] {
-            let _ = std::fs::remove_file(format!("{path}{suffix}"));
-        }
-        assert_eq!(
-            (again.seq, again.attempts),
-            (lease.seq, 1),
-            "not counted as an attempt"
-        );
-    }
-
-    #[tokio::test]
-    async fn a_corrupt_file_fails_at_opening() {
-        let path =
-            std::env::temp_dir().join(format!("graspmap-corrupt-{}.db", uuid::Uuid::new_v4()));
-        std::fs::write(&path, vec![0x5a; 8192]).expect("writes");
-        let opened = SqliteStore::open(&path.to_string_lossy(), 1).await;
-        let _ = std::fs::remove_file(&path);
-        assert!(opened.is_err(), "opened a corrupt file");
-    }
 }

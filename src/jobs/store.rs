@@ -139,6 +139,42 @@ pub enum Submitted {
     Full { active: u64 },
 }
 
+/// A worker's claim of a chunk: who takes it, when, and until when the
+/// lease lasts (ms).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Claim {
+    pub owner: String,
+    pub now: i64,
+    pub until: i64,
+}
+
+/// Why a chunk is given back with an error: counted as an attempt, and
+/// after `max_attempts` the chunk and its job fail with it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Failure {
+    pub error: String,
+    pub max_attempts: u64,
+}
+
+/// One pass of the reaper: expired leases by `now` go back to the queue
+/// (failing the chunks that ran out of `max_attempts`, and their jobs);
+/// jobs that finished before `purge_before` are removed, and the oldest
+/// finished jobs beyond the newest `retained`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reaping {
+    pub now: i64,
+    pub max_attempts: u64,
+    pub purge_before: i64,
+    pub retained: u64,
+}
+
+/// A window of a list: so many rows skipped, at most so many shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Window {
+    pub offset: u64,
+    pub limit: u64,
+}
+
 /// A worker's hold on one chunk.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Lease {
@@ -228,8 +264,7 @@ pub trait Store: Send + Sync + Debug {
     fn list(
         &self,
         status: Option<Status>,
-        offset: u64,
-        limit: u64,
+        window: Window,
     ) -> StoreFuture<'_, (Vec<JobRecord>, u64)>;
 
     /// Cancels the job `id` if it is queued or running; the job as it is
@@ -248,16 +283,9 @@ pub trait Store: Send + Sync + Debug {
     /// those in `skip`.
     fn next_job(&self, skip: Vec<Uuid>) -> StoreFuture<'_, Option<JobRecord>>;
 
-    /// Leases the first pending chunk of job `job` to `owner` until `until`
-    /// (the job becomes `running`); `None` when none is pending or the job
-    /// has ended.
-    fn claim(
-        &self,
-        job: Uuid,
-        owner: String,
-        now: i64,
-        until: i64,
-    ) -> StoreFuture<'_, Option<Lease>>;
+    /// Leases the first pending chunk of job `job` as `claim` says (the job
+    /// becomes `running`); `None` when none is pending or the job has ended.
+    fn claim(&self, job: Uuid, claim: Claim) -> StoreFuture<'_, Option<Lease>>;
 
     /// Extends `lease` to `until`; false when it was lost.
     fn renew(&self, lease: Lease, until: i64) -> StoreFuture<'_, bool>;
@@ -266,16 +294,10 @@ pub trait Store: Send + Sync + Debug {
     /// `evaluated` to the job's progress.
     fn complete(&self, lease: Lease, evaluated: u64, result: String) -> StoreFuture<'_, Completed>;
 
-    /// Gives `lease` up: back to the queue, not counted as an attempt when
-    /// `error` is `None` (shutdown, cancellation); with an error, counted,
-    /// and after `max_attempts` the chunk and its job fail with it.
-    fn release(
-        &self,
-        lease: Lease,
-        error: Option<String>,
-        max_attempts: u64,
-        now: i64,
-    ) -> StoreFuture<'_, ()>;
+    /// Gives `lease` up at `now`: back to the queue, not counted as an
+    /// attempt without a `failure` (shutdown, cancellation); with one,
+    /// counted, and after its `max_attempts` the chunk and its job fail.
+    fn release(&self, lease: Lease, failure: Option<Failure>, now: i64) -> StoreFuture<'_, ()>;
 
     /// The results of the job's completed chunks, in chunk order.
     fn results(&self, job: Uuid) -> StoreFuture<'_, Vec<String>>;
@@ -283,17 +305,8 @@ pub trait Store: Send + Sync + Debug {
     /// Ends a queued or running job; false when it had already ended.
     fn finish(&self, job: Uuid, outcome: Outcome, now: i64) -> StoreFuture<'_, bool>;
 
-    /// Returns leases expired by `now` to the queue (failing the chunks
-    /// that ran out of `max_attempts`, and their jobs) and removes the jobs
-    /// that finished before `purge_before`, and the oldest finished jobs
-    /// beyond the newest `retained`.
-    fn reap(
-        &self,
-        now: i64,
-        max_attempts: u64,
-        purge_before: i64,
-        retained: u64,
-    ) -> StoreFuture<'_, Reaped>;
+    /// One pass of the reaper (see [`Reaping`]).
+    fn reap(&self, pass: Reaping) -> StoreFuture<'_, Reaped>;
 
     /// A cheap round trip to the database: fails while it is unreachable.
     fn ping(&self) -> StoreFuture<'_, ()>;

@@ -27,7 +27,10 @@ use tokio::runtime::Handle;
 use tokio::sync::broadcast::error::RecvError;
 use uuid::Uuid;
 
-use super::store::{Completed, JobRecord, Lease, Outcome, Signal, Store, StoreError, StoreFuture};
+use super::store::{
+    Claim, Completed, Failure, JobRecord, Lease, Outcome, Reaping, Signal, Store, StoreError,
+    StoreFuture,
+};
 use super::{codec, count_time, now_ms, Jobs};
 use crate::service::answer::RankingResponse;
 use crate::service::job::{JobKind, JobRequest, JobWork};
@@ -138,16 +141,13 @@ async fn reap(jobs: Arc<Jobs>) {
         tick.tick().await;
         let now = now_ms();
         let keep = i64::try_from(jobs.settings().retention.as_millis()).unwrap_or(i64::MAX);
-        match jobs
-            .store()
-            .reap(
-                now,
-                jobs.settings().max_attempts,
-                now.saturating_sub(keep),
-                jobs.settings().retained,
-            )
-            .await
-        {
+        let pass = Reaping {
+            now,
+            max_attempts: jobs.settings().max_attempts,
+            purge_before: now.saturating_sub(keep),
+            retained: jobs.settings().retained,
+        };
+        match jobs.store().reap(pass).await {
             Ok(reaped) if reaped != Default::default() => {
                 tracing::info!(?reaped, "reaper");
                 jobs.touch();
@@ -258,12 +258,12 @@ impl Worker {
         }
         let until = self.lease_until();
         let start = Instant::now();
-        let lease = self.handle.block_on(self.jobs.store().claim(
-            job,
-            self.jobs.owner.clone(),
-            now_ms(),
+        let claim = Claim {
+            owner: self.jobs.owner.clone(),
+            now: now_ms(),
             until,
-        ));
+        };
+        let lease = self.handle.block_on(self.jobs.store().claim(job, claim));
         let stats = &self.jobs.stats;
         count_time(&stats.claims, &stats.claim_micros, start);
         lease
@@ -453,8 +453,11 @@ impl Worker {
         if let Some(error) = &error {
             tracing::warn!(job = %lease.job, chunk = lease.seq, %error, "a chunk failed");
         }
-        let attempts = self.jobs.settings().max_attempts;
-        self.persist(|store| store.release(lease.clone(), error.clone(), attempts, now_ms()))?;
+        let failure = error.map(|error| Failure {
+            error,
+            max_attempts: self.jobs.settings().max_attempts,
+        });
+        self.persist(|store| store.release(lease.clone(), failure.clone(), now_ms()))?;
         self.jobs.touch();
         Ok(())
     }

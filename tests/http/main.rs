@@ -1,5 +1,7 @@
 //! The HTTP service end to end: the real router through
-//! `tower::ServiceExt::oneshot`, and a few tests over a real socket.
+//! `tower::ServiceExt::oneshot`, and a few tests over a real socket; and,
+//! beside the job tests, the job store's conformance suite on SQLite and
+//! PostgreSQL (`store`).
 
 mod answers;
 mod auth;
@@ -12,5 +14,6 @@ mod map;
 mod operations;
 mod robustness;
 mod socket;
+mod store;
 mod support;
 mod web;

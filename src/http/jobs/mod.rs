@@ -24,7 +24,7 @@ use uuid::Uuid;
 use super::handlers::JsonBody;
 use super::problem::Problem;
 use super::state::AppState;
-use crate::jobs::store::{JobRecord, Status, StoreError};
+use crate::jobs::store::{JobRecord, Status, StoreError, Window};
 use crate::jobs::{now_ms, JobSettings, Jobs, Submission};
 use crate::service::job::{JobRequest, JobWork};
 use crate::service::scenario::{parse_json, FieldError, ParseError};
@@ -336,7 +336,7 @@ pub async fn list(
     });
     let (records, total) = jobs
         .store()
-        .list(status, offset, limit)
+        .list(status, Window { offset, limit })
         .await
         .map_err(|e| store_problem(&e))?;
     let (now, keep) = (now_ms(), retention_ms(jobs.settings()));

@@ -1,51 +1,17 @@
-//! The store's conformance suite: every case is one function over an
-//! `Arc<dyn Store>`, run on a fresh in-memory SQLite database always, and
-//! on PostgreSQL when `GRASPMAP_TEST_POSTGRES_URL` names a database (each
-//! case in a schema of its own, dropped afterwards). Without the URL the
-//! PostgreSQL cases pass without running and say so on the terminal
-//! (written past the test harness's capture), and the test named
-//! `postgres::suite_ran_or_says_it_did_not` prints a banner.
-//! Backend-specific cases follow the suite.
+//! The store's conformance cases: each one function over an
+//! `Arc<dyn Store>`, run on every backend by [`super`].
 
 use std::collections::HashSet;
 use std::sync::Arc;
 
+use graspmap::jobs::store::{
+    Claim, Completed, NewJob, Outcome, Reaping, Status, Store, Submitted, Window,
+};
 use uuid::Uuid;
 
-use super::postgres::PgStore;
-use super::sqlite::SqliteStore;
-use super::store::{Completed, JobRecord, Kind, Lease, NewJob, Outcome, Status, Store, Submitted};
+use super::{claim, created, failure, new_job, pass, reap};
 
-/// The variable naming the PostgreSQL database of the tests.
-pub const POSTGRES_URL: &str = "GRASPMAP_TEST_POSTGRES_URL";
-
-pub fn new_job(key: Option<&str>, request: &str, chunks: u64) -> NewJob {
-    NewJob {
-        id: Uuid::new_v4(),
-        kind: Kind::Pairs,
-        request: request.to_owned(),
-        idempotency_key: key.map(str::to_owned),
-        total: chunks * 10,
-        chunks: (0..chunks).map(|i| i * 5..(i + 1) * 5).collect(),
-        created_at: 1_000,
-    }
-}
-
-pub async fn created(store: &dyn Store, job: NewJob) -> JobRecord {
-    match store.submit(job, 10).await.expect("submits") {
-        Submitted::Created(job) => job,
-        other => panic!("not created: {other:?}"),
-    }
-}
-
-pub async fn claim(store: &dyn Store, job: Uuid, now: i64) -> Option<Lease> {
-    store
-        .claim(job, "w".to_owned(), now, now + 100)
-        .await
-        .expect("claims")
-}
-
-async fn chunks_are_claimed_in_order_completed_once_and_the_job_ends(store: Arc<dyn Store>) {
+pub async fn chunks_are_claimed_in_order_completed_once_and_the_job_ends(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let job = created(store, new_job(None, "{}", 2)).await;
     assert_eq!((job.status, job.chunk_count), (Status::Queued, 2));
@@ -88,21 +54,23 @@ async fn chunks_are_claimed_in_order_completed_once_and_the_job_ends(store: Arc<
     assert_eq!(ended.finished_at, Some(3_000));
 }
 
-async fn an_expired_lease_is_reclaimed_and_the_late_result_changes_nothing(store: Arc<dyn Store>) {
+pub async fn an_expired_lease_is_reclaimed_and_the_late_result_changes_nothing(
+    store: Arc<dyn Store>,
+) {
     let store = store.as_ref();
     let job = created(store, new_job(None, "{}", 1)).await;
     let lost = claim(store, job.id, 0).await.expect("a chunk");
     // Not expired yet: nothing to reap.
-    let reaped = store.reap(50, 3, 0, 100).await.expect("reaps");
+    let reaped = reap(store, pass(50)).await;
     assert_eq!(reaped.returned, 0);
-    let reaped = store.reap(101, 3, 0, 100).await.expect("reaps");
+    let reaped = reap(store, pass(101)).await;
     assert_eq!(reaped.returned, 1);
     let taken = claim(store, job.id, 200).await.expect("claimed again");
     assert_eq!((taken.seq, taken.attempts), (0, 2));
     assert!(!store.renew(lost.clone(), 999).await.expect("answers"));
     assert!(store.renew(taken.clone(), 999).await.expect("renews"));
     // Renewed: not expired at the first lease's end.
-    assert_eq!(store.reap(400, 3, 0, 100).await.expect("reaps").returned, 0);
+    assert_eq!(reap(store, pass(400)).await.returned, 0);
     let late = store.complete(lost, 10, "late".to_owned()).await;
     assert_eq!(late.expect("answers"), Completed::Stale);
     let done = store.complete(taken, 10, "fresh".to_owned()).await;
@@ -115,51 +83,60 @@ async fn an_expired_lease_is_reclaimed_and_the_late_result_changes_nothing(store
     assert_eq!(job.done, 10, "counted once");
 }
 
-async fn a_chunk_that_fails_on_every_attempt_fails_its_job(store: Arc<dyn Store>) {
+pub async fn a_chunk_that_fails_on_every_attempt_fails_its_job(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let job = created(store, new_job(None, "{}", 1)).await;
     for attempt in 1..=2 {
         let lease = claim(store, job.id, 0).await.expect("a chunk");
         assert_eq!(lease.attempts, attempt);
-        let error = Some("boom".to_owned());
-        store.release(lease, error, 3, 0).await.expect("releases");
+        store
+            .release(lease, failure("boom", 3), 0)
+            .await
+            .expect("releases");
     }
     // Expiry counts as an attempt too.
     claim(store, job.id, 0).await.expect("a chunk");
-    let reaped = store.reap(1_000, 3, 0, 100).await.expect("reaps");
+    let reaped = reap(store, pass(1_000)).await;
     assert_eq!(reaped.failed, 1);
     let failed = store.job(job.id).await.expect("reads").expect("a job");
     assert_eq!(failed.status, Status::Failed);
-    assert!(failed.error.expect("a reason").contains("3 attempts"));
+    assert_eq!(
+        failed.error.as_deref(),
+        Some("chunk 0 failed on each of 3 attempts: the lease expired on every attempt")
+    );
     assert_eq!(claim(store, job.id, 2_000).await, None);
 }
 
-async fn a_release_with_the_last_attempt_s_error_fails_the_job_with_it(store: Arc<dyn Store>) {
+pub async fn a_release_with_the_last_attempt_s_error_fails_the_job_with_it(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let job = created(store, new_job(None, "{}", 2)).await;
     let lease = claim(store, job.id, 0).await.expect("a chunk");
-    let error = Some("the engine panicked".to_owned());
-    store.release(lease, error, 1, 7).await.expect("releases");
+    store
+        .release(lease, failure("the engine panicked", 1), 7)
+        .await
+        .expect("releases");
     let failed = store.job(job.id).await.expect("reads").expect("a job");
     assert_eq!(
         (failed.status, failed.finished_at),
         (Status::Failed, Some(7))
     );
-    let reason = failed.error.expect("a reason");
-    assert!(reason.contains("the engine panicked"), "{reason}");
+    assert_eq!(
+        failed.error.as_deref(),
+        Some("chunk 0 failed on each of 1 attempts: the engine panicked")
+    );
     assert_eq!(claim(store, job.id, 8).await, None, "the job ended");
 }
 
-async fn a_release_without_error_is_not_an_attempt(store: Arc<dyn Store>) {
+pub async fn a_release_without_error_is_not_an_attempt(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let job = created(store, new_job(None, "{}", 1)).await;
     let lease = claim(store, job.id, 0).await.expect("a chunk");
-    store.release(lease, None, 1, 0).await.expect("releases");
+    store.release(lease, None, 0).await.expect("releases");
     let lease = claim(store, job.id, 0).await.expect("claimed again");
     assert_eq!(lease.attempts, 1);
 }
 
-async fn cancelling_stops_claims_while_queued_and_while_running(store: Arc<dyn Store>) {
+pub async fn cancelling_stops_claims_while_queued_and_while_running(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let queued = created(store, new_job(None, "{}", 2)).await;
     let job = store
@@ -181,7 +158,7 @@ async fn cancelling_stops_claims_while_queued_and_while_running(store: Arc<dyn S
         .finish(running.id, Outcome::Succeeded("x".to_owned()), 7)
         .await
         .expect("answers"));
-    store.release(lease, None, 3, 7).await.expect("releases");
+    store.release(lease, None, 7).await.expect("releases");
     assert_eq!(store.next_job(vec![]).await.expect("reads"), None);
     assert_eq!(
         store.cancel(Uuid::new_v4(), 8).await.expect("answers"),
@@ -189,7 +166,9 @@ async fn cancelling_stops_claims_while_queued_and_while_running(store: Arc<dyn S
     );
 }
 
-async fn removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing(store: Arc<dyn Store>) {
+pub async fn removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing(
+    store: Arc<dyn Store>,
+) {
     let store = store.as_ref();
     let running = created(store, new_job(None, "{}", 2)).await;
     let first = claim(store, running.id, 0).await.expect("a chunk");
@@ -210,17 +189,30 @@ async fn removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing(stor
             .expect("answers"),
         Completed::Stale
     );
-    store.release(lease, None, 3, 7).await.expect("releases");
+    store.release(lease, None, 7).await.expect("releases");
     assert!(!store
         .finish(running.id, Outcome::Succeeded("x".to_owned()), 7)
         .await
         .expect("answers"));
     assert_eq!(store.next_job(vec![]).await.expect("reads"), None);
-    assert_eq!(store.list(None, 0, 10).await.expect("lists").1, 0);
+    assert_eq!(
+        store
+            .list(
+                None,
+                Window {
+                    offset: 0,
+                    limit: 10
+                }
+            )
+            .await
+            .expect("lists")
+            .1,
+        0
+    );
     assert!(!store.remove(running.id).await.expect("answers"));
 }
 
-async fn submission_is_idempotent_by_key_and_bounded(store: Arc<dyn Store>) {
+pub async fn submission_is_idempotent_by_key_and_bounded(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let first = created(store, new_job(Some("k"), "{\"a\":1}", 1)).await;
     let same = store.submit(new_job(Some("k"), "{\"a\":1}", 1), 10).await;
@@ -232,7 +224,7 @@ async fn submission_is_idempotent_by_key_and_bounded(store: Arc<dyn Store>) {
     assert_eq!(store.active().await.expect("counts"), 1);
 }
 
-async fn a_job_of_many_chunks_stores_every_range(store: Arc<dyn Store>) {
+pub async fn a_job_of_many_chunks_stores_every_range(store: Arc<dyn Store>) {
     let store = store.as_ref();
     // More chunks than one insert statement holds.
     let job = created(store, new_job(None, "{}", 2_345)).await;
@@ -248,17 +240,23 @@ async fn a_job_of_many_chunks_stores_every_range(store: Arc<dyn Store>) {
     assert_eq!(seen, [0, 1, 2, 3]);
 }
 
-async fn finished_jobs_are_removed_after_their_retention(store: Arc<dyn Store>) {
+pub async fn finished_jobs_are_removed_after_their_retention(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let job = created(store, new_job(None, "{}", 1)).await;
     store.cancel(job.id, 10).await.expect("cancels");
-    assert_eq!(store.reap(20, 3, 10, 100).await.expect("reaps").purged, 0);
-    assert_eq!(store.reap(20, 3, 11, 100).await.expect("reaps").purged, 1);
+    let finished_before = |purge_before| Reaping {
+        purge_before,
+        ..pass(20)
+    };
+    assert_eq!(reap(store, finished_before(10)).await.purged, 0);
+    assert_eq!(reap(store, finished_before(11)).await.purged, 1);
     assert_eq!(store.job(job.id).await.expect("reads"), None);
     assert_eq!(store.results(job.id).await.expect("reads").len(), 0);
 }
 
-async fn finished_jobs_beyond_the_count_retained_are_removed_oldest_first(store: Arc<dyn Store>) {
+pub async fn finished_jobs_beyond_the_count_retained_are_removed_oldest_first(
+    store: Arc<dyn Store>,
+) {
     let store = store.as_ref();
     let mut finished = Vec::new();
     for at in [40, 10, 30, 20] {
@@ -276,12 +274,14 @@ async fn finished_jobs_beyond_the_count_retained_are_removed_oldest_first(store:
     let running = created(store, new_job(None, "{}", 2)).await;
     claim(store, running.id, 0).await.expect("a chunk");
     let queued = created(store, new_job(None, "{}", 1)).await;
+    let keeping = |retained| Reaping {
+        retained,
+        ..pass(50)
+    };
     // At the limit: nothing removed.
-    let reaped = store.reap(50, 3, 0, 4).await.expect("reaps");
-    assert_eq!(reaped.purged, 0);
+    assert_eq!(reap(store, keeping(4)).await.purged, 0);
     // One past it: the oldest finished job goes, with its chunks.
-    let reaped = store.reap(50, 3, 0, 3).await.expect("reaps");
-    assert_eq!(reaped.purged, 1);
+    assert_eq!(reap(store, keeping(3)).await.purged, 1);
     for (at, id) in &finished {
         let kept = store.job(*id).await.expect("reads").is_some();
         assert_eq!(kept, *at != 10, "the job finished at {at}");
@@ -293,11 +293,20 @@ async fn finished_jobs_beyond_the_count_retained_are_removed_oldest_first(store:
     for id in [running.id, queued.id] {
         assert!(store.job(id).await.expect("reads").is_some());
     }
-    let (_, total) = store.list(None, 0, 10).await.expect("lists");
+    let (_, total) = store
+        .list(
+            None,
+            Window {
+                offset: 0,
+                limit: 10,
+            },
+        )
+        .await
+        .expect("lists");
     assert_eq!(total, 5);
 }
 
-async fn listing_pages_newest_first_and_filters_by_status(store: Arc<dyn Store>) {
+pub async fn listing_pages_newest_first_and_filters_by_status(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let mut ids = Vec::new();
     for created_at in [1, 2, 3] {
@@ -308,18 +317,33 @@ async fn listing_pages_newest_first_and_filters_by_status(store: Arc<dyn Store>)
         ids.push(created(store, job).await.id);
     }
     store.cancel(ids[1], 9).await.expect("cancels");
-    let (page, total) = store.list(None, 1, 1).await.expect("lists");
+    let (page, total) = store
+        .list(
+            None,
+            Window {
+                offset: 1,
+                limit: 1,
+            },
+        )
+        .await
+        .expect("lists");
     assert_eq!((page.len(), total), (1, 3));
     assert_eq!(page[0].id, ids[1], "the second newest");
     let (cancelled, total) = store
-        .list(Some(Status::Cancelled), 0, 10)
+        .list(
+            Some(Status::Cancelled),
+            Window {
+                offset: 0,
+                limit: 10,
+            },
+        )
         .await
         .expect("lists");
     assert_eq!(total, 1);
     assert_eq!(cancelled[0].id, ids[1]);
 }
 
-async fn next_job_is_the_oldest_with_work_other_than_those_skipped(store: Arc<dyn Store>) {
+pub async fn next_job_is_the_oldest_with_work_other_than_those_skipped(store: Arc<dyn Store>) {
     let store = store.as_ref();
     let old = created(
         store,
@@ -356,7 +380,7 @@ async fn next_job_is_the_oldest_with_work_other_than_those_skipped(store: Arc<dy
 
 /// Many tasks claiming at once: every chunk leased exactly once, and
 /// exactly one completion sees no chunk remaining.
-async fn concurrent_claimers_lease_every_chunk_exactly_once(store: Arc<dyn Store>) {
+pub async fn concurrent_claimers_lease_every_chunk_exactly_once(store: Arc<dyn Store>) {
     const CHUNKS: u64 = 60;
     let job = created(store.as_ref(), new_job(None, "{}", CHUNKS)).await;
     let claimers = (0..12).map(|i| {
@@ -365,7 +389,14 @@ async fn concurrent_claimers_lease_every_chunk_exactly_once(store: Arc<dyn Store
             let mut mine = Vec::new();
             loop {
                 let lease = store
-                    .claim(job.id, format!("w{i}"), 0, i64::MAX / 2)
+                    .claim(
+                        job.id,
+                        Claim {
+                            owner: format!("w{i}"),
+                            now: 0,
+                            until: i64::MAX / 2,
+                        },
+                    )
                     .await
                     .expect("claims");
                 let Some(lease) = lease else { break };
@@ -400,7 +431,7 @@ async fn concurrent_claimers_lease_every_chunk_exactly_once(store: Arc<dyn Store
 
 /// Many submissions at once: the key's job is created once, and no more
 /// jobs than allowed are accepted.
-async fn concurrent_submissions_keep_the_key_and_the_bound(store: Arc<dyn Store>) {
+pub async fn concurrent_submissions_keep_the_key_and_the_bound(store: Arc<dyn Store>) {
     let submit = |key: Option<&'static str>, max: u64| {
         let store = Arc::clone(&store);
         tokio::spawn(async move {
@@ -437,124 +468,3 @@ async fn concurrent_submissions_keep_the_key_and_the_bound(store: Arc<dyn Store>
     }
     assert_eq!(accepted, 3, "one job was active already; the bound is 4");
 }
-
-/// A fresh PostgreSQL schema for one test, when the URL is set: the store
-/// in it, and the schema's name.
-async fn postgres_schema() -> Option<(PgStore, String, sqlx::postgres::PgConnectOptions)> {
-    use std::str::FromStr;
-    let url = std::env::var(POSTGRES_URL).ok().filter(|u| !u.is_empty())?;
-    let options = sqlx::postgres::PgConnectOptions::from_str(&url).expect("a PostgreSQL URL");
-    let schema = format!("graspmap_test_{}", Uuid::new_v4().simple());
-    let mut admin = sqlx::ConnectOptions::connect(&options)
-        .await
-        .expect("connects to the test database");
-    sqlx::query(sqlx::AssertSqlSafe(format!("CREATE SCHEMA {schema}")))
-        .execute(&mut admin)
-        .await
-        .expect("creates a schema");
-    let scoped = options.clone().options([("search_path", schema.as_str())]);
-    let store = PgStore::open_with(scoped.clone(), 16)
-        .await
-        .expect("opens the store");
-    Some((store, schema, scoped))
-}
-
-async fn drop_schema(schema: &str) {
-    use std::str::FromStr;
-    let Ok(url) = std::env::var(POSTGRES_URL) else {
-        return;
-    };
-    let Ok(options) = sqlx::postgres::PgConnectOptions::from_str(&url) else {
-        return;
-    };
-    if let Ok(mut admin) = sqlx::ConnectOptions::connect(&options).await {
-        let drop = format!("DROP SCHEMA IF EXISTS {schema} CASCADE");
-        let _ = sqlx::query(sqlx::AssertSqlSafe(drop))
-            .execute(&mut admin)
-            .await;
-    }
-}
-
-/// Writes to the terminal past the test harness's capture.
-fn say(text: &str) {
-    use std::io::Write;
-    let _ = writeln!(std::io::stderr().lock(), "{text}");
-}
-
-/// Runs `case` in its own schema (dropped afterwards, also when it
-/// fails), or says that it did not run.
-pub async fn on_postgres<F, Fut>(name: &str, case: F)
-where
-    F: FnOnce(Arc<dyn Store>, sqlx::postgres::PgConnectOptions) -> Fut,
-    Fut: std::future::Future<Output = ()> + Send + 'static,
-{
-    let Some((store, schema, options)) = postgres_schema().await else {
-        say(&format!(
-            "postgres::{name}: NOT RUN ({POSTGRES_URL} is not set)"
-        ));
-        return;
-    };
-    let ran = tokio::spawn(case(Arc::new(store), options)).await;
-    drop_schema(&schema).await;
-    if let Err(failure) = ran {
-        std::panic::resume_unwind(failure.into_panic());
-    }
-}
-
-macro_rules! suite {
-    ($($case:ident),* $(,)?) => {
-        mod sqlite {
-            $(
-                #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-                async fn $case() {
-                    let store = super::SqliteStore::memory().await.expect("a store");
-                    super::$case(std::sync::Arc::new(store)).await;
-                }
-            )*
-        }
-        mod postgres {
-            $(
-                #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-                async fn $case() {
-                    super::on_postgres(stringify!($case), |store, _| super::$case(store)).await;
-                }
-            )*
-
-            /// The banner when the PostgreSQL cases did not run; with the
-            /// URL, the database must answer.
-            #[tokio::test]
-            async fn suite_ran_or_says_it_did_not() {
-                match std::env::var(super::POSTGRES_URL) {
-                    Ok(url) if !url.is_empty() => {
-                        let store = super::PgStore::open(&url, 2).await.expect("connects");
-                        crate::jobs::store::Store::ping(&store).await.expect("pings");
-                    }
-                    _ => super::say(&format!(
-                        "\n{bar}\n!! The PostgreSQL store conformance tests did NOT run:\n\
-                         !! set {} to a database URL to run them.\n{bar}\n",
-                        super::POSTGRES_URL,
-                        bar = "!".repeat(72),
-                    )),
-                }
-            }
-        }
-    };
-}
-
-suite!(
-    chunks_are_claimed_in_order_completed_once_and_the_job_ends,
-    an_expired_lease_is_reclaimed_and_the_late_result_changes_nothing,
-    a_chunk_that_fails_on_every_attempt_fails_its_job,
-    a_release_with_the_last_attempt_s_error_fails_the_job_with_it,
-    a_release_without_error_is_not_an_attempt,
-    cancelling_stops_claims_while_queued_and_while_running,
-    removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing,
-    submission_is_idempotent_by_key_and_bounded,
-    a_job_of_many_chunks_stores_every_range,
-    finished_jobs_are_removed_after_their_retention,
-    finished_jobs_beyond_the_count_retained_are_removed_oldest_first,
-    listing_pages_newest_first_and_filters_by_status,
-    next_job_is_the_oldest_with_work_other_than_those_skipped,
-    concurrent_claimers_lease_every_chunk_exactly_once,
-    concurrent_submissions_keep_the_key_and_the_bound,
-);

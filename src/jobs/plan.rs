@@ -27,7 +27,7 @@ pub fn kind(kind: JobKind) -> Kind {
 /// empty chunk, so that it too ends.
 pub fn chunks(work: &JobWork, chunk_configurations: u64) -> (u64, Vec<Range<u64>>) {
     let k = work.scenario.candidates().len();
-    let nb = work.scenario.settings().branches.len() as u64;
+    let nb = work.scenario.settings().branches().len() as u64;
     match work.kind {
         JobKind::Evaluate => (k as u64 * nb, std::iter::once(0..1).collect()),
         JobKind::Pairs | JobKind::Cooperate => {

@@ -70,25 +70,25 @@ impl From<&Settings> for SettingsOut {
     fn from(s: &Settings) -> Self {
         Self {
             weights: WireWeights {
-                c: s.weights.c,
-                d: s.weights.d,
-                r: s.weights.r,
+                c: s.weights().c(),
+                d: s.weights().d(),
+                r: s.weights().r(),
             },
-            normalization: match s.normalization {
+            normalization: match s.normalization() {
                 Normalization::Global => WireNormalization::Global,
                 Normalization::PerInstant => WireNormalization::PerInstant,
             },
-            dexterity: match s.dexterity {
+            dexterity: match s.dexterity() {
                 Dexterity::Contact => WireDexterity::Contact,
                 Dexterity::Grasp => WireDexterity::Grasp,
             },
-            power: match s.power {
+            power: match s.power() {
                 Power::Net => WirePower::Net,
                 Power::Absolute => WirePower::Absolute,
             },
-            length_scale: s.length_scale,
-            gravity: Pair([s.gravity.x, s.gravity.y]),
-            branches: s.branches.iter().map(|&b| b.into()).collect(),
+            length_scale: s.length_scale(),
+            gravity: Pair([s.gravity().x, s.gravity().y]),
+            branches: s.branches().iter().map(|&b| b.into()).collect(),
         }
     }
 }
@@ -424,7 +424,7 @@ pub struct RankingResponse {
 impl RankingResponse {
     /// The answer from a finished sweep: `rows` in ranking order.
     pub fn new(sweep: &Sweep, arms: &[usize], evaluated: u64, feasible: u64, rows: &[Row]) -> Self {
-        let sc = sweep.set().scenario;
+        let sc = sweep.set().scenario();
         let cands = sc.candidates();
         let names: Vec<String> = arms
             .iter()
@@ -464,7 +464,7 @@ impl RankingResponse {
 
 /// Rows as the wire's ranking entries, ranked in the order given.
 fn rank_rows(sweep: &Sweep, rows: &[Row]) -> Vec<RankOut> {
-    let cands = sweep.set().scenario.candidates();
+    let cands = sweep.set().scenario().candidates();
     rows.iter()
         .enumerate()
         .map(|(i, row)| {

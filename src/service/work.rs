@@ -127,7 +127,7 @@ impl Cost {
     /// does not fit in 64 bits.
     pub fn of(scenario: &Scenario, slots: usize) -> Option<Self> {
         let k = scenario.candidates().len() as u64;
-        let nb = scenario.settings().branches.len() as u64;
+        let nb = scenario.settings().branches().len() as u64;
         let t = scenario.trajectory().samples() as u64;
         let samples = (slots as u64)
             .checked_mul(k)?

@@ -191,14 +191,11 @@ pub fn energy(bodies: &[Body], q: &[f64], qd: &[f64], gravity: Vector2<f64>) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::{arm, paper_links};
     use proptest::prelude::*;
 
     fn paper_bodies() -> Vec<Body> {
-        vec![
-            Body::from_link(&Link::new(0.8, 3.0, 0.4, 0.16)),
-            Body::from_link(&Link::new(0.6, 2.0, 0.3, 0.06)),
-            Body::from_link(&Link::new(0.4, 1.0, 0.2, 0.4 / 30.0)),
-        ]
+        paper_links().iter().map(Body::from_link).collect()
     }
 
     /// SPEC §2's corrected closed form for three links, with the last link's
@@ -279,9 +276,7 @@ mod tests {
             q in prop::array::uniform3(-3.2f64..3.2),
             px in -0.5f64..0.5, py in -0.3f64..0.3, phi in -3.2f64..3.2,
         ) {
-            let arm = Arm::new("A".into(), Vector2::zeros(), phi, vec![
-                Link::new(0.8, 3.0, 0.4, 0.16), Link::new(0.6, 2.0, 0.3, 0.06), Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
-            ], None);
+            let arm = arm(Vector2::zeros(), phi, paper_links(), None);
             let b = augmented_bodies(&arm, 2.5, 0.15, Vector2::new(px, py));
             assert_matches_closed_form(&b, &q)?;
         }
@@ -311,9 +306,7 @@ mod tests {
             // Along q(t) = q0 + w sin(t) + a t^2/2, at t = 0.4:
             // qd . tau = d/dt (T + V), the latter by central differences of
             // the energy written from the bodies' velocities.
-            let arm = Arm::new("A".into(), Vector2::zeros(), 0.5, vec![
-                Link::new(0.8, 3.0, 0.4, 0.16), Link::new(0.6, 2.0, 0.3, 0.06), Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
-            ], None);
+            let arm = arm(Vector2::zeros(), 0.5, paper_links(), None);
             let b = augmented_bodies(&arm, 2.5, 0.15, Vector2::new(-0.1, 0.2));
             let g = Vector2::new(0.0, -9.81);
             let path = |t: f64| {

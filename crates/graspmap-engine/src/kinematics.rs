@@ -101,21 +101,11 @@ pub fn inverse(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Link;
+    use crate::testing::paper_links;
     use proptest::prelude::*;
 
     fn arm(base: (f64, f64)) -> Arm {
-        Arm::new(
-            "A".into(),
-            Vector2::new(base.0, base.1),
-            0.0,
-            vec![
-                Link::new(0.8, 3.0, 0.4, 0.16),
-                Link::new(0.6, 2.0, 0.3, 0.06),
-                Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
-            ],
-            None,
-        )
+        crate::testing::arm(Vector2::new(base.0, base.1), 0.0, paper_links(), None)
     }
 
     #[test]

@@ -37,3 +37,5 @@ pub enum Error {
 
 #[cfg(test)]
 mod reference;
+#[cfg(test)]
+mod testing;

@@ -16,7 +16,7 @@ use nalgebra::Vector2;
 
 use super::grasp::{invariants, GraspInvariants};
 use super::model::{Branch, Dexterity, Normalization, Scenario};
-use super::track::{follow, ArmConfig, Infeasible, Profile, Track};
+use super::track::{follow, ArmConfig, ArmConfigSpec, Infeasible, Profile, Track};
 use super::trajectory::Sample;
 
 /// With `per_instant`, a maximum below this fraction of the largest maximum
@@ -77,16 +77,15 @@ impl<'s> Plan<'s> {
     pub fn config(&self, index: usize) -> ArmConfig<'s> {
         let (slot, cand, b) = self.split(index);
         let sc = self.scenario;
-        ArmConfig::new(
-            &sc.arms[self.arms[slot]],
-            sc.candidates[cand].point_in_object,
-            sc.settings.branches[b],
-            sc.object.mass,
-            sc.object.izz,
-            self.arms.len(),
-            sc.settings.gravity,
-            sc.settings.power,
-        )
+        ArmConfig::new(ArmConfigSpec {
+            arm: &sc.arms[self.arms[slot]],
+            p_contact_obj: sc.candidates[cand].point_in_object,
+            branch: sc.settings.branches[b],
+            object: &sc.object,
+            arms_sharing: self.arms.len(),
+            gravity: sc.settings.gravity,
+            power: sc.settings.power,
+        })
     }
 
     /// Follows arm configuration `index` along the task.
@@ -118,17 +117,17 @@ pub struct ArmTerms {
 /// A set of configurations with its normalisation fixed.
 #[derive(Debug)]
 pub struct ConfigSet<'s> {
-    pub scenario: &'s Scenario,
+    pub(crate) scenario: &'s Scenario,
     /// The arm configurations and the task's samples.
-    pub plan: Plan<'s>,
+    pub(crate) plan: Plan<'s>,
     /// Each slot's maxima.
     norms: Vec<SlotNorm>,
     /// Candidate offsets divided by the length scale.
-    pub offsets: Vec<Vector2<f64>>,
+    pub(crate) offsets: Vec<Vector2<f64>>,
     /// `Σ_k w_k`: the trapezoid mean of a constant 1.
-    pub weight_sum: f64,
+    pub(crate) weight_sum: f64,
     /// Per arm configuration (slot, candidate, branch), in [`Plan`] order.
-    pub terms: Vec<Result<ArmTerms, Infeasible>>,
+    pub(crate) terms: Vec<Result<ArmTerms, Infeasible>>,
 }
 
 impl<'s> ConfigSet<'s> {
@@ -183,6 +182,11 @@ impl<'s> ConfigSet<'s> {
             weight_sum,
             terms,
         }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &'s Scenario {
+        self.scenario
     }
 
     /// The number of arm slots `n`.

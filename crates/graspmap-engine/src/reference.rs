@@ -398,15 +398,8 @@ pub mod tests {
     use crate::evaluate::evaluation;
     use crate::mag::ConfigSet;
     use crate::model::*;
+    use crate::testing::{limit, paper_links, paper_object, trajectory};
     use std::collections::HashMap;
-
-    fn links() -> Vec<Link> {
-        vec![
-            Link::new(0.8, 3.0, 0.4, 0.16),
-            Link::new(0.6, 2.0, 0.3, 0.06),
-            Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
-        ]
-    }
 
     /// Two arms facing each other, a third one below; a moving and turning
     /// object; candidates of which some are out of reach or limits.
@@ -416,25 +409,29 @@ pub mod tests {
         power: Power,
         weights: Weights,
     ) -> Scenario {
-        let b_limits = vec![
-            JointLimit::new(0.9, 3.1),
-            JointLimit::new(-3.1, 3.1),
-            JointLimit::new(-3.1, 3.1),
-        ];
+        let b_limits = vec![limit(0.9, 3.1), limit(-3.1, 3.1), limit(-3.1, 3.1)];
+        let arm = |name: &str, base: Vector2<f64>, grasp_angle, joint_limits| {
+            Arm::new(ArmSpec {
+                name: name.into(),
+                base_in_world: base,
+                grasp_angle,
+                links: paper_links(),
+                joint_limits,
+            })
+            .expect("valid")
+        };
         let arms = vec![
-            Arm::new("A".into(), Vector2::new(0.0, 0.0), 0.0, links(), None),
-            Arm::new(
-                "B".into(),
+            arm("A", Vector2::new(0.0, 0.0), 0.0, None),
+            arm(
+                "B",
                 Vector2::new(0.85, 0.0),
                 std::f64::consts::PI,
-                links(),
                 Some(b_limits),
             ),
-            Arm::new(
-                "C".into(),
+            arm(
+                "C",
                 Vector2::new(0.3, -0.2),
                 std::f64::consts::FRAC_PI_2,
-                links(),
                 None,
             ),
         ];
@@ -450,21 +447,25 @@ pub mod tests {
         let candidates = pts
             .iter()
             .enumerate()
-            .map(|(i, p)| Candidate::new(format!("{}", i + 1), Vector2::new(p.0, p.1)))
+            .map(|(i, p)| {
+                Candidate::new(format!("{}", i + 1), Vector2::new(p.0, p.1)).expect("valid")
+            })
             .collect();
-        let trajectory = Trajectory::new(
+        let trajectory = trajectory(
             0.5,
             2.5,
             21,
-            Axis::RestToRest { from: 0.0, to: 0.3 },
-            Axis::Quintic([1.0, 0.05, 0.0, 0.0, 0.0, 0.0]),
-            Axis::RestToRest {
-                from: 0.17,
-                to: 0.4,
-            },
+            [
+                Axis::RestToRest { from: 0.0, to: 0.3 },
+                Axis::Quintic([1.0, 0.05, 0.0, 0.0, 0.0, 0.0]),
+                Axis::RestToRest {
+                    from: 0.17,
+                    to: 0.4,
+                },
+            ],
         );
-        let object = Object::new(5.0, 0.04, 0.25, 0.3, None, vec![]);
-        let settings = Settings {
+        let object = paper_object();
+        let settings = Settings::new(SettingsSpec {
             weights,
             normalization: norm,
             dexterity: dex,
@@ -472,15 +473,12 @@ pub mod tests {
             length_scale: 0.7,
             gravity: Vector2::new(0.0, -9.81),
             branches: vec![Branch::Positive, Branch::Negative],
-        };
-        Scenario::new(object, arms, trajectory, candidates, settings)
+        })
+        .expect("valid");
+        Scenario::new(object, arms, trajectory, candidates, settings).expect("valid")
     }
 
-    const THIRDS: Weights = Weights {
-        c: 1.0 / 3.0,
-        d: 1.0 / 3.0,
-        r: 1.0 / 3.0,
-    };
+    const THIRDS: Weights = Weights::EQUAL;
 
     /// The engine's scores of every feasible configuration, by key.
     type ScoreMap = HashMap<(Vec<usize>, Vec<Branch>), [f64; 4]>;
@@ -543,11 +541,12 @@ pub mod tests {
         for norm in [Normalization::Global, Normalization::PerInstant] {
             for dex in [Dexterity::Contact, Dexterity::Grasp] {
                 for power in [Power::Net, Power::Absolute] {
-                    let w = Weights {
+                    let w = Weights::new(WeightsSpec {
                         c: 0.2,
                         d: 0.5,
                         r: 0.3,
-                    };
+                    })
+                    .expect("valid");
                     assert_sweep_equals_direct(&scenario(norm, dex, power, w), &[0, 1]);
                 }
             }
@@ -647,16 +646,17 @@ mod series_tests {
     use super::*;
     use crate::evaluate::evaluation;
     use crate::mag::ConfigSet;
-    use crate::model::Weights;
+    use crate::model::{Weights, WeightsSpec};
 
     #[test]
     fn time_series_terms_are_the_direct_per_sample_ratios_and_average_to_the_scores() {
         for norm in [Normalization::Global, Normalization::PerInstant] {
-            let w = Weights {
+            let w = Weights::new(WeightsSpec {
                 c: 0.2,
                 d: 0.3,
                 r: 0.5,
-            };
+            })
+            .expect("valid");
             let sc = scenario(norm, Dexterity::Contact, Power::Absolute, w);
             let set = ConfigSet::new(&sc, &[0]);
             let ev = evaluation(&set);

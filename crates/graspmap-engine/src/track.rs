@@ -11,7 +11,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::dynamics::{augmented_bodies, inverse_dynamics, Body};
 use super::kinematics::{inverse, jacobian, jacobian_rate, wrap_angle};
-use super::model::{Arm, Branch, Power};
+use super::model::{Arm, Branch, Object, Power};
 use super::trajectory::Sample;
 
 /// A configuration is singular where `sigma_min(J) / sigma_max(J)` falls
@@ -71,43 +71,56 @@ pub struct SampleState {
     pub power: f64,
 }
 
-/// What an arm configuration needs that does not change along the task.
-#[derive(Debug, Clone)]
-pub struct ArmConfig<'a> {
+/// What [`ArmConfig::new`] builds an arm configuration from.
+#[derive(Debug, Clone, Copy)]
+pub struct ArmConfigSpec<'a> {
+    /// The arm.
     pub arm: &'a Arm,
     /// The contact point in the object frame, m.
     pub p_contact_obj: Vector2<f64>,
+    /// The IK branch.
     pub branch: Branch,
-    /// The arm's bodies with its share of the object on the last link.
-    pub bodies: Vec<Body>,
+    /// The object the arms hold.
+    pub object: &'a Object,
+    /// How many arms hold it (at least 1): each carries its mass and
+    /// inertia divided by this (SPEC §2).
+    pub arms_sharing: usize,
     /// Gravity in the world frame, m/s².
     pub gravity: Vector2<f64>,
+    /// How the arm's power is summed.
     pub power: Power,
 }
 
+/// What an arm configuration needs that does not change along the task.
+#[derive(Debug, Clone)]
+pub struct ArmConfig<'a> {
+    arm: &'a Arm,
+    p_contact_obj: Vector2<f64>,
+    branch: Branch,
+    /// The arm's bodies with its share of the object on the last link.
+    bodies: Vec<Body>,
+    gravity: Vector2<f64>,
+    power: Power,
+}
+
 impl<'a> ArmConfig<'a> {
-    /// The configuration of `arm` grasping at `p_contact_obj` on `branch`,
-    /// carrying `1/share` of the object (`share` = number of arms).
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        arm: &'a Arm,
-        p_contact_obj: Vector2<f64>,
-        branch: Branch,
-        object_mass: f64,
-        object_izz: f64,
-        share: usize,
-        gravity: Vector2<f64>,
-        power: Power,
-    ) -> Self {
-        let n = share as f64;
-        let bodies = augmented_bodies(arm, object_mass / n, object_izz / n, p_contact_obj);
+    /// The configuration of `spec.arm` grasping at `spec.p_contact_obj` on
+    /// `spec.branch`, carrying its share of the object.
+    pub fn new(spec: ArmConfigSpec<'a>) -> Self {
+        let n = spec.arms_sharing as f64;
+        let bodies = augmented_bodies(
+            spec.arm,
+            spec.object.mass / n,
+            spec.object.izz / n,
+            spec.p_contact_obj,
+        );
         Self {
-            arm,
-            p_contact_obj,
-            branch,
+            arm: spec.arm,
+            p_contact_obj: spec.p_contact_obj,
+            branch: spec.branch,
             bodies,
-            gravity,
-            power,
+            gravity: spec.gravity,
+            power: spec.power,
         }
     }
 
@@ -249,52 +262,44 @@ pub fn follow(
 mod tests {
     use super::*;
     use crate::kinematics::forward;
-    use crate::model::{Axis, JointLimit, Link, Trajectory};
+    use crate::model::{Axis, JointLimit, Trajectory};
+    use crate::testing::{limit, link, paper_links, paper_object, trajectory};
 
     fn arm(limits: Option<Vec<JointLimit>>) -> Arm {
-        Arm::new(
-            "A".into(),
-            Vector2::zeros(),
-            0.0,
-            vec![
-                Link::new(0.8, 3.0, 0.4, 0.16),
-                Link::new(0.6, 2.0, 0.3, 0.06),
-                Link::new(0.4, 1.0, 0.2, 0.4 / 30.0),
-            ],
-            limits,
-        )
+        crate::testing::arm(Vector2::zeros(), 0.0, paper_links(), limits)
     }
 
     fn moving() -> Trajectory {
-        Trajectory::new(
+        trajectory(
             0.0,
             2.0,
             41,
-            Axis::RestToRest { from: 0.0, to: 0.5 },
-            Axis::Quintic([1.0, 0.1, -0.05, 0.0, 0.0, 0.0]),
-            Axis::Quintic([0.17, 0.2, -0.1, 0.0, 0.0, 0.0]),
+            [
+                Axis::RestToRest { from: 0.0, to: 0.5 },
+                Axis::Quintic([1.0, 0.1, -0.05, 0.0, 0.0, 0.0]),
+                Axis::Quintic([0.17, 0.2, -0.1, 0.0, 0.0, 0.0]),
+            ],
         )
     }
 
-    fn config(arm: &Arm, branch: Branch) -> ArmConfig<'_> {
-        ArmConfig::new(
+    fn config<'a>(arm: &'a Arm, object: &'a Object, branch: Branch) -> ArmConfig<'a> {
+        ArmConfig::new(ArmConfigSpec {
             arm,
-            Vector2::new(-0.065, 0.02),
+            p_contact_obj: Vector2::new(-0.065, 0.02),
             branch,
-            5.0,
-            0.3,
-            1,
-            Vector2::new(0.0, -9.81),
-            Power::Net,
-        )
+            object,
+            arms_sharing: 1,
+            gravity: Vector2::new(0.0, -9.81),
+            power: Power::Net,
+        })
     }
 
     #[test]
     fn joint_rates_and_accelerations_reproduce_the_contacts_motion() {
         // Differentiate q(t) numerically and compare with qdot, and map
         // through FK: the EE follows the contact point and orientation.
-        let a = arm(None);
-        let cfg = config(&a, Branch::Negative);
+        let (a, o) = (arm(None), paper_object());
+        let cfg = config(&a, &o, Branch::Negative);
         let traj = moving();
         let h = 1e-5;
         let at = |t: f64| {
@@ -328,15 +333,17 @@ mod tests {
     #[test]
     fn the_first_failing_sample_is_reported_with_its_time() {
         // x sweeps from 0 to 3 m: the arm (reach 1.8 m) loses the contact.
-        let a = arm(None);
-        let cfg = config(&a, Branch::Positive);
-        let traj = Trajectory::new(
+        let (a, o) = (arm(None), paper_object());
+        let cfg = config(&a, &o, Branch::Positive);
+        let traj = trajectory(
             0.0,
             1.0,
             11,
-            Axis::Quintic([0.0, 3.0, 0.0, 0.0, 0.0, 0.0]),
-            Axis::Constant(1.0),
-            Axis::Constant(0.0),
+            [
+                Axis::Quintic([0.0, 3.0, 0.0, 0.0, 0.0, 0.0]),
+                Axis::Constant(1.0),
+                Axis::Constant(0.0),
+            ],
         );
         let samples = traj.all_samples();
         let err = follow(&cfg, &samples, &traj.trapezoid_weights(), false)
@@ -355,21 +362,21 @@ mod tests {
         let traj = moving();
         let samples = traj.all_samples();
         let w = traj.trapezoid_weights();
-        let free = arm(None);
-        let q0 = config(&free, Branch::Positive)
+        let (free, o) = (arm(None), paper_object());
+        let q0 = config(&free, &o, Branch::Positive)
             .state(&samples[0])
             .expect("feasible")
             .q;
         // A limit on joint 2 that excludes its starting angle.
-        let mut limits = vec![JointLimit::new(-3.2, 3.2); 3];
+        let mut limits = vec![limit(-3.2, 3.2); 3];
         limits[1] = if q0[1] > 0.0 {
-            JointLimit::new(-3.2, q0[1] - 0.01)
+            limit(-3.2, q0[1] - 0.01)
         } else {
-            JointLimit::new(q0[1] + 0.01, 3.2)
+            limit(q0[1] + 0.01, 3.2)
         };
         let limited = arm(Some(limits));
-        let err =
-            follow(&config(&limited, Branch::Positive), &samples, &w, false).expect_err("limited");
+        let err = follow(&config(&limited, &o, Branch::Positive), &samples, &w, false)
+            .expect_err("limited");
         assert_eq!(
             err,
             Infeasible {
@@ -384,34 +391,35 @@ mod tests {
         // Lengths 1, 0.5, 0.25 and the contact at x = 1.75: the wrist sits at
         // exactly the full reach 1.5 of links 1 and 2 (c = 1.5, disc = 0 in
         // exact binary arithmetic), so q2 = 0 and det J = L1 L2 sin q2 = 0.
-        let a = Arm::new(
-            "A".into(),
+        let a = crate::testing::arm(
             Vector2::zeros(),
             0.0,
             vec![
-                Link::new(1.0, 1.0, 0.5, 0.1),
-                Link::new(0.5, 1.0, 0.25, 0.1),
-                Link::new(0.25, 1.0, 0.125, 0.1),
+                link(1.0, 1.0, 0.5, 0.1),
+                link(0.5, 1.0, 0.25, 0.1),
+                link(0.25, 1.0, 0.125, 0.1),
             ],
             None,
         );
-        let cfg = ArmConfig::new(
-            &a,
-            Vector2::zeros(),
-            Branch::Positive,
-            5.0,
-            0.3,
-            1,
-            Vector2::zeros(),
-            Power::Net,
-        );
-        let traj = Trajectory::new(
+        let o = paper_object();
+        let cfg = ArmConfig::new(ArmConfigSpec {
+            arm: &a,
+            p_contact_obj: Vector2::zeros(),
+            branch: Branch::Positive,
+            object: &o,
+            arms_sharing: 1,
+            gravity: Vector2::zeros(),
+            power: Power::Net,
+        });
+        let traj = trajectory(
             0.0,
             1.0,
             2,
-            Axis::Constant(1.75),
-            Axis::Constant(0.0),
-            Axis::Constant(0.0),
+            [
+                Axis::Constant(1.75),
+                Axis::Constant(0.0),
+                Axis::Constant(0.0),
+            ],
         );
         assert_eq!(cfg.state(&traj.sample(0)), Err(Reason::Singular));
     }

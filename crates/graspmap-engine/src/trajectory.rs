@@ -125,13 +125,11 @@ mod tests {
     use super::*;
 
     fn traj(x: Axis, samples: usize) -> Trajectory {
-        Trajectory::new(
+        crate::testing::trajectory(
             1.0,
             3.0,
             samples,
-            x,
-            Axis::Constant(1.0),
-            Axis::Constant(0.5),
+            [x, Axis::Constant(1.0), Axis::Constant(0.5)],
         )
     }
 

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use super::validate::{id_text, show, Report, MAX_NAME_CHARS};
 use super::wire::{Pair, WireArm, WireLink};
 use super::Limits;
-use graspmap_engine::model::{Arm, JointLimit, Link, RRR_LINKS};
+use graspmap_engine::model::{Arm, ArmSpec, JointLimit, Link, LinkSpec, RRR_LINKS};
 
 /// The manipulators: their number, their names, and each arm.
 pub(super) fn arms(
@@ -89,13 +89,14 @@ fn arm(report: &mut Report, wire: &WireArm, pointer: &str) -> Option<Arm> {
         None => Some(None),
         Some(pairs) => joint_limits(report, pairs, wire.links.len(), pointer).map(Some),
     };
-    Some(Arm::new(
-        name?,
-        base_in_world?,
-        grasp_angle?,
-        links.filter(|_| count_ok)?,
-        joint_limits?,
-    ))
+    let spec = ArmSpec {
+        name: name?,
+        base_in_world: base_in_world?,
+        grasp_angle: grasp_angle?,
+        links: links.filter(|_| count_ok)?,
+        joint_limits: joint_limits?,
+    };
+    report.built(pointer, Arm::new(spec))
 }
 
 /// One link, at `pointer` (`…/links/j`).
@@ -104,7 +105,13 @@ fn link(report: &mut Report, wire: &WireLink, pointer: &str) -> Option<Link> {
     let mass = report.positive(&format!("{pointer}/mass"), wire.mass);
     let com = report.number(&format!("{pointer}/com"), wire.com);
     let inertia = report.non_negative(&format!("{pointer}/inertia"), wire.inertia);
-    Some(Link::new(length?, mass?, com?, inertia?))
+    let spec = LinkSpec {
+        length: length?,
+        mass: mass?,
+        com: com?,
+        inertia: inertia?,
+    };
+    report.built(pointer, Link::new(spec))
 }
 
 /// An arm's joint limits, one `[min, max]` per link.
@@ -142,7 +149,7 @@ fn joint_limits(
                 );
                 return None;
             }
-            Some(JointLimit::new(range.x, range.y))
+            report.built(&pair_pointer, JointLimit::new(range.x..=range.y))
         })
         .collect();
     let limits: Option<Vec<JointLimit>> = limits.into_iter().collect();

@@ -12,6 +12,7 @@
 mod arms;
 mod body;
 mod candidates;
+mod guard;
 mod parse;
 mod select;
 mod shape;

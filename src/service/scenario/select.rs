@@ -275,7 +275,7 @@ pub fn select_series(
                 detail: format!("names no candidate (got {:?})", s.id),
             });
         }
-        if !scenario.settings().branches.contains(&branch) {
+        if !scenario.settings().branches().contains(&branch) {
             errors.push(FieldError {
                 pointer: format!("{pointer}/{i}/branch"),
                 detail: format!(

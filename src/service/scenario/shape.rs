@@ -23,7 +23,7 @@ use super::Limits;
 use graspmap_engine::geometry::{
     contains, distance_to_boundary, first_crossing, first_self_intersection,
 };
-use graspmap_engine::model::Object;
+use graspmap_engine::model::{Object, ObjectSpec};
 
 /// How close to a boundary counts as on it, m (SPEC §5), and the shortest
 /// edge a polygon may have.
@@ -53,14 +53,17 @@ pub(super) fn object(
     let izz = report.non_negative(&format!("{inertia}/izz"), wire.inertia.izz);
     let shape = shape(report, wire, &pointer, limits);
     let object = match (mass, ixx, iyy, izz, &shape) {
-        (Some(mass), Some(ixx), Some(iyy), Some(izz), Some(shape)) => Some(Object::new(
-            mass,
-            ixx,
-            iyy,
-            izz,
-            shape.outline.clone(),
-            shape.holes.clone(),
-        )),
+        (Some(mass), Some(ixx), Some(iyy), Some(izz), Some(shape)) => {
+            let spec = ObjectSpec {
+                mass,
+                ixx,
+                iyy,
+                izz,
+                outline: shape.outline.clone(),
+                holes: shape.holes.clone(),
+            };
+            report.built(&pointer, Object::new(spec))
+        }
         _ => None,
     };
     (object, shape)

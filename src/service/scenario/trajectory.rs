@@ -4,14 +4,7 @@
 use super::validate::{show, Report};
 use super::wire::{WireAxis, WireTrajectory};
 use super::Limits;
-use graspmap_engine::model::{Axis, Trajectory};
-
-/// The shortest task, s. A rest-to-rest axis over a duration `T` has
-/// coefficients of order `1/T⁵` and accelerations of order `1/T²`: below
-/// 1e-20 s or so they overflow to infinity, and the positions computed from
-/// them are NaN. From 1e-9 s on, with every other number at most 1e6, the
-/// joint rates, torques and powers stay far inside the range of `f64`.
-pub(super) const MIN_DURATION: f64 = 1e-9;
+use graspmap_engine::model::{Axis, Trajectory, TrajectorySpec, MIN_DURATION};
 
 /// The trajectory: its span, its samples and its three axes.
 pub(super) fn trajectory(
@@ -29,7 +22,7 @@ pub(super) fn trajectory(
             report.push(
                 &format!("{pointer}/tf"),
                 format!(
-                    "must be at least 1e-9 s after t0 (got tf - t0 = {} s)",
+                    "must be at least {MIN_DURATION:e} s after t0 (got tf - t0 = {} s)",
                     show(tf - t0)
                 ),
             );
@@ -70,7 +63,15 @@ pub(super) fn trajectory(
     let y = axis(report, &wire.y, &format!("{pointer}/y"));
     let psi = axis(report, &wire.psi, &format!("{pointer}/psi"));
     let (t0, tf) = span?;
-    Some(Trajectory::new(t0, tf, samples?, x?, y?, psi?))
+    let spec = TrajectorySpec {
+        t0,
+        tf,
+        samples: samples?,
+        x: x?,
+        y: y?,
+        psi: psi?,
+    };
+    report.built(&pointer, Trajectory::new(spec))
 }
 
 /// One trajectory axis, at `pointer` (`/trajectory/x` and so on).

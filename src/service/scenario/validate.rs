@@ -13,8 +13,7 @@
 //! - `weights` are each at least 0 and sum to 1 within
 //!   [`WEIGHT_SUM_TOLERANCE`] (absent: 1/3 each);
 //! - the trajectory has `2 <= samples <= max_samples` and `tf > t0`, by at
-//!   least [`trajectory::MIN_DURATION`] (1e-9 s); a
-//!   quintic has exactly 6 coefficients;
+//!   least [`MIN_DURATION`] (1e-9 s); a quintic has exactly 6 coefficients;
 //! - there are 1 to `max_arms` manipulators with unique names of 1 to
 //!   [`MAX_NAME_CHARS`] characters, each with exactly three links and, when
 //!   given, one `[min, max]` joint limit per link with `min <= max`;
@@ -26,6 +25,8 @@
 //! - the outline, holes and the candidates' places in them: see `shape.rs`.
 //!
 //! The arms' checks are in `arms.rs`, the trajectory's in `trajectory.rs`.
+//! The values that pass are built into the engine's model through its
+//! checked constructors, which refuse a subset of these rules (`guard.rs`).
 
 use std::collections::HashMap;
 
@@ -35,9 +36,12 @@ use super::body::{Fields, WireScenario};
 use super::candidates::WireCandidates;
 use super::shape::{self, Shape};
 use super::wire::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
-use super::{arms, trajectory, FieldError, Limits};
+use super::{arms, guard, trajectory, FieldError, Limits};
+#[cfg(doc)]
+use graspmap_engine::model::MIN_DURATION;
 use graspmap_engine::model::{
-    Branch, Candidate, Dexterity, Normalization, Power, Scenario, Settings, Weights,
+    Branch, Candidate, Dexterity, Normalization, Power, Scenario, Settings, SettingsSpec, Weights,
+    WeightsSpec, MIN_POSITIVE, WEIGHT_SUM_TOLERANCE,
 };
 
 /// The largest magnitude any number may have. Nothing in a table-top grasp
@@ -45,24 +49,8 @@ use graspmap_engine::model::{
 /// products such as `m L² ω²` far from overflow.
 pub(super) const MAX_MAGNITUDE: f64 = 1e6;
 
-/// The smallest mass, length or length scale: below it the mass matrix and
-/// the grasp matrix are singular to rounding.
-pub(super) const MIN_POSITIVE: f64 = 1e-9;
-
-/// How far the weights' sum may be from 1 (SPEC §3).
-pub(super) const WEIGHT_SUM_TOLERANCE: f64 = 1e-6;
-
 /// The longest manipulator name or candidate id, in characters.
 pub(super) const MAX_NAME_CHARS: usize = 64;
-
-/// Gravity when absent, m/s²: the arms move in a vertical plane (SPEC §2).
-const DEFAULT_GRAVITY: [f64; 2] = [0.0, -9.81];
-
-/// `length_scale` when absent, m (SPEC §2).
-const DEFAULT_LENGTH_SCALE: f64 = 1.0;
-
-/// Each weight when `weights` is absent: equal weights, as in the paper.
-const DEFAULT_WEIGHT: f64 = 1.0 / 3.0;
 
 impl WireScenario {
     /// Checks every rule (see the module's documentation) and builds the
@@ -90,9 +78,8 @@ pub(super) fn validate_fields(
         (Some(object), Some(arms), Some(trajectory), Some(candidates), Some(settings))
             if report.errors.is_empty() =>
         {
-            Ok(Scenario::new(
-                object, arms, trajectory, candidates, settings,
-            ))
+            Scenario::new(object, arms, trajectory, candidates, settings)
+                .map_err(|error| vec![guard::field_error(base, &error)])
         }
         _ => {
             debug_assert!(!report.errors.is_empty(), "a part failed without an error");
@@ -128,7 +115,8 @@ impl Report {
             self.push(
                 pointer,
                 format!(
-                    "has an absurd magnitude: must be at most {MAX_MAGNITUDE:e} in absolute value (got {})",
+                    "has an absurd magnitude: must be at most {MAX_MAGNITUDE:e} in absolute \
+                     value (got {})",
                     show(value)
                 ),
             );
@@ -150,7 +138,7 @@ impl Report {
         } else if value < MIN_POSITIVE {
             self.push(
                 pointer,
-                format!("must be at least 1e-9 (got {})", show(value)),
+                format!("must be at least {MIN_POSITIVE:e} (got {})", show(value)),
             );
             None
         } else {
@@ -219,11 +207,15 @@ fn candidates(
         WireCandidates::Generated(generator) => {
             let points = shape::generate(report, generator, &pointer, shape, limits)?;
             let ids = (1..).map(|i: usize| i.to_string());
-            return Some(
-                ids.zip(points)
-                    .map(|(id, p)| Candidate::new(id, p))
-                    .collect(),
-            );
+            // Generated points are finite: the generator's pointer stands
+            // for any of them.
+            let built: Result<Vec<Candidate>, _> = ids
+                .zip(points)
+                .map(|(id, p)| Candidate::new(id, p))
+                .collect();
+            return built
+                .map_err(|error| report.errors.push(guard::field_error(&pointer, &error)))
+                .ok();
         }
     };
     if wire.is_empty() {
@@ -273,7 +265,9 @@ fn candidates(
             shape::check_candidate(report, &point_pointer, point, shape, &holes_pointer);
         }
         candidates.push(match (id, point) {
-            (Some(id), Some(point)) => Some(Candidate::new(id, point)),
+            (Some(id), Some(point)) => {
+                report.built(&format!("{pointer}/{i}"), Candidate::new(id, point))
+            }
             _ => None,
         });
     }
@@ -281,41 +275,41 @@ fn candidates(
     candidates.filter(|_| count_ok)
 }
 
-/// The settings, with their defaults.
+/// The settings, with their defaults (the engine's: [`SettingsSpec::default`]).
 fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Settings> {
+    let defaults = SettingsSpec::default();
     let weights = match fields.weights {
         Some(wire) => weights(report, wire, &format!("{base}/weights")),
-        None => Some(Weights {
-            c: DEFAULT_WEIGHT,
-            d: DEFAULT_WEIGHT,
-            r: DEFAULT_WEIGHT,
-        }),
+        None => Some(defaults.weights),
     };
     let normalization = match fields.normalization {
-        None | Some(WireNormalization::Global) => Normalization::Global,
+        None => defaults.normalization,
+        Some(WireNormalization::Global) => Normalization::Global,
         Some(WireNormalization::PerInstant) => Normalization::PerInstant,
     };
     let dexterity = match fields.dexterity {
-        None | Some(WireDexterity::Contact) => Dexterity::Contact,
+        None => defaults.dexterity,
+        Some(WireDexterity::Contact) => Dexterity::Contact,
         Some(WireDexterity::Grasp) => Dexterity::Grasp,
     };
     let power = match fields.power {
-        None | Some(WirePower::Net) => Power::Net,
+        None => defaults.power,
+        Some(WirePower::Net) => Power::Net,
         Some(WirePower::Absolute) => Power::Absolute,
     };
     let length_scale = match fields.length_scale {
         Some(scale) => report.positive(&format!("{base}/length_scale"), scale),
-        None => Some(DEFAULT_LENGTH_SCALE),
+        None => Some(defaults.length_scale),
     };
     let gravity = match &fields.gravity {
         Some(pair) => report.pair(&format!("{base}/gravity"), pair),
-        None => Some(Vector2::from(DEFAULT_GRAVITY)),
+        None => Some(defaults.gravity),
     };
     let branches = match fields.branches {
         Some(listed) => branches(report, listed, &format!("{base}/branches")),
-        None => Some(vec![Branch::Positive, Branch::Negative]),
+        None => Some(defaults.branches),
     };
-    Some(Settings {
+    let spec = SettingsSpec {
         weights: weights?,
         normalization,
         dexterity,
@@ -323,7 +317,8 @@ fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Sett
         length_scale: length_scale?,
         gravity: gravity?,
         branches: branches?,
-    })
+    };
+    report.built(base, Settings::new(spec))
 }
 
 /// Weights each at least 0, summing to 1.
@@ -336,11 +331,14 @@ fn weights(report: &mut Report, wire: &WireWeights, pointer: &str) -> Option<Wei
     if (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE {
         report.push(
             pointer,
-            format!("must sum to 1 within 1e-6 (got c + d + r = {})", show(sum)),
+            format!(
+                "must sum to 1 within {WEIGHT_SUM_TOLERANCE:e} (got c + d + r = {})",
+                show(sum)
+            ),
         );
         return None;
     }
-    Some(Weights { c, d, r })
+    report.built(pointer, Weights::new(WeightsSpec { c, d, r }))
 }
 
 /// The requested branches, in canonical order.

@@ -41,12 +41,9 @@ fn every_arm_has_exactly_three_links() {
 fn joint_limits_give_one_ordered_pair_per_link() {
     let limits = json!([[-3.0, 3.0], [-2.0, 2.0], [-1.0, 1.0]]);
     let scenario = valid(&paper_with(&[("/manipulators/0/joint_limits", limits)]));
-    let arm_limits = scenario.arms()[0]
-        .joint_limits
-        .as_ref()
-        .expect("limits kept");
+    let arm_limits = scenario.arms()[0].joint_limits().expect("limits kept");
     assert!(arm_limits[1].contains(1.5) && !arm_limits[1].contains(2.5));
-    assert!(scenario.arms()[1].joint_limits.is_none());
+    assert!(scenario.arms()[1].joint_limits().is_none());
     let doc = paper_with(&[("/manipulators/0/joint_limits", json!([[-1, 1], [-1, 1]]))]);
     assert_eq!(
         only_error(&doc),
@@ -182,11 +179,11 @@ fn branches_are_non_empty_without_repeats_and_kept_in_canonical_order() {
         json!(["negative", "positive"]),
     )]));
     assert_eq!(
-        scenario.settings().branches,
+        scenario.settings().branches(),
         vec![Branch::Positive, Branch::Negative]
     );
     let scenario = valid(&paper_with(&[("/branches", json!(["negative"]))]));
-    assert_eq!(scenario.settings().branches, vec![Branch::Negative]);
+    assert_eq!(scenario.settings().branches(), vec![Branch::Negative]);
     let got = only_error(&paper_with(&[(
         "/branches",
         json!(["negative", "positive", "negative"]),

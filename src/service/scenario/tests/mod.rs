@@ -2,6 +2,7 @@
 //! paper's scenario (`examples/paper.json`) one field at a time.
 
 mod generated;
+mod guard;
 mod lists;
 mod parsing;
 mod requests;

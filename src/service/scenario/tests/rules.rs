@@ -31,17 +31,17 @@ fn the_paper_scenario_validates_with_two_arms_sixteen_candidates_and_101_samples
     assert_eq!(scenario.trajectory().samples(), 101);
     assert_eq!(scenario.trajectory().span(), (0.0, 2.0));
     assert_eq!(
-        scenario.trajectory().x,
+        scenario.trajectory().axes()[0],
         Axis::Quintic([0.0, 0.0, 0.0, 0.625, -0.46875, 0.09375])
     );
     assert_eq!(scenario.object().mass(), 5.0);
     assert_eq!(scenario.object().outline().map(<[_]>::len), Some(6));
     let settings = scenario.settings();
-    assert_eq!(settings.branches, vec![Branch::Positive, Branch::Negative]);
-    assert_eq!(settings.normalization, Normalization::Global);
-    assert_eq!(settings.dexterity, Dexterity::Contact);
-    assert_eq!(settings.power, Power::Net);
-    assert_eq!(settings.gravity, Vector2::new(0.0, -9.81));
+    assert_eq!(settings.branches(), [Branch::Positive, Branch::Negative]);
+    assert_eq!(settings.normalization(), Normalization::Global);
+    assert_eq!(settings.dexterity(), Dexterity::Contact);
+    assert_eq!(settings.power(), Power::Net);
+    assert_eq!(settings.gravity(), Vector2::new(0.0, -9.81));
 }
 
 #[test]
@@ -214,7 +214,7 @@ fn weights_must_be_non_negative_and_sum_to_one() {
         "/weights",
         json!({"c": 0.5, "d": 0.5, "r": 5e-7}),
     )]));
-    assert_eq!(scenario.settings().weights.r, 5e-7);
+    assert_eq!(scenario.settings().weights().r(), 5e-7);
 }
 
 #[test]
@@ -235,16 +235,20 @@ fn absent_settings_take_their_documented_defaults() {
     let settings = scenario.settings();
     let third = 1.0 / 3.0;
     assert_eq!(
-        (settings.weights.c, settings.weights.d, settings.weights.r),
+        (
+            settings.weights().c(),
+            settings.weights().d(),
+            settings.weights().r()
+        ),
         (third, third, third)
     );
-    assert_eq!(settings.normalization, Normalization::Global);
-    assert_eq!(settings.dexterity, Dexterity::Contact);
-    assert_eq!(settings.power, Power::Net);
-    assert_eq!(settings.length_scale, 1.0);
-    assert_eq!(settings.gravity, Vector2::new(0.0, -9.81));
-    assert_eq!(settings.branches, vec![Branch::Positive, Branch::Negative]);
-    assert_eq!(scenario.arms()[1].grasp_angle, 0.0);
+    assert_eq!(settings.normalization(), Normalization::Global);
+    assert_eq!(settings.dexterity(), Dexterity::Contact);
+    assert_eq!(settings.power(), Power::Net);
+    assert_eq!(settings.length_scale(), 1.0);
+    assert_eq!(settings.gravity(), Vector2::new(0.0, -9.81));
+    assert_eq!(settings.branches(), [Branch::Positive, Branch::Negative]);
+    assert_eq!(scenario.arms()[1].grasp_angle(), 0.0);
 }
 
 #[test]
@@ -257,11 +261,11 @@ fn given_settings_are_kept() {
         ("/gravity", json!([0.0, 0.0])),
     ]);
     let settings = valid(&doc).settings().clone();
-    assert_eq!(settings.normalization, Normalization::PerInstant);
-    assert_eq!(settings.dexterity, Dexterity::Grasp);
-    assert_eq!(settings.power, Power::Absolute);
-    assert_eq!(settings.length_scale, 0.5);
-    assert_eq!(settings.gravity, Vector2::zeros());
+    assert_eq!(settings.normalization(), Normalization::PerInstant);
+    assert_eq!(settings.dexterity(), Dexterity::Grasp);
+    assert_eq!(settings.power(), Power::Absolute);
+    assert_eq!(settings.length_scale(), 0.5);
+    assert_eq!(settings.gravity(), Vector2::zeros());
 }
 
 #[test]

@@ -497,7 +497,15 @@ impl<'c> Solver<'c> {
                     lambda *= 4.0;
                 }
             }
-            if within(&e, 1e-6, 1e-6) && !found.iter().any(|x| same(self.chain, x, &q)) {
+            if !within(&e, 1e-6, 1e-6) {
+                continue;
+            }
+            // Polished before comparing, so that two rough ends of one
+            // solution count once towards the early stop.
+            let Some((q, _)) = newton(self.chain, target, q) else {
+                continue;
+            };
+            if !found.iter().any(|x| same(self.chain, x, &q)) {
                 found.push(q);
                 if found.len() >= MAX_SOLUTIONS {
                     break;

@@ -446,3 +446,30 @@ fn seven_joint_arms_with_another_joint_locked_are_searched_completely() {
         }
     }
 }
+
+#[test]
+fn the_search_counts_each_solution_once_towards_its_early_stop() {
+    // xArm7 with joint 3 locked at this pose: rough ends of the same few
+    // solutions once filled the 16 places of the early stop and hid the
+    // eighth solution, b, which a brute-force search found (its Jacobian is
+    // well conditioned: σmin/σmax = 0.027).
+    let chain = other_locks().remove(2).1;
+    let b = Joints::from([
+        -0.01306064811496017,
+        3.987370703410418,
+        -0.12623751469497113,
+        6.342051030919572,
+        3.3036236887088295,
+        3.717846914987061,
+    ]);
+    let target = world_from_tool(&chain, &b);
+    let sols = found(
+        Solver::new(&chain)
+            .solve(&target, &[], &never())
+            .expect("not cancelled"),
+    );
+    assert!(sols.iter().any(|s| same_angles(&s.q0, &b, 1e-7)));
+    let mut rng = Rng(0x0123_4567_89AB_CDEF);
+    let brute = brute_force(&chain, &target, 4000, &mut rng);
+    assert_eq!(sols.len(), brute.len());
+}

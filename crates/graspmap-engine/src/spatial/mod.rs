@@ -5,7 +5,8 @@
 //! chain), [`kinematics`] (FK, Jacobian, drift), [`dynamics`] (Newton–Euler),
 //! [`subproblems`] and [`ik`] (every solution at t0), [`motion`] (the object's
 //! six-axis trajectory and the contacts' motion), [`track`] (one arm
-//! configuration along the task), [`grasp`] (the 6 × 6n grasp matrix).
+//! configuration along the task), [`grasp`] (the 6 × 6n grasp matrix),
+//! [`plan`] (every arm configuration of a set, before normalisation).
 
 pub mod chain;
 pub mod dynamics;
@@ -14,6 +15,7 @@ pub mod ik;
 pub mod inertia;
 pub mod kinematics;
 pub mod motion;
+pub mod plan;
 pub mod subproblems;
 pub mod track;
 

@@ -17,6 +17,17 @@ use crate::Error;
 /// cancel within milliseconds and to spread over the threads.
 pub const CHUNK_CONFIGS: u64 = 1 << 15;
 
+/// How far a preparation is ([`Pool::prepare_with`]): steps done of the
+/// steps to do, arm configurations followed and then (slot, candidate)
+/// pairs settled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Prepared {
+    /// Steps done.
+    pub done: u64,
+    /// Steps in all.
+    pub total: u64,
+}
+
 /// A fixed-size pool of CPU threads.
 #[derive(Debug)]
 pub struct Pool {
@@ -52,16 +63,37 @@ impl Pool {
             .expect("a stop flag that is never raised does not stop")
     }
 
-    /// As [`Pool::prepare`], polling `stop` before each arm configuration:
-    /// a caller that has gone leaves the pool within one configuration's
-    /// pass over the samples.
+    /// As [`Pool::prepare`], polling `stop` before each arm configuration
+    /// and each (slot, candidate) of the participation pass: a caller that
+    /// has gone leaves the pool within one configuration's pass over the
+    /// samples.
     pub fn prepare_until<'s>(
         &self,
         scenario: &'s Scenario,
         arms: &[usize],
         stop: &AtomicBool,
     ) -> Result<ConfigSet<'s>, Error> {
+        self.prepare_with(scenario, arms, stop, &|_| {})
+    }
+
+    /// As [`Pool::prepare_until`], calling `progress` (from any pool thread)
+    /// after each step: each arm configuration followed, then each (slot,
+    /// candidate) whose participation is settled ([`crate::participation`]).
+    pub fn prepare_with<'s>(
+        &self,
+        scenario: &'s Scenario,
+        arms: &[usize],
+        stop: &AtomicBool,
+        progress: &(dyn Fn(Prepared) + Sync),
+    ) -> Result<ConfigSet<'s>, Error> {
         let plan = Plan::new(scenario, arms);
+        let pairs = plan.slots() * scenario.candidates().len();
+        let total = (plan.len() + pairs) as u64;
+        let done = AtomicU64::new(0);
+        let step = || {
+            let done = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(Prepared { done, total });
+        };
         let tracks = self.pool.install(|| {
             (0..plan.len())
                 .into_par_iter()
@@ -69,11 +101,25 @@ impl Pool {
                     if stop.load(Ordering::Relaxed) {
                         return Err(Error::Cancelled);
                     }
-                    Ok(plan.follow(i))
+                    let track = plan.follow(i);
+                    step();
+                    Ok(track)
                 })
                 .collect::<Result<Vec<_>, _>>()
         })?;
-        Ok(ConfigSet::from_tracks(plan, tracks))
+        let part = plan.participation(&tracks);
+        let k = scenario.candidates().len();
+        let factors = self.pool.install(|| {
+            (0..pairs)
+                .into_par_iter()
+                .map(|i| {
+                    let factor = part.factor(i / k, i % k, stop);
+                    step();
+                    factor
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })?;
+        Ok(ConfigSet::from_parts(plan, tracks, factors))
     }
 
     /// The number of assignments per chunk for `sweep`.

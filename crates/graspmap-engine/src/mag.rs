@@ -4,18 +4,22 @@
 //! A set has `n` arm slots. Each slot's arm configurations (candidate ×
 //! branch) are followed along the task once ([`Plan`]); the maxima `D_i,max`
 //! and `P_i,max` are taken over the arm configurations that take part in at
-//! least one feasible configuration of the set, and each arm configuration's
-//! time-averaged terms are then fixed ([`ConfigSet`]). A configuration's
+//! least one feasible configuration of the set ([`crate::participation`]),
+//! and each arm configuration's time-averaged terms are then fixed
+//! ([`ConfigSet`]). A configuration's
 //! score combines its arms' terms with the grasp's `C`:
 //! `mag = W1 c + W2 d + W3 r`, `d = (1/n) Σ_i g(σ) Q_i`, `r = (1/n) Σ_i R_i`,
 //! where `g(σ) = 1` (`contact`) or `1 / det(G G^T)^2` (`grasp`).
 //!
 //! Units: the terms are dimensionless, in `[0, 1]`.
 
+use std::sync::atomic::AtomicBool;
+
 use nalgebra::Vector2;
 
 use super::grasp::{invariants, GraspInvariants};
 use super::model::{Branch, Dexterity, Normalization, Scenario};
+use super::participation::Participation;
 use super::track::{follow, ArmConfig, ArmConfigSpec, Infeasible, Profile, Track};
 use super::trajectory::Sample;
 
@@ -103,6 +107,32 @@ impl<'s> Plan<'s> {
     pub fn samples(&self) -> &[Sample] {
         &self.samples
     }
+
+    /// The number of arm slots `n`.
+    pub fn slots(&self) -> usize {
+        self.arms.len()
+    }
+
+    /// The candidates' offsets divided by the length scale (SPEC §2).
+    fn offsets(&self) -> Vec<Vector2<f64>> {
+        let sc = self.scenario;
+        sc.candidates
+            .iter()
+            .map(|c| c.point_in_object / sc.settings.length_scale)
+            .collect()
+    }
+
+    /// Which (slot, candidate) pairs take part in a feasible configuration,
+    /// and with which grasp factor ([`crate::participation`]), given the
+    /// followed arm configurations `tracks` (in plan order).
+    pub fn participation(&self, tracks: &[Result<Track, Infeasible>]) -> Participation {
+        let sc = self.scenario;
+        let nb = sc.settings.branches.len();
+        let live = (0..self.slots() * sc.candidates.len())
+            .map(|ac| (0..nb).any(|b| tracks[ac * nb + b].is_ok()))
+            .collect();
+        Participation::new(sc.settings.dexterity, self.slots(), self.offsets(), live)
+    }
 }
 
 /// One arm configuration's fixed terms after normalisation.
@@ -135,25 +165,28 @@ impl<'s> ConfigSet<'s> {
     pub fn new(scenario: &'s Scenario, arms: &[usize]) -> Self {
         let plan = Plan::new(scenario, arms);
         let tracks = plan.follow_all();
-        Self::from_tracks(plan, tracks)
+        let never = AtomicBool::new(false);
+        let factors = plan
+            .participation(&tracks)
+            .factors(&never)
+            .expect("a stop flag that is never raised does not stop");
+        Self::from_parts(plan, tracks, factors)
     }
 
-    /// Normalises the followed arm configurations of `plan` (SPEC §3).
-    pub fn from_tracks(plan: Plan<'s>, tracks: Vec<Result<Track, Infeasible>>) -> Self {
+    /// Normalises the followed arm configurations of `plan` (SPEC §3):
+    /// `tracks` in plan order, `factors` those of
+    /// [`Plan::participation`] for every (slot, candidate).
+    pub fn from_parts(
+        plan: Plan<'s>,
+        tracks: Vec<Result<Track, Infeasible>>,
+        factors: Vec<Option<f64>>,
+    ) -> Self {
         let sc = plan.scenario;
         let n = plan.arms.len();
         let k = sc.candidates.len();
         let nb = sc.settings.branches.len();
-        let offsets: Vec<Vector2<f64>> = sc
-            .candidates
-            .iter()
-            .map(|c| c.point_in_object / sc.settings.length_scale)
-            .collect();
+        let offsets = plan.offsets();
         let weight_sum: f64 = plan.weights.iter().sum();
-        let any_feasible: Vec<bool> = (0..n * k)
-            .map(|ac| (0..nb).any(|b| tracks[ac * nb + b].is_ok()))
-            .collect();
-        let best_factor = best_grasp_factors(sc.settings.dexterity, n, k, &offsets, &any_feasible);
         let mut terms = Vec::with_capacity(tracks.len());
         let mut norms = Vec::with_capacity(n);
         for slot in 0..n {
@@ -161,7 +194,7 @@ impl<'s> ConfigSet<'s> {
             // The arm configurations that take part in a feasible configuration.
             let members: Vec<(&Track, f64)> = range
                 .clone()
-                .filter_map(|i| Some((tracks[i].as_ref().ok()?, best_factor[i / nb]?)))
+                .filter_map(|i| Some((tracks[i].as_ref().ok()?, factors[i / nb]?)))
                 .collect();
             let norm = SlotNorm::new(sc.settings.normalization, &members, plan.samples.len());
             for track in &tracks[range] {
@@ -296,46 +329,6 @@ fn grasp_factor(mode: Dexterity, grasp: &GraspInvariants) -> f64 {
         Dexterity::Contact => 1.0,
         Dexterity::Grasp => 1.0 / (grasp.gram_determinant * grasp.gram_determinant),
     }
-}
-
-/// For each (slot, candidate): `None` when no feasible configuration of the
-/// set assigns that candidate to that slot (every other slot needs a
-/// distinct candidate feasible on some branch), else the largest grasp
-/// factor over those assignments.
-fn best_grasp_factors(
-    mode: Dexterity,
-    n: usize,
-    k: usize,
-    offsets: &[Vector2<f64>],
-    any_feasible: &[bool],
-) -> Vec<Option<f64>> {
-    let mut best: Vec<Option<f64>> = vec![None; n * k];
-    let mut cands = vec![0usize; n];
-    let mut pts = vec![Vector2::zeros(); n];
-    // A set too large to count cannot be swept either (`Sweep::new` says so).
-    let Some(total) = super::assignment::count(k, n) else {
-        return best;
-    };
-    for idx in 0..total {
-        super::assignment::decode(idx, k, &mut cands);
-        if !(0..n).all(|s| any_feasible[s * k + cands[s]]) {
-            continue;
-        }
-        let factor = match mode {
-            Dexterity::Contact => 1.0,
-            Dexterity::Grasp => {
-                for (p, &c) in pts.iter_mut().zip(cands.iter()) {
-                    *p = offsets[c];
-                }
-                grasp_factor(mode, &invariants(&pts))
-            }
-        };
-        for (s, &c) in cands.iter().enumerate() {
-            let e = &mut best[s * k + c];
-            *e = Some(e.map_or(factor, |v: f64| v.max(factor)));
-        }
-    }
-    best
 }
 
 /// A slot's maxima, global or per sample.

@@ -15,7 +15,7 @@ use graspmap_engine::model::Branch;
 use serde_json::value::RawValue;
 use serde_json::{json, Value};
 
-use crate::support::{paper, TestApp};
+use crate::support::{paper, Served, TestApp};
 
 /// Small chunks, so that even the paper's sweep is many chunks.
 fn small_chunks() -> JobSettings {
@@ -503,4 +503,51 @@ async fn a_job_is_checked_against_the_job_limits_and_its_own_fields() {
     assert_eq!(reply.pointers(), ["/scenario/trajectory/samples", "/arms"]);
     let unknown = app.get("/v1/jobs/not-a-job").await;
     assert_eq!(unknown.status, 404);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_job_is_found_by_its_id_in_the_one_form_given_out_and_no_other() {
+    let served = Served::start(|_| {}).await;
+    let reply = served.post("/v1/jobs", &job("evaluate", paper())).await;
+    assert_eq!(reply.status, 202, "{:?}", reply.body);
+    let id = reply.json()["id"].as_str().expect("an id").to_owned();
+    let uuid = uuid::Uuid::parse_str(&id).expect("a UUID");
+    assert_eq!(
+        id,
+        uuid.hyphenated().to_string(),
+        "given out lower-case, hyphenated"
+    );
+    let found = served
+        .send(Method::GET, &format!("/v1/jobs/{id}"), "")
+        .await;
+    assert_eq!(found.status, 200);
+    // The same UUID spelt otherwise (braces percent-encoded, as a client sends them).
+    let spellings = [
+        format!("urn:uuid:{id}"),
+        format!("%7B{id}%7D"),
+        id.to_uppercase(),
+        uuid.simple().to_string(),
+    ];
+    for other in &spellings {
+        for (method, path) in [
+            (Method::GET, format!("/v1/jobs/{other}")),
+            (Method::GET, format!("/v1/jobs/{other}/events")),
+            (Method::POST, format!("/v1/jobs/{other}/cancel")),
+            (Method::DELETE, format!("/v1/jobs/{other}")),
+        ] {
+            let reply = served.send(method.clone(), &path, "").await;
+            assert_eq!(reply.status, 404, "{method} {path}");
+            assert_eq!(
+                reply.problem()["type"],
+                "urn:graspmap:problem:job-not-found"
+            );
+        }
+    }
+    // Still there, and not cancelled.
+    let kept = served
+        .send(Method::GET, &format!("/v1/jobs/{id}"), "")
+        .await;
+    assert_eq!(kept.status, 200);
+    assert_ne!(kept.json()["status"], "cancelled");
+    served.stop().await;
 }

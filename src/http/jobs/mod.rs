@@ -72,6 +72,27 @@ fn store_problem(error: &StoreError) -> Problem {
     p
 }
 
+/// A job's id in the path: the one spelling the service gives out.
+#[derive(Debug, Deserialize, IntoParams)]
+#[into_params(parameter_in = Path)]
+pub struct JobId {
+    /// The job's id: a UUID in lower-case hyphenated form, exactly as the
+    /// service gives it (`id`, `Location`). Any other spelling of a UUID
+    /// (upper case, braces, `urn:uuid:`, no hyphens) names no job: 404.
+    #[param(value_type = Uuid, pattern = r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")]
+    pub id: String,
+}
+
+impl JobId {
+    /// The job's UUID, when the id is written in its one canonical form.
+    fn parse(&self) -> Result<Uuid, Problem> {
+        Uuid::try_parse(&self.id)
+            .ok()
+            .filter(|uuid| uuid.hyphenated().to_string() == self.id)
+            .ok_or_else(|| not_found(&self.id))
+    }
+}
+
 fn not_found(id: &str) -> Problem {
     Problem::new(
         StatusCode::NOT_FOUND,
@@ -348,13 +369,12 @@ pub async fn list(
     }))
 }
 
-async fn record(jobs: &Jobs, id: &str) -> Result<JobRecord, Problem> {
-    let uuid = Uuid::parse_str(id).map_err(|_| not_found(id))?;
+async fn record(jobs: &Jobs, id: &JobId) -> Result<JobRecord, Problem> {
     jobs.store()
-        .job(uuid)
+        .job(id.parse()?)
         .await
         .map_err(|e| store_problem(&e))?
-        .ok_or_else(|| not_found(id))
+        .ok_or_else(|| not_found(&id.id))
 }
 
 /// A job: status, progress, timestamps and, when done, the answer.
@@ -363,7 +383,7 @@ async fn record(jobs: &Jobs, id: &str) -> Result<JobRecord, Problem> {
     path = "/v1/jobs/{id}",
     tag = "jobs",
     operation_id = "get_job",
-    params(("id" = Uuid, Path, description = "The job's id (a UUID)."), PageQuery),
+    params(JobId, PageQuery),
     responses(
         (status = 200, description = "The job; with its answer once succeeded (a ranking paged by offset and limit).", body = JobView),
         (status = 400, description = "The query string is not acceptable.", body = Problem, content_type = "application/problem+json"),
@@ -373,7 +393,7 @@ async fn record(jobs: &Jobs, id: &str) -> Result<JobRecord, Problem> {
 )]
 pub async fn get(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    Path(id): Path<JobId>,
     query: Result<Query<PageQuery>, axum::extract::rejection::QueryRejection>,
 ) -> Result<Json<JobView>, Problem> {
     let Query(query) = query.map_err(|e| bad_query(e.body_text()))?;
@@ -393,7 +413,7 @@ pub async fn get(
     path = "/v1/jobs/{id}/cancel",
     tag = "jobs",
     operation_id = "cancel_job",
-    params(("id" = Uuid, Path, description = "The job's id (a UUID).")),
+    params(JobId),
     responses(
         (status = 200, description = "The job, cancelled (also when it already was).", body = JobView),
         (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
@@ -403,15 +423,15 @@ pub async fn get(
 )]
 pub async fn cancel(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    Path(id): Path<JobId>,
 ) -> Result<Json<JobView>, Problem> {
     let jobs = jobs(&state)?;
-    let uuid = Uuid::parse_str(&id).map_err(|_| not_found(&id))?;
+    let uuid = id.parse()?;
     let job = jobs
         .cancel(uuid)
         .await
         .map_err(|e| store_problem(&e))?
-        .ok_or_else(|| not_found(&id))?;
+        .ok_or_else(|| not_found(&id.id))?;
     if job.status != Status::Cancelled {
         return Err(Problem::new(
             StatusCode::CONFLICT,
@@ -435,7 +455,7 @@ pub async fn cancel(
     path = "/v1/jobs/{id}",
     tag = "jobs",
     operation_id = "delete_job",
-    params(("id" = Uuid, Path, description = "The job's id (a UUID).")),
+    params(JobId),
     responses(
         (status = 204, description = "The job and its result are gone."),
         (status = 404, description = "No such job (also when it was already deleted).", body = Problem, content_type = "application/problem+json"),
@@ -444,14 +464,14 @@ pub async fn cancel(
 )]
 pub async fn delete(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    Path(id): Path<JobId>,
 ) -> Result<StatusCode, Problem> {
     let jobs = jobs(&state)?;
-    let uuid = Uuid::parse_str(&id).map_err(|_| not_found(&id))?;
+    let uuid = id.parse()?;
     if jobs.remove(uuid).await.map_err(|e| store_problem(&e))? {
         Ok(StatusCode::NO_CONTENT)
     } else {
-        Err(not_found(&id))
+        Err(not_found(&id.id))
     }
 }
 
@@ -486,7 +506,7 @@ pub struct JobEvent {
     path = "/v1/jobs/{id}/events",
     tag = "jobs",
     operation_id = "job_events",
-    params(("id" = Uuid, Path, description = "The job's id (a UUID).")),
+    params(JobId),
     responses(
         (status = 200, description = "text/event-stream: `progress` events then one `end` event, each with the job (without its result) as JSON data.",
             body = JobEvent, content_type = "text/event-stream"),
@@ -496,7 +516,7 @@ pub struct JobEvent {
 )]
 pub async fn events(
     State(state): State<AppState>,
-    Path(id): Path<String>,
+    Path(id): Path<JobId>,
 ) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, Problem> {
     let jobs = jobs(&state)?.clone();
     let first = record(&jobs, &id).await?;

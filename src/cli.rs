@@ -16,6 +16,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde::Serialize;
 
 use crate::http::auth::{keys_in_file, DEFAULT_OPEN_ROUTES};
+use crate::http::connection::Timeouts;
+use crate::http::connections::ConnectionSettings;
 use crate::http::limits::table as limit;
 use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
@@ -201,6 +203,41 @@ struct ServeArgs {
     #[arg(long = limit::MAP_CONFIGURATIONS.flag, env = limit::MAP_CONFIGURATIONS.variable,
           default_value_t = limit::MAP_CONFIGURATIONS.default_as::<u64>(), value_parser = limit::MAP_CONFIGURATIONS.parser::<u64>())]
     max_map_configurations: u64,
+    /// Connections open at once; at the cap the oldest one without a
+    /// request in flight is closed for a new one, and a new one is refused
+    /// with 503 when every one has a request in flight.
+    #[arg(long = limit::MAX_CONNECTIONS.flag, env = limit::MAX_CONNECTIONS.variable,
+          default_value_t = limit::MAX_CONNECTIONS.default_as::<usize>(),
+          value_parser = limit::MAX_CONNECTIONS.parser::<usize>())]
+    max_connections: usize,
+    /// The largest request head (request line and headers), bytes.
+    #[arg(long = limit::HEAD_BYTES.flag, env = limit::HEAD_BYTES.variable,
+          default_value_t = limit::HEAD_BYTES.default_as::<usize>(),
+          value_parser = limit::HEAD_BYTES.parser::<usize>())]
+    max_head_bytes: usize,
+    /// Seconds a client has to send a request's head, from the
+    /// connection's opening or from a later request's first byte.
+    #[arg(long = limit::HEADER_TIMEOUT.flag, env = limit::HEADER_TIMEOUT.variable,
+          default_value_t = limit::HEADER_TIMEOUT.default_as::<u64>(),
+          value_parser = limit::HEADER_TIMEOUT.parser::<u64>())]
+    header_timeout: u64,
+    /// Seconds a kept-alive connection may wait for its next request.
+    #[arg(long = limit::IDLE_TIMEOUT.flag, env = limit::IDLE_TIMEOUT.variable,
+          default_value_t = limit::IDLE_TIMEOUT.default_as::<u64>(),
+          value_parser = limit::IDLE_TIMEOUT.parser::<u64>())]
+    idle_timeout: u64,
+    /// Seconds an answer's write may make no progress before the
+    /// connection is closed (a client that does not read).
+    #[arg(long = limit::WRITE_TIMEOUT.flag, env = limit::WRITE_TIMEOUT.variable,
+          default_value_t = limit::WRITE_TIMEOUT.default_as::<u64>(),
+          value_parser = limit::WRITE_TIMEOUT.parser::<u64>())]
+    write_timeout: u64,
+    /// Seconds the requests in flight get to finish after SIGTERM or
+    /// SIGINT; the connections still open then are dropped.
+    #[arg(long = limit::SHUTDOWN_GRACE.flag, env = limit::SHUTDOWN_GRACE.variable,
+          default_value_t = limit::SHUTDOWN_GRACE.default_as::<u64>(),
+          value_parser = limit::SHUTDOWN_GRACE.parser::<u64>())]
+    shutdown_grace: u64,
     /// Browser origins allowed by CORS, comma-separated (`*`: any; default none).
     #[arg(long, env = "GRASPMAP_CORS_ORIGINS", value_delimiter = ',')]
     cors_origins: Vec<String>,
@@ -379,6 +416,16 @@ impl ServeArgs {
                 max_samples: self.max_job_samples,
                 max_configurations: self.max_job_configurations,
                 max_top: self.max_job_top,
+            },
+            connections: ConnectionSettings {
+                timeouts: Timeouts {
+                    header: Duration::from_secs(self.header_timeout),
+                    idle: Duration::from_secs(self.idle_timeout),
+                    write: Duration::from_secs(self.write_timeout),
+                },
+                max_connections: self.max_connections,
+                max_head_bytes: self.max_head_bytes,
+                shutdown_grace: Duration::from_secs(self.shutdown_grace),
             },
         })
     }

@@ -715,3 +715,62 @@ fn an_answer_given_before_the_body_was_read_closes_the_connection_and_says_so() 
             .expect("a timeout");
     }
 }
+
+// --- the connection edge: slow connections, the cap, a bad request line ---
+
+#[test]
+fn sigterm_with_slow_connections_open_exits_within_the_grace_and_the_cap_is_logged() {
+    let scratch = Scratch::new("edge");
+    let mut server = Server::start(
+        &scratch.path("jobs.db"),
+        scratch.path("server.log"),
+        &[
+            "--max-connections",
+            "8",
+            "--header-timeout",
+            "3600",
+            "--shutdown-grace",
+            "5",
+        ],
+    );
+    // A request line hyper cannot parse is answered with a problem.
+    let mut bad = TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
+    bad.set_read_timeout(Some(Duration::from_secs(60)))
+        .expect("a timeout");
+    bad.write_all(b"NOT A REQUEST\r\n\r\n").expect("sends");
+    let mut answer = Vec::new();
+    let _ = bad.read_to_end(&mut answer);
+    let answer = String::from_utf8_lossy(&answer).into_owned();
+    assert!(answer.starts_with("HTTP/1.1 400"), "{answer}");
+    assert!(answer.contains("application/problem+json"), "{answer}");
+    assert!(
+        answer.contains("urn:graspmap:problem:unparsable-request"),
+        "{answer}"
+    );
+    // Ten connections that never finish their heads: past the cap of 8,
+    // each new one closes the oldest, and the cap is logged.
+    let slow: Vec<TcpStream> = (0..10)
+        .map(|_| {
+            let mut s = TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
+            s.write_all(b"GET /healthz HTTP/1.1\r\nHost: x\r\n")
+                .expect("sends");
+            s
+        })
+        .collect();
+    assert_eq!(server.call("GET", "/healthz", None).status, 200);
+    let end = Instant::now() + Duration::from_secs(60);
+    while !std::fs::read_to_string(&server.log)
+        .unwrap_or_default()
+        .contains("the connection cap is reached")
+    {
+        assert!(Instant::now() < end, "the cap was not logged");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(server.metric("graspmap_http_connections_closed_total{reason=\"evicted\"}") >= 2.0);
+    // SIGTERM: the slow connections close at once; the process exits well
+    // within the grace (before the fix it waited for them without end).
+    server.terminate();
+    let status = exit_within(&mut server.child, Duration::from_secs(30));
+    assert_eq!(status.code(), Some(0), "{status}");
+    drop(slow);
+}

@@ -14,6 +14,7 @@ use metrics_exporter_prometheus::{
     Matcher, PrometheusBuilder, PrometheusHandle, PrometheusRecorder,
 };
 
+use super::connection::ConnectionStats;
 use super::offload::Compute;
 use super::state::AppState;
 
@@ -50,6 +51,20 @@ pub const JOB_STORE_CALLS: &str = "graspmap_job_store_calls_total";
 pub const JOB_STORE_SECONDS: &str = "graspmap_job_store_seconds";
 /// Store calls of the workers that failed (and were retried).
 pub const JOB_STORE_ERRORS: &str = "graspmap_job_store_errors_total";
+
+/// Connections open now.
+pub const CONNECTIONS_OPEN: &str = "graspmap_http_connections_open";
+/// Connections accepted.
+pub const CONNECTIONS_ACCEPTED: &str = "graspmap_http_connections_accepted_total";
+/// Connections closed by the edge, by `reason`: `header_timeout`,
+/// `idle_timeout`, `write_timeout`, `evicted` (the oldest one without a
+/// request, closed at the cap for a new one).
+pub const CONNECTIONS_CLOSED: &str = "graspmap_http_connections_closed_total";
+/// Connections refused at the cap (every open one had a request in flight).
+pub const CONNECTIONS_REFUSED: &str = "graspmap_http_connections_refused_total";
+/// Requests hyper could not parse (a bad request line, URI or header),
+/// answered with a problem.
+pub const UNPARSABLE_REQUESTS: &str = "graspmap_http_unparsable_requests_total";
 
 /// Latency buckets, s: from a health check to the longest synchronous request.
 const LATENCY_BUCKETS: [f64; 14] = [
@@ -109,6 +124,26 @@ impl Metrics {
                 metrics::gauge!(JOB_STORE_SECONDS, "op" => op).set(seconds(micros));
             }
             metrics::counter!(JOB_STORE_ERRORS).absolute(stats.store_errors.load(Relaxed));
+        });
+    }
+
+    /// Records the connection edge's counters as they are now.
+    pub fn connections(&self, stats: &ConnectionStats) {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.record(|| {
+            metrics::gauge!(CONNECTIONS_OPEN).set(stats.open.load(Relaxed) as f64);
+            metrics::counter!(CONNECTIONS_ACCEPTED).absolute(stats.accepted.load(Relaxed));
+            for (reason, count) in [
+                ("header_timeout", &stats.header_timeouts),
+                ("idle_timeout", &stats.idle_timeouts),
+                ("write_timeout", &stats.write_timeouts),
+                ("evicted", &stats.evicted),
+            ] {
+                metrics::counter!(CONNECTIONS_CLOSED, "reason" => reason)
+                    .absolute(count.load(Relaxed));
+            }
+            metrics::counter!(CONNECTIONS_REFUSED).absolute(stats.refused.load(Relaxed));
+            metrics::counter!(UNPARSABLE_REQUESTS).absolute(stats.unparsable.load(Relaxed));
         });
     }
 

@@ -99,6 +99,7 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
     if let Some(jobs) = &state.jobs {
         state.metrics.jobs(jobs);
     }
+    state.metrics.connections(&state.connections);
     let text = state.metrics.render(&state.compute);
     (
         [(CONTENT_TYPE, HeaderValue::from_static(PROMETHEUS_TEXT))],

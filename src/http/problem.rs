@@ -162,15 +162,22 @@ impl Problem {
     }
 }
 
-impl IntoResponse for Problem {
-    fn into_response(self) -> Response {
-        let status = self.status();
-        let body = match serde_json::to_vec(&self) {
+impl Problem {
+    /// The problem's JSON body.
+    pub fn to_json(&self) -> Vec<u8> {
+        match serde_json::to_vec(self) {
             Ok(body) => body,
             // A struct of strings and numbers always serialises; this arm only
             // keeps the request path free of unwrap.
             Err(_) => br#"{"type":"urn:graspmap:problem:internal","title":"Internal error","status":500,"detail":"internal error","errors":[]}"#.to_vec(),
-        };
+        }
+    }
+}
+
+impl IntoResponse for Problem {
+    fn into_response(self) -> Response {
+        let status = self.status();
+        let body = self.to_json();
         let mut response = (status, body).into_response();
         let headers = response.headers_mut();
         headers.insert(CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));

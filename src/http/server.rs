@@ -1,19 +1,27 @@
 //! Start-up: [`build`] makes the CPU pool, the state and the router and
 //! binds the listener (port 0 picks a free one, so tests start the real
-//! app); [`Application::run`] serves until SIGTERM or SIGINT, then stops
-//! taking connections, answers `/readyz` with 503 and finishes the requests
-//! in flight; the job workers leave their chunks to the queue, so running
-//! jobs resume on the next start.
+//! app); [`Application::run`] serves until SIGTERM or SIGINT, each
+//! connection under the edge's deadlines and cap
+//! ([`super::connections`]), then stops taking connections, closes those
+//! that wait for a request, answers `/readyz` with 503 and gives the
+//! requests in flight the shutdown grace to finish; the job workers leave
+//! their chunks to the queue, so running jobs resume on the next start.
 
 use std::future::Future;
 use std::io;
 use std::net::SocketAddr;
 use std::sync::Arc;
+use std::time::Duration;
 
 use axum::http::HeaderValue;
 use axum::Router;
 use tokio::net::TcpListener;
+use tokio::sync::watch;
+use tokio::task::JoinSet;
 
+use super::connection::Timeouts;
+use super::connections::{ConnectionSettings, Edge};
+use super::limits::table;
 use crate::http::{router, AppState, HttpSettings};
 use crate::jobs::worker::{self, Workers};
 use crate::jobs::{JobSettings, Jobs};
@@ -23,6 +31,29 @@ use graspmap_engine::compute::Pool;
 /// with a lease watcher), the reaper, PostgreSQL's listener and the
 /// handlers.
 pub const DEFAULT_DB_CONNECTIONS: u32 = 10;
+
+/// How long the accept loop waits after a failed accept (out of open
+/// files, most likely) before it tries again.
+const ACCEPT_BACKOFF: Duration = Duration::from_millis(100);
+
+/// Open files the process needs besides its connections: the listener, the
+/// job store's files and connections, the runtime's and the logs'.
+const FILES_BESIDES_CONNECTIONS: u64 = 64;
+
+impl Default for ConnectionSettings {
+    fn default() -> Self {
+        Self {
+            timeouts: Timeouts {
+                header: Duration::from_secs(table::HEADER_TIMEOUT.default),
+                idle: Duration::from_secs(table::IDLE_TIMEOUT.default),
+                write: Duration::from_secs(table::WRITE_TIMEOUT.default),
+            },
+            max_connections: table::MAX_CONNECTIONS.default_as(),
+            max_head_bytes: table::HEAD_BYTES.default_as(),
+            shutdown_grace: Duration::from_secs(table::SHUTDOWN_GRACE.default),
+        }
+    }
+}
 
 /// Everything `graspmap serve` is configured with.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -39,6 +70,8 @@ pub struct Config {
     pub db_connections: u32,
     /// The job workers, queue and limits.
     pub jobs: JobSettings,
+    /// The connections' deadlines, cap and shutdown grace.
+    pub connections: ConnectionSettings,
 }
 
 impl Default for Config {
@@ -50,6 +83,7 @@ impl Default for Config {
             db: "graspmap.db".to_owned(),
             db_connections: DEFAULT_DB_CONNECTIONS,
             jobs: JobSettings::default(),
+            connections: ConnectionSettings::default(),
         }
     }
 }
@@ -61,6 +95,7 @@ pub struct Application {
     router: Router,
     state: AppState,
     workers: Workers,
+    connections: ConnectionSettings,
 }
 
 /// Checks `config`, starts the CPU pool and binds the listener.
@@ -90,6 +125,7 @@ pub async fn build(config: Config) -> io::Result<Application> {
     let state = AppState::new(pool, config.http).with_jobs(Arc::clone(&jobs));
     let listener = TcpListener::bind(config.addr).await?;
     log_access(&state.settings);
+    check_open_files(config.connections.max_connections);
     let workers = worker::start(
         jobs,
         Arc::clone(state.compute.pool()),
@@ -101,7 +137,38 @@ pub async fn build(config: Config) -> io::Result<Application> {
         router: router(state.clone()),
         state,
         workers,
+        connections: config.connections,
     })
+}
+
+/// Warns at start-up when the connection cap is more than the process may
+/// open files for (`ulimit -n`): accepting would then fail before the cap
+/// is reached.
+fn check_open_files(max_connections: usize) {
+    let Some(limit) = open_file_limit() else {
+        return;
+    };
+    let needed = max_connections as u64 + FILES_BESIDES_CONNECTIONS;
+    if needed > limit {
+        tracing::warn!(
+            max_connections,
+            open_file_limit = limit,
+            "--max-connections is more than the open-file limit allows (with about {} files for \
+             the rest): raise the limit (ulimit -n) or lower the cap",
+            FILES_BESIDES_CONNECTIONS
+        );
+    }
+}
+
+/// The soft limit on open files, where the system says it (Linux).
+fn open_file_limit() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits.lines().find(|l| l.starts_with("Max open files"))?;
+    line["Max open files".len()..]
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// Says at start-up whether requests need an API key, and which routes do not.
@@ -135,28 +202,68 @@ impl Application {
         self.run_until(shutdown_signal()).await
     }
 
-    /// Serves until `shutdown` completes, then stops accepting connections
-    /// and finishes the requests in flight.
+    /// Serves until `shutdown` completes, then stops accepting connections,
+    /// closes those that wait for a request, and gives the requests in
+    /// flight the shutdown grace to finish before their connections are
+    /// dropped.
     pub async fn run_until(
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> io::Result<()> {
-        let lifecycle = self.state.lifecycle.clone();
-        let jobs = self.state.jobs.clone();
-        let signal = async move {
-            shutdown.await;
-            tracing::info!("shutting down: finishing the requests in flight");
-            lifecycle.begin_shutdown();
-            // Event streams and running chunks end now; the jobs resume on the next start.
-            if let Some(jobs) = jobs {
-                jobs.stop();
+        let Self {
+            listener,
+            router,
+            state,
+            workers,
+            connections: settings,
+        } = self;
+        let (stop, stopped) = watch::channel(false);
+        let mut edge = Edge::new(settings, router, Arc::clone(&state.connections), stopped);
+        let mut tasks = JoinSet::new();
+        tokio::pin!(shutdown);
+        loop {
+            let accepted = tokio::select! {
+                () = &mut shutdown => break,
+                Some(_) = tasks.join_next(), if !tasks.is_empty() => continue,
+                accepted = listener.accept() => accepted,
+            };
+            match accepted {
+                Ok((stream, _)) => {
+                    if let Some(connection) = edge.admit(stream) {
+                        tasks.spawn(connection);
+                    }
+                }
+                Err(error) => {
+                    // Out of open files, most likely: the connections that
+                    // close make room, so wait a moment rather than spin.
+                    tracing::error!(%error, "cannot accept a connection");
+                    tokio::time::sleep(ACCEPT_BACKOFF).await;
+                }
             }
-        };
-        let served = axum::serve(self.listener, self.router)
-            .with_graceful_shutdown(signal)
-            .await;
-        self.workers.stop().await;
-        served
+        }
+        drop(listener);
+        tracing::info!("shutting down: finishing the requests in flight");
+        state.lifecycle.begin_shutdown();
+        // Event streams and running chunks end now; the jobs resume on the next start.
+        if let Some(jobs) = &state.jobs {
+            jobs.stop();
+        }
+        let _ = stop.send(true);
+        let drained = tokio::time::timeout(settings.shutdown_grace, async {
+            while tasks.join_next().await.is_some() {}
+        })
+        .await;
+        if drained.is_err() {
+            tracing::warn!(
+                connections = tasks.len(),
+                grace_s = settings.shutdown_grace.as_secs_f64(),
+                "shutdown grace over: dropping the connections still open"
+            );
+            tasks.abort_all();
+            while tasks.join_next().await.is_some() {}
+        }
+        workers.stop().await;
+        Ok(())
     }
 }
 

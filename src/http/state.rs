@@ -9,6 +9,7 @@ use std::time::Duration;
 use tokio::sync::Semaphore;
 
 use super::auth::{ApiKeys, OpenRoutes};
+use super::connection::ConnectionStats;
 use super::limits::{table, ServiceLimits};
 use super::metrics::Metrics;
 use super::offload::Compute;
@@ -85,6 +86,8 @@ pub struct AppState {
     pub openapi: Arc<str>,
     /// The job service, when the service has a job store.
     pub jobs: Option<Arc<Jobs>>,
+    /// What the connection edge did (served by `/metrics`).
+    pub connections: Arc<ConnectionStats>,
 }
 
 impl AppState {
@@ -99,6 +102,7 @@ impl AppState {
             lifecycle: Arc::new(Lifecycle::default()),
             openapi: super::openapi::to_json().into(),
             jobs: None,
+            connections: Arc::default(),
         }
     }
 

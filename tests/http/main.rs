@@ -5,6 +5,7 @@
 
 mod answers;
 mod auth;
+mod edge;
 mod errors;
 #[path = "../hostile/gen.rs"]
 mod hostile;

@@ -227,6 +227,88 @@ pub const REQUEST_TIMEOUT: Limit = Limit {
     past: "503 `timeout` with `Retry-After`",
 };
 
+/// Connections open at once.
+pub const MAX_CONNECTIONS: Limit = Limit {
+    what: "connections open at once",
+    flag: "max-connections",
+    variable: "GRASPMAP_MAX_CONNECTIONS",
+    default: 1_024,
+    min: 1,
+    max: 1_000_000,
+    unit: Unit::Count,
+    note: "",
+    past: "the oldest connection without a request in flight is closed for the new one; when \
+           every one has a request in flight, the new one gets 503 `too-many-connections` with \
+           `Retry-After` and is closed; logged, and counted on `/metrics`",
+};
+
+/// The head of a request.
+pub const HEAD_BYTES: Limit = Limit {
+    what: "request head (request line and headers; at most 100 headers)",
+    flag: "max-head-bytes",
+    variable: "GRASPMAP_MAX_HEAD_BYTES",
+    default: 64 * 1024,
+    min: 8_192,
+    max: MIB,
+    unit: Unit::Bytes,
+    note: "",
+    past: "431 `headers-too-large`, and the connection is closed",
+};
+
+/// The time to send a request's head.
+pub const HEADER_TIMEOUT: Limit = Limit {
+    what: "time to send a request's head, from the connection's opening or from a later \
+           request's first byte",
+    flag: "header-timeout",
+    variable: "GRASPMAP_HEADER_TIMEOUT",
+    default: 10,
+    min: 1,
+    max: 3_600,
+    unit: Unit::Seconds,
+    note: "",
+    past: "408 `header-timeout` (when the socket takes it) and the connection is closed",
+};
+
+/// The time a kept-alive connection may wait for its next request.
+pub const IDLE_TIMEOUT: Limit = Limit {
+    what: "time a kept-alive connection may wait for its next request",
+    flag: "idle-timeout",
+    variable: "GRASPMAP_IDLE_TIMEOUT",
+    default: 60,
+    min: 1,
+    max: 3_600,
+    unit: Unit::Seconds,
+    note: "",
+    past: "the connection is closed",
+};
+
+/// The time a write may make no progress.
+pub const WRITE_TIMEOUT: Limit = Limit {
+    what: "time an answer's write may make no progress (a client that does not read)",
+    flag: "write-timeout",
+    variable: "GRASPMAP_WRITE_TIMEOUT",
+    default: 30,
+    min: 1,
+    max: 3_600,
+    unit: Unit::Seconds,
+    note: "",
+    past: "the connection is closed",
+};
+
+/// The time requests in flight get after a shutdown signal.
+pub const SHUTDOWN_GRACE: Limit = Limit {
+    what: "time the requests in flight get to finish after SIGTERM or SIGINT (connections \
+           without one close at once)",
+    flag: "shutdown-grace",
+    variable: "GRASPMAP_SHUTDOWN_GRACE",
+    default: 30,
+    min: 1,
+    max: 3_600,
+    unit: Unit::Seconds,
+    note: "",
+    past: "the connections still open are dropped and the process exits",
+};
+
 /// Arm-configuration samples of a job.
 pub const JOB_SAMPLES: Limit = Limit {
     what: "job arm-configuration samples",
@@ -319,6 +401,12 @@ pub const LIMITS: &[Limit] = &[
     MAP_CONFIGURATIONS,
     IN_FLIGHT,
     REQUEST_TIMEOUT,
+    MAX_CONNECTIONS,
+    HEAD_BYTES,
+    HEADER_TIMEOUT,
+    IDLE_TIMEOUT,
+    WRITE_TIMEOUT,
+    SHUTDOWN_GRACE,
     JOB_SAMPLES,
     JOB_CONFIGURATIONS,
     JOB_TOP,

@@ -20,7 +20,7 @@ use super::limits::ServiceLimits;
 use super::problem::Problem;
 use super::state::AppState;
 use crate::service::answer::{EvaluateResponse, RankingResponse};
-use crate::service::scenario::{parse_json, EvaluateRequest, PairsRequest, ParseError};
+use crate::service::scenario::{parse_json, EvaluateRequest, PairsRequest, ParseError, Rejected};
 use crate::service::work;
 use graspmap_engine as engine;
 use graspmap_engine::compute::Pool;
@@ -118,6 +118,15 @@ fn to_json(answer: &impl Serialize) -> Result<Vec<u8>, Problem> {
         .map_err(|e| Problem::internal(&format!("cannot serialise the answer: {e}")))
 }
 
+/// A request that gave no work: 422 with its errors, or cancelled (the
+/// caller has gone) like the engine's work.
+pub(super) fn rejected(rejection: Rejected) -> Problem {
+    match rejection {
+        Rejected::Invalid(errors) => Problem::invalid(errors),
+        Rejected::Cancelled => engine_problem(engine::Error::Cancelled),
+    }
+}
+
 /// The engine's refusals, each mapped on its own.
 pub(super) fn engine_problem(error: engine::Error) -> Problem {
     match error {
@@ -144,8 +153,8 @@ fn evaluate_job(
 ) -> Result<Answer, Problem> {
     let request: EvaluateRequest = parse(body)?;
     let valid = request
-        .validate(&limits.scenario)
-        .map_err(Problem::invalid)?;
+        .validate_until(&limits.scenario, stop)
+        .map_err(rejected)?;
     let cost = limits.check(&valid.scenario, 1)?;
     let extras = work::Extras {
         pareto: valid.pareto,
@@ -167,8 +176,8 @@ fn pairs_job(
 ) -> Result<Answer, Problem> {
     let request: PairsRequest = parse(body)?;
     let valid = request
-        .validate(&limits.scenario, limits.max_top)
-        .map_err(Problem::invalid)?;
+        .validate_until(&limits.scenario, limits.max_top, stop)
+        .map_err(rejected)?;
     let cost = limits.check(&valid.scenario, valid.arms.len())?;
     let answer = work::rank_with(
         pool,

@@ -10,7 +10,7 @@ use axum::http::header::{HeaderValue, ACCEPT, CONTENT_TYPE};
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::{IntoResponse, Response};
 
-use super::handlers::{engine_problem, parse, JsonBody};
+use super::handlers::{engine_problem, parse, rejected, JsonBody};
 use super::limits::ServiceLimits;
 use super::problem::Problem;
 use super::state::AppState;
@@ -62,8 +62,8 @@ fn map_job(
 ) -> Result<(Vec<u8>, &'static str), Problem> {
     let request: MapRequest = parse(body)?;
     let valid = request
-        .validate(&limits.scenario)
-        .map_err(Problem::invalid)?;
+        .validate_until(&limits.scenario, stop)
+        .map_err(rejected)?;
     let cost = limits.check(&valid.scenario, valid.arms.len())?;
     let input = if valid.arms.len() == 1 {
         let extras = work::Extras::default();

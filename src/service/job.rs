@@ -2,11 +2,14 @@
 //! validation into the work a job does: `evaluate` (one arm), `pairs` (two
 //! cooperating arms) or `cooperate` (two or more).
 
+use std::sync::atomic::AtomicBool;
+
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::scenario::{
-    map_only, select_arms, select_manipulator, select_top, FieldError, Limits, WireScenario,
+    map_only, select_arms, select_manipulator, select_top, FieldError, Limits, Rejected,
+    WireScenario,
 };
 use graspmap_engine::model::Scenario;
 
@@ -70,8 +73,23 @@ impl JobRequest {
     /// Validates the scenario (pointers under `/scenario`) and the job's own
     /// fields, reporting every problem of all of them.
     pub fn validate(&self, limits: &Limits, max_top: usize) -> Result<JobWork, Vec<FieldError>> {
+        Rejected::never_stopped(|stop| self.validate_until(limits, max_top, stop))
+    }
+
+    /// As [`JobRequest::validate`], polling `stop` (see
+    /// [`WireScenario::validate_until`]).
+    pub fn validate_until(
+        &self,
+        limits: &Limits,
+        max_top: usize,
+        stop: &AtomicBool,
+    ) -> Result<JobWork, Rejected> {
         let mut errors = Vec::new();
-        let scenario = self.scenario.validate(limits, "/scenario");
+        let scenario = match self.scenario.validate_until(limits, "/scenario", stop) {
+            Ok(scenario) => Ok(scenario),
+            Err(Rejected::Invalid(errors)) => Err(errors),
+            Err(Rejected::Cancelled) => return Err(Rejected::Cancelled),
+        };
         let manipulators = &self.scenario.manipulators;
         let not_for = |field: &str, kind: &str| FieldError {
             pointer: format!("/{field}"),
@@ -134,7 +152,7 @@ impl JobRequest {
                 all.extend(arms.err().unwrap_or_default());
                 all.extend(top.err());
                 all.extend(errors);
-                Err(all)
+                Err(Rejected::Invalid(all))
             }
         }
     }

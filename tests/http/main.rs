@@ -13,6 +13,7 @@ mod jobs;
 mod limits;
 mod map;
 mod operations;
+mod placement;
 mod robustness;
 mod socket;
 mod store;

@@ -21,7 +21,7 @@ use serde::Deserialize;
 use utoipa::{IntoParams, ToSchema};
 use uuid::Uuid;
 
-use super::handlers::JsonBody;
+use super::handlers::{rejected, JsonBody};
 use super::problem::Problem;
 use super::state::AppState;
 use crate::jobs::store::{JobRecord, Status, StoreError, Window};
@@ -225,14 +225,14 @@ pub async fn submit(
     let limits = state.settings.limits.scenario;
     let checked = state
         .compute
-        .run(move |_, _| -> Result<(JobWork, String), Problem> {
+        .run(move |_, stop| -> Result<(JobWork, String), Problem> {
             let request: JobRequest = parse_json(&body).map_err(|error| match error {
                 ParseError::Syntax { detail } => Problem::malformed_json(&detail),
                 ParseError::Data(errors) => Problem::invalid(errors),
             })?;
             let work = request
-                .validate(&limits, settings.max_top)
-                .map_err(Problem::invalid)?;
+                .validate_until(&limits, settings.max_top, stop)
+                .map_err(rejected)?;
             check(&work, &settings)?;
             let text = serde_json::to_string(&request)
                 .map_err(|e| Problem::internal(&format!("cannot store the request: {e}")))?;

@@ -13,6 +13,7 @@ mod arms;
 mod body;
 mod candidates;
 mod guard;
+mod inside;
 mod parse;
 mod select;
 mod shape;
@@ -22,6 +23,8 @@ mod wire;
 
 #[cfg(test)]
 mod tests;
+
+use std::sync::atomic::AtomicBool;
 
 pub use body::{EvaluateRequest, MapRequest, PairsRequest, WireScenario, WireSeriesRequest};
 pub use candidates::{WireCandidates, WireGenerator, WireSpacing};
@@ -45,6 +48,27 @@ pub struct FieldError {
     pub pointer: String,
     /// What is wrong and what is allowed, e.g. `must be greater than 0 (got -3)`.
     pub detail: String,
+}
+
+/// Why a request gave no work.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Rejected {
+    /// It breaks documented rules: every problem, each at its pointer.
+    Invalid(Vec<FieldError>),
+    /// The stop flag was raised before validation finished.
+    Cancelled,
+}
+
+impl Rejected {
+    /// Runs a validation with a stop flag that is never raised: its errors.
+    pub(crate) fn never_stopped<T>(
+        validate: impl FnOnce(&AtomicBool) -> Result<T, Rejected>,
+    ) -> Result<T, Vec<FieldError>> {
+        validate(&AtomicBool::new(false)).map_err(|rejected| match rejected {
+            Rejected::Invalid(errors) => errors,
+            Rejected::Cancelled => unreachable!("a stop flag that is never raised does not stop"),
+        })
+    }
 }
 
 /// The service's documented limits on a scenario's size. The HTTP layer makes

@@ -9,12 +9,13 @@
 //! do everything for the flat bodies of `/v1/evaluate` and `/v1/pairs`.
 
 use std::collections::{HashMap, HashSet};
+use std::sync::atomic::AtomicBool;
 
 use super::body::WireSeriesRequest;
-use super::body::{EvaluateRequest, MapRequest, PairsRequest};
+use super::body::{EvaluateRequest, Fields, MapRequest, PairsRequest};
 use super::validate::validate_fields;
 use super::wire::WireArm;
-use super::{FieldError, Limits};
+use super::{FieldError, Limits, Rejected};
 use graspmap_engine::model::{Branch, Scenario};
 
 /// The number of ranking rows `/v1/pairs` answers when `top` is absent.
@@ -47,11 +48,34 @@ pub struct PairsWork {
     pub pareto: bool,
 }
 
+/// The scenario's validation at the top of a body, its cancellation apart.
+fn scenario(
+    fields: &Fields<'_>,
+    limits: &Limits,
+    stop: &AtomicBool,
+) -> Result<Result<Scenario, Vec<FieldError>>, Rejected> {
+    match validate_fields(fields, limits, "", stop) {
+        Ok(scenario) => Ok(Ok(scenario)),
+        Err(Rejected::Invalid(errors)) => Ok(Err(errors)),
+        Err(Rejected::Cancelled) => Err(Rejected::Cancelled),
+    }
+}
+
 impl EvaluateRequest {
     /// Validates the scenario (pointers from the top of the body) and the
     /// `manipulator` field, reporting every problem of both.
     pub fn validate(&self, limits: &Limits) -> Result<EvaluateWork, Vec<FieldError>> {
-        let scenario = validate_fields(&self.fields(), limits, "");
+        Rejected::never_stopped(|stop| self.validate_until(limits, stop))
+    }
+
+    /// As [`EvaluateRequest::validate`], polling `stop` (see
+    /// [`WireScenario::validate_until`](super::WireScenario::validate_until)).
+    pub fn validate_until(
+        &self,
+        limits: &Limits,
+        stop: &AtomicBool,
+    ) -> Result<EvaluateWork, Rejected> {
+        let scenario = scenario(&self.fields(), limits, stop)?;
         let arm = select_manipulator(
             &self.manipulators,
             self.manipulator.as_deref(),
@@ -76,7 +100,7 @@ impl EvaluateRequest {
             (scenario, arm, series) => {
                 let mut errors = errors_of(scenario.err(), arm.err().map(|e| vec![e]));
                 errors.extend(series.err().into_iter().flatten());
-                Err(errors)
+                Err(Rejected::Invalid(errors))
             }
         }
     }
@@ -86,7 +110,18 @@ impl PairsRequest {
     /// Validates the scenario (pointers from the top of the body), `arms`
     /// and `top` (at most `max_top`), reporting every problem of all three.
     pub fn validate(&self, limits: &Limits, max_top: usize) -> Result<PairsWork, Vec<FieldError>> {
-        let scenario = validate_fields(&self.fields(), limits, "");
+        Rejected::never_stopped(|stop| self.validate_until(limits, max_top, stop))
+    }
+
+    /// As [`PairsRequest::validate`], polling `stop` (see
+    /// [`WireScenario::validate_until`](super::WireScenario::validate_until)).
+    pub fn validate_until(
+        &self,
+        limits: &Limits,
+        max_top: usize,
+        stop: &AtomicBool,
+    ) -> Result<PairsWork, Rejected> {
+        let scenario = scenario(&self.fields(), limits, stop)?;
         let arms = select_arms(&self.manipulators, self.arms.as_deref(), "/arms");
         let top = select_top(self.top, max_top, "/top");
         match (scenario, arms, top) {
@@ -99,7 +134,7 @@ impl PairsRequest {
             (scenario, arms, top) => {
                 let mut errors = errors_of(scenario.err(), arms.err());
                 errors.extend(top.err());
-                Err(errors)
+                Err(Rejected::Invalid(errors))
             }
         }
     }
@@ -315,7 +350,13 @@ pub const MAX_MAP_PAIRS: usize = 50;
 impl MapRequest {
     /// Validates the scenario and the map's own fields, every problem at once.
     pub fn validate(&self, limits: &Limits) -> Result<MapWork, Vec<FieldError>> {
-        let scenario = validate_fields(&self.fields(), limits, "");
+        Rejected::never_stopped(|stop| self.validate_until(limits, stop))
+    }
+
+    /// As [`MapRequest::validate`], polling `stop` (see
+    /// [`WireScenario::validate_until`](super::WireScenario::validate_until)).
+    pub fn validate_until(&self, limits: &Limits, stop: &AtomicBool) -> Result<MapWork, Rejected> {
+        let scenario = scenario(&self.fields(), limits, stop)?;
         let mut errors = vec![];
         let arms = match &self.arms {
             Some(names) => select_arms(&self.manipulators, Some(names), "/arms"),
@@ -374,7 +415,7 @@ impl MapRequest {
                 let mut all = errors_of(scenario.err(), arms.err());
                 all.extend(top.err());
                 all.extend(errors);
-                Err(all)
+                Err(Rejected::Invalid(all))
             }
         }
     }

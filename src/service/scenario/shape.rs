@@ -16,7 +16,10 @@
 
 use nalgebra::Vector2;
 
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+
 use super::candidates::WireGenerator;
+use super::inside::{row_order, Boundary, Place};
 use super::validate::{show, Report};
 use super::wire::{Pair, WireObject};
 use super::Limits;
@@ -216,47 +219,150 @@ fn holes_fit(
     ok
 }
 
-/// Reports a candidate at `pointer` that lies outside the outline or
-/// strictly inside a hole.
-pub(super) fn check_candidate(
-    report: &mut Report,
-    pointer: &str,
-    point: Vector2<f64>,
-    shape: &Shape,
-    holes_pointer: &str,
-) {
-    let Some(outline) = &shape.outline else {
-        return;
-    };
-    if !contains(outline, point) {
-        let distance = distance_to_boundary(point, outline);
-        if distance > BOUNDARY_TOLERANCE {
-            report.push(
+/// The most boundary tests the candidates' places may take: edges visited
+/// on a row of points, distances measured, and points placed (see
+/// `inside.rs`). About a second of one core; a request beyond it is
+/// refused at `/candidates` before the work, not left to run.
+pub(super) const MAX_BOUNDARY_TESTS: u64 = 100_000_000;
+
+/// Why the candidates' places were not all decided.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Halt {
+    /// The stop flag was raised.
+    Cancelled,
+    /// The work would pass [`MAX_BOUNDARY_TESTS`]: `counted` tests, or more
+    /// when `at_least`.
+    TooMuch { counted: u64, at_least: bool },
+}
+
+impl Halt {
+    /// Records the halt: a cancellation in the report's flag, too much work
+    /// as an error at `pointer` (the `candidates` field).
+    pub(super) fn report(self, report: &mut Report, pointer: &str) {
+        match self {
+            Halt::Cancelled => report.cancelled = true,
+            Halt::TooMuch { counted, at_least } => report.push(
                 pointer,
                 format!(
+                    "placing these candidates in the object takes {}{counted} boundary tests \
+                     (the edges near each row of points, the points near each edge), more \
+                     than the service's limit of {MAX_BOUNDARY_TESTS}: use fewer outline \
+                     vertices, fewer candidates or a larger spacing",
+                    if at_least { "at least " } else { "" }
+                ),
+            ),
+        }
+    }
+}
+
+/// The boundary tests spent so far, against [`MAX_BOUNDARY_TESTS`].
+struct Budget(u64);
+
+impl Budget {
+    /// Spends `tests`, or halts when that passes the limit; `at_least` when
+    /// the total is a lower bound of the work that remains.
+    fn spend(&mut self, tests: u64, at_least: bool) -> Result<(), Halt> {
+        self.0 = self.0.saturating_add(tests);
+        if self.0 > MAX_BOUNDARY_TESTS {
+            Err(Halt::TooMuch {
+                counted: self.0,
+                at_least,
+            })
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Halts when `stop` is raised.
+fn poll(stop: &AtomicBool) -> Result<(), Halt> {
+    if stop.load(AtomicOrdering::Relaxed) {
+        Err(Halt::Cancelled)
+    } else {
+        Ok(())
+    }
+}
+
+/// The largest coordinate magnitude among `points`.
+fn magnitude(points: impl IntoIterator<Item = Vector2<f64>>) -> f64 {
+    points
+        .into_iter()
+        .fold(0.0, |m, p| m.max(p.x.abs()).max(p.y.abs()))
+}
+
+/// What is wrong with each candidate's place (`points[i]` is `None` when
+/// the point is not a valid pair, and then not checked): per candidate, the
+/// details to report at its point, none when it lies inside the outline or
+/// on its boundary within the tolerance and not strictly inside a hole.
+/// Polls `stop` between rows of points.
+pub(super) fn candidate_problems(
+    shape: &Shape,
+    points: &[Option<Vector2<f64>>],
+    holes_pointer: &str,
+    stop: &AtomicBool,
+) -> Result<Vec<Vec<String>>, Halt> {
+    let mut problems = vec![Vec::new(); points.len()];
+    let Some(outline) = &shape.outline else {
+        return Ok(problems);
+    };
+    let mut order: Vec<usize> = (0..points.len()).filter(|&i| points[i].is_some()).collect();
+    let at = |i: usize| points[i].unwrap_or_default();
+    order.sort_by(|&i, &j| row_order(&at(i), &at(j)));
+    let boundary = Boundary::new(
+        outline,
+        &shape.holes,
+        magnitude(order.iter().map(|&i| at(i))),
+    );
+    // The rows: runs of one `y` in `order`.
+    let mut rows: Vec<std::ops::Range<usize>> = Vec::new();
+    for (k, &i) in order.iter().enumerate() {
+        match rows.last_mut() {
+            Some(row) if at(order[row.start]).y.total_cmp(&at(i).y).is_eq() => row.end = k + 1,
+            _ => rows.push(k..k + 1),
+        }
+    }
+    let ys: Vec<f64> = rows.iter().map(|r| at(order[r.start]).y).collect();
+    let mut budget = Budget(0);
+    budget.spend(boundary.edge_rows(&ys), false)?;
+    budget.spend(order.len() as u64, false)?;
+    let mut sweep = boundary.sweep();
+    let mut places = Vec::with_capacity(order.len());
+    for (row, &y) in rows.iter().zip(&ys) {
+        poll(stop)?;
+        let members = &order[row.clone()];
+        let xs: Vec<f64> = members.iter().map(|&i| at(i).x).collect();
+        let line = sweep.row(y);
+        budget.spend(line.near_pairs(&xs), true)?;
+        line.walk(&xs, |k, place| places.push((members[k], place)));
+    }
+    for (i, place) in places {
+        let point = at(i);
+        match place {
+            Place::Admitted => {}
+            Place::Outside => {
+                budget.spend(outline.len() as u64, true)?;
+                let distance = distance_to_boundary(point, outline);
+                problems[i].push(format!(
                     "lies outside the object's outline ({} m from it); candidates must lie \
                      inside the outline or on its boundary (within 1e-9 m)",
                     show_distance(distance)
-                ),
-            );
-            return;
-        }
-    }
-    for (k, hole) in shape.holes.iter().enumerate() {
-        if contains(hole, point) {
-            let distance = distance_to_boundary(point, hole);
-            if distance > BOUNDARY_TOLERANCE {
-                report.push(
-                    pointer,
-                    format!(
+                ));
+            }
+            Place::InHoles(holes) => {
+                for k in holes {
+                    let hole = &shape.holes[k];
+                    budget.spend(hole.len() as u64, true)?;
+                    let distance = distance_to_boundary(point, hole);
+                    problems[i].push(format!(
                         "lies inside the hole {holes_pointer}/{k} ({} m from its edge); \
                          candidates may lie on a hole's boundary but not inside it",
                         show_distance(distance)
-                    ),
-                );
+                    ));
+                }
             }
         }
     }
+    Ok(problems)
 }
 
 /// A distance for a message, m, rounded to the tolerance's resolution (1 nm)
@@ -270,24 +376,16 @@ fn show_distance(distance: f64) -> String {
 /// of a thin, slanted outline holds many more points than the outline).
 const GRID_BUDGET: f64 = 4e6;
 
-/// Whether `p` may hold a candidate: inside the outline or on it, and not
-/// strictly inside a hole.
-fn admits(outline: &[Vector2<f64>], holes: &[Vec<Vector2<f64>>], p: Vector2<f64>) -> bool {
-    let inside = contains(outline, p) || distance_to_boundary(p, outline) <= BOUNDARY_TOLERANCE;
-    inside
-        && !holes
-            .iter()
-            .any(|h| contains(h, p) && distance_to_boundary(p, h) > BOUNDARY_TOLERANCE)
-}
-
 /// The points of a candidate generator (see `candidates.rs` for the order),
-/// or `None` with the problem reported at `pointer` (the `candidates` field).
+/// or `None` with the problem reported at `pointer` (the `candidates` field;
+/// a cancellation in the report's flag). Polls `stop` between grid rows.
 pub(super) fn generate(
     report: &mut Report,
     generator: &WireGenerator,
     pointer: &str,
     shape: Option<&Shape>,
     limits: &Limits,
+    stop: &AtomicBool,
 ) -> Option<Vec<Vector2<f64>>> {
     let (kind, spacing) = match generator {
         WireGenerator::Grid(s) => ("grid", s.spacing),
@@ -337,16 +435,25 @@ pub(super) fn generate(
                 );
                 return None;
             }
-            let mut points = vec![];
-            for j in 0..ny as usize {
-                for i in 0..nx as usize {
-                    let p = lo + Vector2::new(i as f64 * s, j as f64 * s);
-                    if admits(outline, &shape.holes, p) {
-                        points.push(p);
-                    }
+            match grid(
+                shape,
+                outline,
+                lo,
+                s,
+                (nx as usize, ny as usize),
+                limits,
+                stop,
+            ) {
+                Ok(Generated::Points(points)) => points,
+                Ok(Generated::TooMany(count)) => {
+                    too_many(report, count as f64);
+                    return None;
+                }
+                Err(halt) => {
+                    halt.report(report, pointer);
+                    return None;
                 }
             }
-            points
         }
         WireGenerator::AlongOutline(_) => {
             let edges: Vec<(Vector2<f64>, Vector2<f64>)> = (0..outline.len())
@@ -385,4 +492,56 @@ pub(super) fn generate(
         return None;
     }
     Some(points)
+}
+
+/// A grid's admitted points, or their number when it passes the limit.
+enum Generated {
+    Points(Vec<Vector2<f64>>),
+    TooMany(usize),
+}
+
+/// The points `lo + (i s, j s)`, `i < nx`, `j < ny`, that may hold a
+/// candidate, row by row (`j`, then `i`, ascending); only their number once
+/// it passes `limits.max_candidates`.
+fn grid(
+    shape: &Shape,
+    outline: &[Vector2<f64>],
+    lo: Vector2<f64>,
+    s: f64,
+    (nx, ny): (usize, usize),
+    limits: &Limits,
+    stop: &AtomicBool,
+) -> Result<Generated, Halt> {
+    // As `lo + Vector2::new(i as f64 * s, j as f64 * s)`, coordinate by coordinate.
+    let xs: Vec<f64> = (0..nx).map(|i| lo.x + i as f64 * s).collect();
+    let ys: Vec<f64> = (0..ny).map(|j| lo.y + j as f64 * s).collect();
+    let far = Vector2::new(
+        xs.last().copied().unwrap_or(lo.x),
+        ys.last().copied().unwrap_or(lo.y),
+    );
+    let boundary = Boundary::new(outline, &shape.holes, magnitude([lo, far]));
+    let mut budget = Budget(0);
+    budget.spend(boundary.edge_rows(&ys), false)?;
+    budget.spend((nx * ny) as u64, false)?;
+    let mut sweep = boundary.sweep();
+    let mut points = Vec::new();
+    let mut count = 0usize;
+    for &y in &ys {
+        poll(stop)?;
+        let row = sweep.row(y);
+        budget.spend(row.near_pairs(&xs), true)?;
+        row.walk(&xs, |i, place| {
+            if place == Place::Admitted {
+                count += 1;
+                if count <= limits.max_candidates {
+                    points.push(Vector2::new(xs[i], y));
+                }
+            }
+        });
+    }
+    Ok(if count > limits.max_candidates {
+        Generated::TooMany(count)
+    } else {
+        Generated::Points(points)
+    })
 }

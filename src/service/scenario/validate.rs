@@ -29,6 +29,7 @@
 //! checked constructors, which refuse a subset of these rules (`guard.rs`).
 
 use std::collections::HashMap;
+use std::sync::atomic::AtomicBool;
 
 use nalgebra::Vector2;
 
@@ -36,7 +37,7 @@ use super::body::{Fields, WireScenario};
 use super::candidates::WireCandidates;
 use super::shape::{self, Shape};
 use super::wire::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
-use super::{arms, guard, trajectory, FieldError, Limits};
+use super::{arms, guard, trajectory, FieldError, Limits, Rejected};
 #[cfg(doc)]
 use graspmap_engine::model::MIN_DURATION;
 use graspmap_engine::model::{
@@ -58,32 +59,55 @@ impl WireScenario {
     /// starts with `base` (`""` for a scenario at the top of the body,
     /// `"/scenario"` inside a job request).
     pub fn validate(&self, limits: &Limits, base: &str) -> Result<Scenario, Vec<FieldError>> {
-        validate_fields(&self.fields(), limits, base)
+        Rejected::never_stopped(|stop| self.validate_until(limits, base, stop))
+    }
+
+    /// As [`WireScenario::validate`], polling `stop` while the candidates
+    /// are generated and placed in the object (the part whose cost grows
+    /// with the request): [`Rejected::Cancelled`] once it is raised.
+    pub fn validate_until(
+        &self,
+        limits: &Limits,
+        base: &str,
+        stop: &AtomicBool,
+    ) -> Result<Scenario, Rejected> {
+        validate_fields(&self.fields(), limits, base, stop)
     }
 }
 
-/// [`WireScenario::validate`] for the scenario fields of any request.
+/// [`WireScenario::validate_until`] for the scenario fields of any request.
 pub(super) fn validate_fields(
     fields: &Fields<'_>,
     limits: &Limits,
     base: &str,
-) -> Result<Scenario, Vec<FieldError>> {
+    stop: &AtomicBool,
+) -> Result<Scenario, Rejected> {
     let mut report = Report::default();
     let (object, shape) = shape::object(&mut report, fields.object, base, limits);
     let arms = arms::arms(&mut report, fields.manipulators, base, limits);
     let trajectory = trajectory::trajectory(&mut report, fields.trajectory, base, limits);
-    let candidates = candidates(&mut report, fields.candidates, base, limits, shape.as_ref());
+    let candidates = candidates(
+        &mut report,
+        fields.candidates,
+        base,
+        limits,
+        shape.as_ref(),
+        stop,
+    );
+    if report.cancelled {
+        return Err(Rejected::Cancelled);
+    }
     let settings = settings(&mut report, fields, base);
     match (object, arms, trajectory, candidates, settings) {
         (Some(object), Some(arms), Some(trajectory), Some(candidates), Some(settings))
             if report.errors.is_empty() =>
         {
             Scenario::new(object, arms, trajectory, candidates, settings)
-                .map_err(|error| vec![guard::field_error(base, &error)])
+                .map_err(|error| Rejected::Invalid(vec![guard::field_error(base, &error)]))
         }
         _ => {
             debug_assert!(!report.errors.is_empty(), "a part failed without an error");
-            Err(report.errors)
+            Err(Rejected::Invalid(report.errors))
         }
     }
 }
@@ -92,6 +116,8 @@ pub(super) fn validate_fields(
 #[derive(Default)]
 pub(super) struct Report {
     pub(super) errors: Vec<FieldError>,
+    /// Whether a check stopped because the stop flag was raised.
+    pub(super) cancelled: bool,
 }
 
 impl Report {
@@ -193,19 +219,21 @@ pub(super) fn id_text(report: &mut Report, pointer: &str, text: &str) -> Option<
     }
 }
 
-/// The candidates: their number, their ids and their points.
+/// The candidates: their number, their ids and their points; polls `stop`
+/// while they are generated or placed in the object.
 fn candidates(
     report: &mut Report,
     wire: &WireCandidates,
     base: &str,
     limits: &Limits,
     shape: Option<&Shape>,
+    stop: &AtomicBool,
 ) -> Option<Vec<Candidate>> {
     let pointer = format!("{base}/candidates");
     let wire = match wire {
         WireCandidates::List(list) => list,
         WireCandidates::Generated(generator) => {
-            let points = shape::generate(report, generator, &pointer, shape, limits)?;
+            let points = shape::generate(report, generator, &pointer, shape, limits, stop)?;
             let ids = (1..).map(|i: usize| i.to_string());
             // Generated points are finite: the generator's pointer stands
             // for any of them.
@@ -234,6 +262,24 @@ fn candidates(
         );
     }
     let holes_pointer = format!("{base}/object/holes");
+    // Every point's place at once (the checks of its numbers are repeated
+    // below, where their errors are reported in order).
+    let places = match (shape, count_ok) {
+        (Some(shape), true) => {
+            let points: Vec<Option<Vector2<f64>>> = wire
+                .iter()
+                .map(|c| Report::default().pair("", &c.point))
+                .collect();
+            match shape::candidate_problems(shape, &points, &holes_pointer, stop) {
+                Ok(problems) => problems,
+                Err(halt) => {
+                    halt.report(report, &pointer);
+                    return None;
+                }
+            }
+        }
+        _ => Vec::new(),
+    };
     let mut first_with_id: HashMap<String, usize> = HashMap::new();
     let mut candidates = Vec::with_capacity(wire.len());
     for (i, candidate) in wire.iter().enumerate() {
@@ -261,8 +307,10 @@ fn candidates(
         });
         let point_pointer = format!("{pointer}/{i}/point");
         let point = report.pair(&point_pointer, &candidate.point);
-        if let (Some(point), Some(shape), true) = (point, shape, count_ok) {
-            shape::check_candidate(report, &point_pointer, point, shape, &holes_pointer);
+        if point.is_some() {
+            for detail in places.get(i).into_iter().flatten() {
+                report.push(&point_pointer, detail.clone());
+            }
         }
         candidates.push(match (id, point) {
             (Some(id), Some(point)) => {

@@ -3,6 +3,7 @@
 
 mod generated;
 mod guard;
+mod inside;
 mod lists;
 mod parsing;
 mod requests;

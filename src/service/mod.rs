@@ -5,4 +5,5 @@
 pub mod answer;
 pub mod job;
 pub mod scenario;
+pub mod urdf;
 pub mod work;

@@ -1,8 +1,9 @@
 //! Faults, through the real binary on loopback: a database file that cannot
 //! be used stops start-up at once with one clear line; SIGTERM during a
 //! sweep stops intake, answers the request in flight and leaves the job to
-//! resume on the next start with the uninterrupted answer; a client that
-//! disconnects frees its pool thread.
+//! resume on the next start with the uninterrupted answer; a three-arm job
+//! neither blocks the queue while it prepares nor runs on once cancelled; a
+//! client that disconnects frees its pool thread.
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -137,7 +138,17 @@ impl Server {
 
     /// Polls the job until `until` holds (bounded).
     fn job_until(&self, id: &str, until: impl Fn(&Value) -> bool) -> (Value, Vec<u8>) {
-        let end = Instant::now() + Duration::from_secs(240);
+        self.job_within(id, Duration::from_secs(240), until)
+    }
+
+    /// Polls the job until `until` holds, for at most `limit`.
+    fn job_within(
+        &self,
+        id: &str,
+        limit: Duration,
+        until: impl Fn(&Value) -> bool,
+    ) -> (Value, Vec<u8>) {
+        let end = Instant::now() + limit;
         loop {
             let (view, body) = self.job(id);
             if until(&view) {
@@ -570,8 +581,8 @@ fn sigterm_while_a_job_follows_its_arm_configurations_exits_at_once() {
     let mut scenario = gridded(0.01);
     scenario["trajectory"]["samples"] = json!(20_001);
     let id = server.submit(&json!({ "kind": "pairs", "scenario": scenario }).to_string());
-    // A worker takes a new job at once; give it a moment to start following.
-    std::thread::sleep(Duration::from_secs(1));
+    // A worker takes a new job at once: wait until it shows its preparation.
+    server.job_until(&id, |v| v["progress"]["preparation"].is_object());
     server.terminate();
     let status = exit_within(&mut server.child, Duration::from_secs(20));
     assert_eq!(status.code(), Some(0), "{status}");
@@ -589,6 +600,73 @@ fn sigterm_while_a_job_follows_its_arm_configurations_exits_at_once() {
         (1, 0),
         "the job waits for the next start, untouched"
     );
+}
+
+// --- a three-arm job's preparation ---
+
+/// The paper's scenario on a 2 cm grid (545 candidates) with a third arm
+/// below the object: with `samples` samples, a three-arm job of about
+/// 1.3 × 10⁹ configurations.
+fn three_arms(samples: u64) -> String {
+    let mut scenario = gridded(0.02);
+    let mut third = scenario["manipulators"][0].clone();
+    third["name"] = json!("C");
+    third["base"] = json!([0.2, -0.4]);
+    scenario["manipulators"]
+        .as_array_mut()
+        .expect("a list")
+        .push(third);
+    scenario["trajectory"]["samples"] = json!(samples);
+    json!({ "kind": "cooperate", "arms": ["A", "B", "C"], "top": 5, "scenario": scenario })
+        .to_string()
+}
+
+#[test]
+fn a_three_arm_job_neither_blocks_the_queue_nor_outlives_its_cancellation() {
+    let scratch = Scratch::new("three-arms");
+    let server = Server::start(
+        &scratch.path("jobs.db"),
+        scratch.path("server.log"),
+        &["--job-workers", "1"],
+    );
+    let small = json!({ "kind": "pairs", "scenario": serde_json::from_str::<Value>(PAPER)
+        .expect("JSON") })
+    .to_string();
+    let succeeded = |v: &Value| v["status"] == "succeeded";
+    let cancel = |id: &str| {
+        let reply = server.call("POST", &format!("/v1/jobs/{id}/cancel"), None);
+        assert_eq!(reply.status, 200, "{}", reply.text());
+    };
+    // The case: the three-arm job, then the paper's small one, on the
+    // one worker. Its preparation (linear in arms × candidates × branches ×
+    // samples) starts at once and shows; cancelled, the job lets the small
+    // one through. Its enumeration of 1.6 × 10⁸ assignments kept the worker
+    // for minutes and ignored the cancellation.
+    let big = server.submit(&three_arms(101));
+    let first = server.submit(&small);
+    server.job_within(&big, Duration::from_secs(30), |v| {
+        v["status"] == "running" || v["progress"]["preparation"].is_object()
+    });
+    cancel(&big);
+    server.job_within(&first, Duration::from_secs(60), succeeded);
+    // Cancelled while it prepares: 6,000 samples per arm configuration
+    // (2 × 10⁷ in all) keep its preparation going for seconds, in view.
+    let slow = server.submit(&three_arms(6000));
+    let (view, _) = server.job_until(&slow, |v| v["progress"]["preparation"].is_object());
+    let (done, total) = (
+        view["progress"]["preparation"]["done"].as_u64().expect("done"),
+        view["progress"]["preparation"]["total"].as_u64().expect("total"),
+    );
+    assert_eq!(view["status"], "queued", "{view}");
+    // A step per arm × candidate × branch followed, then per arm × candidate.
+    assert!(done <= total && total % (3 * 3) == 0, "{view}");
+    cancel(&slow);
+    // Its thread stops: the one worker and the pool take the next job.
+    let next = server.submit(&small);
+    server.job_within(&next, Duration::from_secs(60), succeeded);
+    let (view, _) = server.job(&slow);
+    assert_eq!(view["status"], "cancelled", "{view}");
+    assert!(view["progress"].get("preparation").is_none(), "{view}");
 }
 
 // --- a client that disconnects ---

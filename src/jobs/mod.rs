@@ -20,12 +20,15 @@ pub mod sqlite;
 pub mod store;
 pub mod worker;
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use tokio::sync::{watch, Notify};
 use uuid::Uuid;
+
+use graspmap_engine::compute::Prepared;
 
 use crate::service::job::JobWork;
 use store::{JobRecord, Kind, NewJob, Store, StoreError, Submitted};
@@ -142,6 +145,8 @@ pub struct Jobs {
     changed: watch::Sender<u64>,
     stopping: AtomicBool,
     stats: JobStats,
+    /// The jobs this process is preparing, with their progress.
+    preparing: Mutex<HashMap<Uuid, Prepared>>,
 }
 
 /// The outcome of [`Jobs::submit`].
@@ -175,6 +180,7 @@ impl Jobs {
             changed: watch::channel(0).0,
             stopping: AtomicBool::new(false),
             stats: JobStats::default(),
+            preparing: Mutex::default(),
         }
     }
 
@@ -264,6 +270,21 @@ impl Jobs {
         self.stopping.store(true, Ordering::Relaxed);
         self.wake.notify_waiters();
         self.touch();
+    }
+
+    /// How far this process is in preparing job `id`, while it is.
+    pub fn preparation(&self, id: Uuid) -> Option<Prepared> {
+        self.preparing.lock().ok()?.get(&id).copied()
+    }
+
+    /// Records (or, with `None`, ends) the preparation of job `id` here.
+    fn set_preparation(&self, id: Uuid, step: Option<Prepared>) {
+        if let Ok(mut preparing) = self.preparing.lock() {
+            match step {
+                Some(step) => preparing.insert(id, step),
+                None => preparing.remove(&id),
+            };
+        }
     }
 
     /// Whether [`Jobs::stop`] was called.

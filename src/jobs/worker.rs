@@ -3,13 +3,15 @@
 //! A worker is a plain thread (it blocks on the CPU pool, never on the
 //! async runtime's threads) that reaches the store through the runtime's
 //! handle. It takes the oldest job with a pending chunk that no other local
-//! worker holds, follows the job's arm configurations once, then claims,
-//! computes and completes its chunks one after another, each swept on the
-//! whole CPU pool. While a chunk runs, a watcher on the runtime renews its
-//! lease and polls the job's status; a cancelled job, a lost lease or a
-//! shutdown raises the stop flag that the sweep polls between engine
-//! chunks. The worker that completes the last chunk merges the chunks'
-//! results and stores the answer.
+//! worker holds, prepares it once (follows its arm configurations and
+//! settles which take part, the progress shown in the job's view), then
+//! claims, computes and completes its chunks one after another, each swept
+//! on the whole CPU pool. A watcher on the runtime polls the job's status
+//! meanwhile and renews the lease of the chunk held; a cancelled or deleted
+//! job, a lost lease or a shutdown raises the stop flag that the
+//! preparation and the sweep poll (per arm configuration, per engine chunk).
+//! The worker that completes the last chunk merges the chunks' results and
+//! stores the answer.
 //!
 //! The store may fail (a database restarting): a worker then backs off and
 //! looks again, and a computed chunk's result, a release or a job's end is
@@ -36,6 +38,7 @@ use crate::service::answer::RankingResponse;
 use crate::service::job::{JobKind, JobRequest, JobWork};
 use crate::service::scenario::{parse_json, Limits};
 use crate::service::work;
+use graspmap_engine as engine;
 use graspmap_engine::compute::Pool;
 use graspmap_engine::cooperate::{Partial, Sweep};
 use graspmap_engine::Error as EngineError;
@@ -47,6 +50,9 @@ const IDLE_POLL: Duration = Duration::from_millis(500);
 /// How often a running chunk's watcher polls its job's status: a cancelled
 /// sweep stops within this and one engine chunk (milliseconds).
 const STATUS_POLL: Duration = Duration::from_millis(200);
+
+/// How often a preparation wakes the job's event streams with its progress.
+const PREPARATION_EVENTS: Duration = Duration::from_millis(200);
 
 /// The first and the longest wait before a failed store call is tried again.
 const RETRY_FIRST: Duration = Duration::from_millis(100);
@@ -164,6 +170,17 @@ struct Worker {
     limits: Limits,
     handle: Handle,
     busy: Arc<Mutex<Vec<Uuid>>>,
+}
+
+/// How a job's preparation ended.
+enum Prepared<'w> {
+    /// Ready to sweep.
+    Ready(Sweep<'w>),
+    /// Stopped by its flag: the job was cancelled or deleted, or the service
+    /// is stopping.
+    Stopped,
+    /// It failed, and so did the job (already stored).
+    Ended,
 }
 
 /// Why a job's run ended early.
@@ -308,24 +325,21 @@ impl Worker {
 
     fn run_evaluate(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
         while let Some(lease) = self.claim(job.id)? {
+            let (stop, watcher) = self.watch(job.id, Some(&lease));
             let answer = catch_unwind(AssertUnwindSafe(|| {
                 let extras = work::Extras {
                     pareto: work.pareto,
                     series: vec![],
                 };
-                // Its only error: the service is stopping.
-                work::evaluate_until(
-                    &self.pool,
-                    &work.scenario,
-                    work.arms[0],
-                    &extras,
-                    &self.jobs.stopping,
-                )
-                .ok()
-                .map(|answer| serde_json::to_string(&answer))
+                // Its only error: the stop flag was raised.
+                work::evaluate_until(&self.pool, &work.scenario, work.arms[0], &extras, &stop)
+                    .ok()
+                    .map(|answer| serde_json::to_string(&answer))
             }));
+            watcher.abort();
             match answer {
-                // Shutting down: the chunk goes back to the queue, not an attempt.
+                // Cancelled, deleted, the lease lost or shutting down: the
+                // chunk goes back to the queue, not an attempt.
                 Ok(None) => {
                     self.release(lease, None)?;
                     break;
@@ -365,25 +379,75 @@ impl Worker {
         Ok((texts.len() as u64 == job.chunk_count).then_some(texts))
     }
 
-    fn run_sweep(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
+    /// A fresh stop flag, raised by a [`watch`] on job `job` (and `lease`).
+    fn watch(
+        &self,
+        job: Uuid,
+        lease: Option<&Lease>,
+    ) -> (Arc<AtomicBool>, tokio::task::JoinHandle<()>) {
+        let stop = Arc::new(AtomicBool::new(false));
+        let watcher = self.handle.spawn(watch(
+            Arc::clone(&self.jobs),
+            job,
+            lease.cloned(),
+            Arc::clone(&stop),
+        ));
+        (stop, watcher)
+    }
+
+    /// Follows the job's arm configurations and settles which take part
+    /// (the engine's preparation), shown in the job's view while it runs,
+    /// polling `stop`.
+    fn prepare<'w>(
+        &self,
+        job: &JobRecord,
+        work: &'w JobWork,
+        stop: &AtomicBool,
+    ) -> Result<Prepared<'w>, Stop> {
         let start = Instant::now();
+        let jobs = &self.jobs;
+        let touched = Mutex::new(Instant::now());
+        let progress = |step: engine::compute::Prepared| {
+            jobs.set_preparation(job.id, Some(step));
+            // Event streams are woken a few times a second, not every step.
+            if let Ok(mut last) = touched.try_lock() {
+                if last.elapsed() >= PREPARATION_EVENTS {
+                    *last = Instant::now();
+                    jobs.touch();
+                }
+            }
+        };
         let set = catch_unwind(AssertUnwindSafe(|| {
             self.pool
-                .prepare_until(&work.scenario, &work.arms, &self.jobs.stopping)
+                .prepare_with(&work.scenario, &work.arms, stop, &progress)
                 .and_then(Sweep::new)
         }));
+        jobs.set_preparation(job.id, None);
+        jobs.touch();
         let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
-        let stats = &self.jobs.stats;
-        stats.prepare_micros.fetch_add(spent, Ordering::Relaxed);
-        let sweep = match set {
-            Ok(Ok(sweep)) => sweep,
-            // Shutting down while the arm configurations were followed (up
-            // to seconds of work): the job waits for the next start.
-            Ok(Err(EngineError::Cancelled)) => return Ok(()),
-            Ok(Err(error)) => return Ok(self.finish(job.id, Outcome::Failed(error.to_string()))?),
-            Err(panic) => {
-                return Ok(self.finish(job.id, Outcome::Failed(panic_message(&*panic)))?);
-            }
+        jobs.stats
+            .prepare_micros
+            .fetch_add(spent, Ordering::Relaxed);
+        let failed = match set {
+            Ok(Ok(sweep)) => return Ok(Prepared::Ready(sweep)),
+            // Cancelled, deleted, the lease lost or shutting down.
+            Ok(Err(EngineError::Cancelled)) => return Ok(Prepared::Stopped),
+            Ok(Err(error)) => error.to_string(),
+            Err(panic) => panic_message(&*panic),
+        };
+        self.finish(job.id, Outcome::Failed(failed))?;
+        Ok(Prepared::Ended)
+    }
+
+    fn run_sweep(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
+        // Cancelling or deleting the job stops the preparation too.
+        let (stop, watcher) = self.watch(job.id, None);
+        let prepared = self.prepare(job, work, &stop);
+        watcher.abort();
+        let sweep = match prepared? {
+            Prepared::Ready(sweep) => sweep,
+            // The job waits for the next start, or has ended.
+            Prepared::Stopped | Prepared::Ended => return Ok(()),
         };
         let empty = if work.pareto {
             Partial::with_pareto(work.top)
@@ -391,19 +455,17 @@ impl Worker {
             Partial::new(work.top)
         };
         while let Some(lease) = self.claim(job.id)? {
-            let stop = Arc::new(AtomicBool::new(false));
-            let watcher = self.handle.spawn(watch(
-                Arc::clone(&self.jobs),
-                lease.clone(),
-                Arc::clone(&stop),
-            ));
+            let (stop, watcher) = self.watch(job.id, Some(&lease));
             let start = Instant::now();
             let part = catch_unwind(AssertUnwindSafe(|| {
                 self.pool
                     .sweep_range_into(&sweep, lease.range.clone(), &empty, &stop)
             }));
             let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
-            stats.engine_micros.fetch_add(spent, Ordering::Relaxed);
+            self.jobs
+                .stats
+                .engine_micros
+                .fetch_add(spent, Ordering::Relaxed);
             watcher.abort();
             match part {
                 Ok(Ok(part)) => {
@@ -490,10 +552,11 @@ impl Worker {
     }
 }
 
-/// While a chunk runs: renews its lease every third of the lease, polls the
-/// job's status, and raises `stop` when the job ended, the lease was lost or
+/// While a job is prepared or a chunk runs: polls the job's status,
+/// renews the chunk's lease (if one is held) every third of the lease, and
+/// raises `stop` when the job ended or was deleted, the lease was lost or
 /// the service stops.
-async fn watch(jobs: Arc<Jobs>, lease: Lease, stop: Arc<AtomicBool>) {
+async fn watch(jobs: Arc<Jobs>, job: Uuid, lease: Option<Lease>, stop: Arc<AtomicBool>) {
     let renew_every = jobs.settings().lease / 3;
     let mut last_renewal = tokio::time::Instant::now();
     let mut tick = tokio::time::interval(STATUS_POLL);
@@ -502,11 +565,14 @@ async fn watch(jobs: Arc<Jobs>, lease: Lease, stop: Arc<AtomicBool>) {
         if jobs.is_stopping() {
             break;
         }
-        match jobs.store().status(lease.job).await {
+        match jobs.store().status(job).await {
             Ok(Some(status)) if !status.is_final() => {}
             Ok(_) => break,
             Err(error) => tracing::warn!(%error, "cannot poll a job's status"),
         }
+        let Some(lease) = &lease else {
+            continue;
+        };
         if last_renewal.elapsed() >= renew_every {
             let lease_ms = i64::try_from(jobs.settings().lease.as_millis()).unwrap_or(i64::MAX);
             let start = Instant::now();

@@ -29,6 +29,7 @@ use crate::jobs::{now_ms, JobSettings, Jobs, Submission};
 use crate::service::job::{JobRequest, JobWork};
 use crate::service::scenario::{parse_json, FieldError, ParseError};
 use crate::service::work::Cost;
+use graspmap_engine::compute::Prepared;
 use view::{JobList, JobStatus, JobView};
 
 /// The header that makes a submission idempotent.
@@ -402,6 +403,7 @@ pub async fn get(
     let offset = offset(query.offset)?;
     let job = record(jobs, &id).await?;
     let view = JobView::new(&job, now_ms(), retention_ms(jobs.settings()))
+        .with_preparation(jobs.preparation(job.id))
         .with_result(&job, offset, limit);
     Ok(Json(view))
 }
@@ -524,7 +526,12 @@ pub async fn events(
     let keep = retention_ms(jobs.settings());
     let uuid = first.id;
     // (the job to show next, what was last shown, whether the end was sent)
-    let start = (Some(first), None::<(Status, u64)>, false, changes);
+    let start = (
+        Some(first),
+        None::<(Status, u64, Option<Prepared>)>,
+        false,
+        changes,
+    );
     let stream = stream::unfold(start, move |(next, shown, ended, mut changes)| {
         let jobs = jobs.clone();
         async move {
@@ -553,11 +560,12 @@ pub async fn events(
                         }
                     }
                 };
-                let seen = (current.status, current.done);
+                let preparation = jobs.preparation(uuid);
+                let seen = (current.status, current.done, preparation);
                 if shown == Some(seen) && !current.status.is_final() {
                     continue;
                 }
-                let view = JobView::new(&current, now_ms(), keep);
+                let view = JobView::new(&current, now_ms(), keep).with_preparation(preparation);
                 let data = serde_json::to_string(&view).unwrap_or_default();
                 let name = if current.status.is_final() {
                     "end"

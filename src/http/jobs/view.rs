@@ -15,6 +15,7 @@ use crate::jobs::store::{JobRecord, Status};
 use crate::jobs::wire_kind;
 use crate::service::answer::{EvaluateResponse, RankingResponse};
 use crate::service::job::JobKind;
+use graspmap_engine::compute::Prepared;
 
 /// A job's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
@@ -50,6 +51,31 @@ pub struct Progress {
     pub rate: Option<f64>,
     /// Estimated seconds left at that rate; null when unknown, 0 when done.
     pub eta_seconds: Option<f64>,
+    /// Present while the replica answering prepares the job (before it
+    /// sweeps a chunk: following every arm configuration along the task,
+    /// then settling which take part), absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preparation: Option<Preparation>,
+}
+
+/// How far a job's preparation is, in steps: one per arm configuration
+/// (arm × candidate × branch) followed, then one per (arm, candidate)
+/// settled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+pub struct Preparation {
+    /// Steps done.
+    pub done: u64,
+    /// Steps in all.
+    pub total: u64,
+}
+
+impl From<Prepared> for Preparation {
+    fn from(step: Prepared) -> Self {
+        Self {
+            done: step.done,
+            total: step.total,
+        }
+    }
 }
 
 /// Which rows of a ranking the answer holds.
@@ -134,6 +160,7 @@ impl JobView {
                 total: job.total,
                 rate,
                 eta_seconds,
+                preparation: None,
             },
             created_at: rfc3339(job.created_at),
             started_at: job.started_at.map(rfc3339),
@@ -145,6 +172,12 @@ impl JobView {
             result: None,
             page: None,
         }
+    }
+
+    /// Adds how far this replica is in preparing the job, if it is.
+    pub fn with_preparation(mut self, step: Option<Prepared>) -> Self {
+        self.progress.preparation = step.map(Preparation::from);
+        self
     }
 
     /// Adds the stored answer, a ranking cut to `offset` and `limit`.

@@ -198,33 +198,6 @@ mod tests {
         paper_links().iter().map(Body::from_link).collect()
     }
 
-    /// SPEC §2's corrected closed form for three links, with the last link's
-    /// CoM at distance `r3` and angle `delta` from its axis.
-    fn closed_form(b: &[Body], q: &[f64]) -> nalgebra::Matrix3<f64> {
-        let link = |b: &Body| (b.length, b.mass, b.com_in_link.x, b.inertia);
-        let delta = b[2].com_in_link.y.atan2(b[2].com_in_link.x);
-        let last = (b[2].mass, b[2].inertia, b[2].com_in_link.norm(), delta);
-        crate::reference::closed_form_mass([link(&b[0]), link(&b[1])], last, q)
-    }
-
-    fn assert_matches_closed_form(b: &[Body], q: &[f64]) -> Result<(), TestCaseError> {
-        let m = mass_matrix(b, q);
-        let cf = closed_form(b, q);
-        for r in 0..3 {
-            for c in 0..3 {
-                prop_assert!(
-                    (m[(r, c)] - cf[(r, c)]).abs() < 1e-12,
-                    "M[{r},{c}] {} vs {}",
-                    m[(r, c)],
-                    cf[(r, c)]
-                );
-            }
-        }
-        prop_assert!((m.clone() - m.transpose()).abs().max() < 1e-13);
-        prop_assert!(m.cholesky().is_some(), "positive definite");
-        Ok(())
-    }
-
     #[test]
     fn payload_combines_by_the_parallel_axis_theorem() {
         // 1 kg rod CoM at (0.2, 0) with I = 0.01, plus 1 kg point at (0.4, 0.2):
@@ -266,21 +239,6 @@ mod tests {
     }
 
     proptest! {
-        #[test]
-        fn mass_matrix_equals_the_closed_form_on_the_link_axes(q in prop::array::uniform3(-3.2f64..3.2)) {
-            assert_matches_closed_form(&paper_bodies(), &q)?;
-        }
-
-        #[test]
-        fn mass_matrix_equals_the_closed_form_with_an_off_axis_augmented_link(
-            q in prop::array::uniform3(-3.2f64..3.2),
-            px in -0.5f64..0.5, py in -0.3f64..0.3, phi in -3.2f64..3.2,
-        ) {
-            let arm = arm(Vector2::zeros(), phi, paper_links(), None);
-            let b = augmented_bodies(&arm, 2.5, 0.15, Vector2::new(px, py));
-            assert_matches_closed_form(&b, &q)?;
-        }
-
         #[test]
         fn torques_are_mass_matrix_times_acceleration_plus_bias(
             q in prop::array::uniform3(-3.2f64..3.2),

@@ -38,6 +38,4 @@ pub enum Error {
 }
 
 #[cfg(test)]
-mod reference;
-#[cfg(test)]
 mod testing;

@@ -654,8 +654,12 @@ fn a_three_arm_job_neither_blocks_the_queue_nor_outlives_its_cancellation() {
     let slow = server.submit(&three_arms(6000));
     let (view, _) = server.job_until(&slow, |v| v["progress"]["preparation"].is_object());
     let (done, total) = (
-        view["progress"]["preparation"]["done"].as_u64().expect("done"),
-        view["progress"]["preparation"]["total"].as_u64().expect("total"),
+        view["progress"]["preparation"]["done"]
+            .as_u64()
+            .expect("done"),
+        view["progress"]["preparation"]["total"]
+            .as_u64()
+            .expect("total"),
     );
     assert_eq!(view["status"], "queued", "{view}");
     // A step per arm × candidate × branch followed, then per arm × candidate.

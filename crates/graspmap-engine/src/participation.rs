@@ -64,7 +64,7 @@
 //! computed `d`. We take `d` from the same function on every completion we
 //! visit, so we find `d_min` as long as we visit a completion attaining it.
 //! We do: a branch is cut only when its bound exceeds the spread of the best
-//! completion so far by [`relative`](Search::threshold) and absolute
+//! completion so far by relative (`Search::threshold`) and absolute
 //! margins far above the rounding of the bound and of `invariants` (about
 //! 1e-14 relative); a completion whose computed `d` is at most the best's
 //! has a true spread below that threshold, and so has every bound on its way.

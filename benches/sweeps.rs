@@ -2,7 +2,7 @@
 //! the paper's set-up with k candidates drawn (seeded) uniformly inside the
 //! object, at T = 101 and 1,001 samples, on a pool of both cores.
 //!
-//! `cargo bench --bench sweeps` prints the figures; the README records them
+//! `cargo bench --bench sweeps` prints the figures; docs/performance.md records them
 //! with the feasible counts this prints first.
 
 use std::sync::atomic::AtomicBool;

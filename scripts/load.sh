@@ -3,7 +3,7 @@
 # GET /healthz (the framework's ceiling) and POST /v1/evaluate with the
 # paper's example at 32 and 256 connections, against the release binary,
 # then the engine's own rate without HTTP. Needs wrk (Debian: apt-get
-# install wrk). Figures go into the README by hand.
+# install wrk). Figures go into docs/performance.md by hand.
 # usage: scripts/load.sh [GRASPMAP_BINARY]   (LOAD_SECONDS, default 10)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -12,7 +12,7 @@ It checks, and exits 1 when any check fails:
 - every accepted job (202) succeeded after the drain;
 - the server's resident memory (VmRSS, sampled every 0.5 s) stayed under
   SOAK_RSS_MIB (default 128: about five times the peak measured, which the
-  admission limit and the job queue bound; see the README's Soak test);
+  admission limit and the job queue bound; see docs/correctness.md, Soak test);
 - no connection failed.
 It prints a table: requests per class, statuses, throughput, p50/p99, the
 largest RSS, jobs accepted and finished.

@@ -142,8 +142,8 @@ fn within_u64(range: std::ops::RangeInclusive<u64>) -> clap::builder::RangedU64V
 
 /// The settings of `graspmap serve`; each also from its environment variable.
 /// Every limit is checked at start-up: zero, and values far beyond what the
-/// service can honour (the upper ends of the ranges, in the README's table),
-/// are refused with a message naming the flag.
+/// service can honour (the upper ends of the ranges, in the limits table of
+/// docs/operations.md), are refused with a message naming the flag.
 #[derive(Debug, Args)]
 struct ServeArgs {
     /// The address to listen on.

@@ -1,4 +1,4 @@
-//! Every configurable limit (README, *Limits*), at the limit and one past
+//! Every configurable limit (docs/operations.md, *Limits*), at the limit and one past
 //! it, over a real server on a loopback port configured with small limits:
 //! the value at the limit is answered 200 (202 for a job), one more is the
 //! documented 4xx problem naming the field.

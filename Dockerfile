@@ -6,7 +6,6 @@ WORKDIR /src
 COPY Cargo.toml Cargo.lock ./
 COPY src ./src
 COPY crates ./crates
-COPY benches ./benches
 COPY examples ./examples
 # Compiled into the binary: the map's font, the web page, the job store's migrations.
 COPY assets ./assets

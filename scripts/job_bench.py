@@ -1,7 +1,7 @@
 """Jobs against the engine: the time of a sweep as a job (submit to result,
 polling every 5 ms) against the command line's time for the same work (the
 engine's sweep plus parsing and printing), on the release binary, loopback
-only. Scenarios: the engine benchmark's (benches/sweeps.rs: the paper's
+only. Scenarios: the engine benchmark's (crates/graspmap-engine/benches/common: the paper's
 set-up, k candidates drawn with SplitMix64 seed 1 inside the outline),
 a 1,000-candidate pair sweep at T = 1,001, a 100-candidate three-arm sweep
 (a third arm of the same build below the object) at T = 101, and the

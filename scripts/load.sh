@@ -2,8 +2,9 @@
 # Load check on the loopback interface only, each run bounded in time:
 # GET /healthz (the framework's ceiling) and POST /v1/evaluate with the
 # paper's example at 32 and 256 connections, against the release binary,
-# then the engine's own rate without HTTP. Needs wrk (Debian: apt-get
-# install wrk). Figures go into docs/performance.md by hand.
+# then the same work without HTTP (the request path, and the engine
+# alone). Needs wrk (Debian: apt-get install wrk). Figures go into
+# docs/performance.md by hand.
 # usage: scripts/load.sh [GRASPMAP_BINARY]   (LOAD_SECONDS, default 10)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -32,5 +33,6 @@ run 32 /healthz
 run 32 /v1/evaluate scripts/load.lua
 run 256 /v1/evaluate scripts/load.lua
 
-echo "--- the engine alone (no HTTP), both cores"
-cargo run --quiet --release --example engine_rate 3
+echo "--- the same work without HTTP, both cores"
+cargo run --quiet --release --example request_rate 3
+cargo run --quiet --release -p graspmap-engine --example engine_rate 3

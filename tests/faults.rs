@@ -604,7 +604,7 @@ fn sigterm_while_a_job_follows_its_arm_configurations_exits_at_once() {
 
 // --- a three-arm job's preparation ---
 
-/// The paper's scenario on a 2 cm grid (545 candidates) with a third arm
+/// The paper's scenario on a 2 cm grid (548 candidates) with a third arm
 /// below the object: with `samples` samples, a three-arm job of about
 /// 1.3 × 10⁹ configurations.
 fn three_arms(samples: u64) -> String {

@@ -20,7 +20,7 @@ use nalgebra::Vector2;
 use super::grasp::{invariants, GraspInvariants};
 use super::model::{Branch, Dexterity, Normalization, Scenario};
 use super::participation::Participation;
-use super::track::{follow, ArmConfig, ArmConfigSpec, Infeasible, Profile, Track};
+use super::track::{follow, ArmConfig, ArmConfigSpec, Infeasible, Peaks, Profile, Track};
 use super::trajectory::Sample;
 
 /// With `per_instant`, a maximum below this fraction of the largest maximum
@@ -89,6 +89,7 @@ impl<'s> Plan<'s> {
             arms_sharing: self.arms.len(),
             gravity: sc.settings.gravity,
             power: sc.settings.power,
+            limits: sc.settings.limits,
         })
     }
 
@@ -142,6 +143,9 @@ pub struct ArmTerms {
     pub dexterity: f64,
     /// `∫ (1 - P / P_max)` (mean over the task).
     pub power: f64,
+    /// The actuator peaks (not normalised: they depend on the arm
+    /// configuration alone).
+    pub peaks: Peaks,
 }
 
 /// A set of configurations with its normalisation fixed.
@@ -406,6 +410,7 @@ impl SlotNorm {
             Maxima::Global { dex, pow } => ArmTerms {
                 dexterity: ratio(t.dexterity.mean, *dex),
                 power: weight_sum - ratio(t.power.mean, *pow),
+                peaks: t.peaks,
             },
             Maxima::PerInstant { dex, pow } => {
                 let d = series(&t.dexterity);
@@ -413,6 +418,7 @@ impl SlotNorm {
                 let mut out = ArmTerms {
                     dexterity: 0.0,
                     power: 0.0,
+                    peaks: t.peaks,
                 };
                 for k in 0..weights.len() {
                     out.dexterity += weights[k] * ratio(d[k], dex[k]);

@@ -15,6 +15,8 @@ pub fn link(length: f64, mass: f64, com: f64, inertia: f64) -> Link {
         mass,
         com,
         inertia,
+        velocity_limit: None,
+        torque_limit: None,
     })
     .expect("a valid link")
 }

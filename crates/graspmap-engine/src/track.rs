@@ -1,6 +1,8 @@
 //! One arm configuration (arm, candidate, branch) along the trajectory
-//! (SPEC §2): contact kinematics, inverse kinematics, feasibility, joint
-//! rates and accelerations, torques and power at every sample.
+//! (SPEC §2): contact kinematics, inverse kinematics, feasibility (the
+//! reasons in the order unreachable, singular, joint_limit, velocity_limit,
+//! torque_limit; the earliest failing sample decides), joint rates and
+//! accelerations, torques, power and the actuator peaks at every sample.
 //!
 //! Frames and units: the object's pose `(x, y, psi)` in the world frame
 //! (m, m, rad); the contact point `p` in the object frame (m); its world
@@ -11,7 +13,7 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::dynamics::{augmented_bodies, inverse_dynamics, Body};
 use super::kinematics::{inverse, jacobian, jacobian_rate, wrap_angle};
-use super::model::{Arm, Branch, Object, Power};
+use super::model::{Arm, Branch, LimitChecks, Object, Power, RRR_LINKS};
 use super::trajectory::Sample;
 
 /// A configuration is singular where `sigma_min(J) / sigma_max(J)` falls
@@ -89,6 +91,8 @@ pub struct ArmConfigSpec<'a> {
     pub gravity: Vector2<f64>,
     /// How the arm's power is summed.
     pub power: Power,
+    /// Which limit checks run.
+    pub limits: LimitChecks,
 }
 
 /// What an arm configuration needs that does not change along the task.
@@ -101,6 +105,11 @@ pub struct ArmConfig<'a> {
     bodies: Vec<Body>,
     gravity: Vector2<f64>,
     power: Power,
+    checks: LimitChecks,
+    /// Each joint's velocity limit, rad/s (`None`: unlimited).
+    velocity_limits: [Option<f64>; RRR_LINKS],
+    /// Each joint's torque limit, N·m (`None`: unlimited).
+    torque_limits: [Option<f64>; RRR_LINKS],
 }
 
 impl<'a> ArmConfig<'a> {
@@ -114,6 +123,7 @@ impl<'a> ArmConfig<'a> {
             spec.object.izz / n,
             spec.p_contact_obj,
         );
+        let links = spec.arm.links();
         Self {
             arm: spec.arm,
             p_contact_obj: spec.p_contact_obj,
@@ -121,11 +131,16 @@ impl<'a> ArmConfig<'a> {
             bodies,
             gravity: spec.gravity,
             power: spec.power,
+            checks: spec.limits,
+            velocity_limits: std::array::from_fn(|j| links[j].velocity_limit),
+            torque_limits: std::array::from_fn(|j| links[j].torque_limit),
         }
     }
 
     /// The configuration's state at one sample, or why it fails there
-    /// (unreachable before singular before joint_limit).
+    /// (unreachable before singular before joint_limit before
+    /// velocity_limit before torque_limit; a check switched off never
+    /// fails).
     pub fn state(&self, s: &Sample) -> Result<SampleState, Reason> {
         let psi = s.pos.z;
         let (sin, cos) = psi.sin_cos();
@@ -147,7 +162,7 @@ impl<'a> ArmConfig<'a> {
             return Err(Reason::Singular);
         }
         let wrapped = q.map(wrap_angle);
-        if let Some(limits) = &self.arm.joint_limits {
+        if let (true, Some(limits)) = (self.checks.position, &self.arm.joint_limits) {
             if limits
                 .iter()
                 .zip(wrapped.iter())
@@ -158,6 +173,9 @@ impl<'a> ArmConfig<'a> {
         }
         let j_inv = j.try_inverse().ok_or(Reason::Singular)?;
         let qdot = j_inv * vc;
+        if self.checks.velocity && exceeds(qdot.iter().copied(), self.velocity_limits) {
+            return Err(Reason::VelocityLimit);
+        }
         let qddot = j_inv * (ac - jacobian_rate(self.arm, &q, &qdot) * qdot);
         let mut tau = [0.0; 3];
         inverse_dynamics(
@@ -169,6 +187,9 @@ impl<'a> ArmConfig<'a> {
             &mut tau,
         );
         let tau = Vector3::from(tau);
+        if self.checks.torque && exceeds(tau.iter().copied(), self.torque_limits) {
+            return Err(Reason::TorqueLimit);
+        }
         let power = match self.power {
             Power::Net => qdot.dot(&tau).abs(),
             Power::Absolute => qdot.component_mul(&tau).abs().sum(),
@@ -181,6 +202,68 @@ impl<'a> ArmConfig<'a> {
             det_jacobian: det,
             power,
         })
+    }
+}
+
+impl ArmConfig<'_> {
+    /// A sample's actuator ratios: `max_j |thetadot_j| / velocity_limit_j`
+    /// and `max_j |tau_j| / torque_limit_j` over the limited joints.
+    pub fn ratios(&self, st: &SampleState) -> Peaks {
+        Peaks {
+            velocity: peak_ratio(st.qdot.iter().copied(), self.velocity_limits),
+            torque: peak_ratio(st.tau.iter().copied(), self.torque_limits),
+        }
+    }
+}
+
+/// Whether some joint's `|value|` is above its limit (a joint exactly at
+/// its limit passes; a joint without a limit never fails).
+pub fn exceeds(
+    values: impl IntoIterator<Item = f64>,
+    limits: impl IntoIterator<Item = Option<f64>>,
+) -> bool {
+    values
+        .into_iter()
+        .zip(limits)
+        .any(|(v, l)| l.is_some_and(|l| v.abs() > l))
+}
+
+/// `max_j |value_j| / limit_j` over the joints that have a limit; `None`
+/// when none has one.
+pub fn peak_ratio(
+    values: impl IntoIterator<Item = f64>,
+    limits: impl IntoIterator<Item = Option<f64>>,
+) -> Option<f64> {
+    values
+        .into_iter()
+        .zip(limits)
+        .filter_map(|(v, l)| l.map(|l| v.abs() / l))
+        .reduce(f64::max)
+}
+
+/// A feasible configuration's actuator peaks (SPEC-spatial §1): the largest
+/// `|thetadot_j| / velocity_limit_j` and `|tau_j| / torque_limit_j` over the
+/// samples and the joints that have such a limit, `None` when no joint has
+/// one. They may exceed 1 when the check is switched off.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Peaks {
+    /// The peak velocity ratio.
+    pub velocity: Option<f64>,
+    /// The peak torque ratio.
+    pub torque: Option<f64>,
+}
+
+impl Peaks {
+    /// The larger of each ratio (`None` only where both are).
+    pub fn max(self, other: Peaks) -> Peaks {
+        let max = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+        Peaks {
+            velocity: max(self.velocity, other.velocity),
+            torque: max(self.torque, other.torque),
+        }
     }
 }
 
@@ -211,11 +294,63 @@ pub struct Profile {
 }
 
 /// A feasible configuration's two raw terms along the task: `det(J)^2`
-/// (the dexterity `D` before the grasp factor) and the power `P`.
+/// (the dexterity `D` before the grasp factor) and the power `P`; and its
+/// actuator peaks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
     pub dexterity: Profile,
     pub power: Profile,
+    pub peaks: Peaks,
+}
+
+/// A track being summed up sample by sample (for the planar and the spatial
+/// arms alike): the trapezoid means and maxima of `D` and `P`, their series
+/// when kept, and the actuator peaks.
+#[derive(Debug)]
+pub(crate) struct TrackSums {
+    dexterity: Profile,
+    power: Profile,
+    peaks: Peaks,
+}
+
+impl TrackSums {
+    /// Nothing summed yet; the series of `samples` samples are kept when
+    /// `keep_series` is set.
+    pub(crate) fn new(samples: usize, keep_series: bool) -> Self {
+        let empty = || Profile {
+            mean: 0.0,
+            max: 0.0,
+            series: keep_series.then(|| Vec::with_capacity(samples)),
+        };
+        Self {
+            dexterity: empty(),
+            power: empty(),
+            peaks: Peaks::default(),
+        }
+    }
+
+    /// Adds a sample of trapezoid weight `weight` with dexterity `d`, power
+    /// `p` and actuator ratios `ratios`.
+    #[inline]
+    pub(crate) fn add(&mut self, weight: f64, d: f64, p: f64, ratios: Peaks) {
+        for (profile, v) in [(&mut self.dexterity, d), (&mut self.power, p)] {
+            profile.mean += weight * v;
+            profile.max = profile.max.max(v);
+            if let Some(series) = &mut profile.series {
+                series.push(v);
+            }
+        }
+        self.peaks = self.peaks.max(ratios);
+    }
+
+    /// The track of the samples added.
+    pub(crate) fn finish(self) -> Track {
+        Track {
+            dexterity: self.dexterity,
+            power: self.power,
+            peaks: self.peaks,
+        }
+    }
 }
 
 /// Follows the configuration along every sample; stops at the first
@@ -226,37 +361,19 @@ pub fn follow(
     weights: &[f64],
     keep_series: bool,
 ) -> Result<Track, Infeasible> {
-    let cap = if keep_series { samples.len() } else { 0 };
-    let (mut dex, mut pow) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
-    let (mut dex_mean, mut dex_max, mut pow_mean, mut pow_max) = (0.0, 0.0_f64, 0.0, 0.0_f64);
+    let mut sums = TrackSums::new(samples.len(), keep_series);
     for (s, w) in samples.iter().zip(weights) {
         let st = cfg
             .state(s)
             .map_err(|reason| Infeasible { reason, at: s.t })?;
         let d = st.det_jacobian * st.det_jacobian;
-        dex_mean += w * d;
-        dex_max = dex_max.max(d);
-        pow_mean += w * st.power;
-        pow_max = pow_max.max(st.power);
-        if keep_series {
-            dex.push(d);
-            pow.push(st.power);
-        }
+        sums.add(*w, d, st.power, cfg.ratios(&st));
     }
-    let series = |v: Vec<f64>| keep_series.then_some(v);
-    Ok(Track {
-        dexterity: Profile {
-            mean: dex_mean,
-            max: dex_max,
-            series: series(dex),
-        },
-        power: Profile {
-            mean: pow_mean,
-            max: pow_max,
-            series: series(pow),
-        },
-    })
+    Ok(sums.finish())
 }
+
+#[cfg(test)]
+mod actuators;
 
 #[cfg(test)]
 mod tests {
@@ -291,6 +408,7 @@ mod tests {
             arms_sharing: 1,
             gravity: Vector2::new(0.0, -9.81),
             power: Power::Net,
+            limits: LimitChecks::ALL,
         })
     }
 
@@ -410,6 +528,7 @@ mod tests {
             arms_sharing: 1,
             gravity: Vector2::zeros(),
             power: Power::Net,
+            limits: LimitChecks::ALL,
         });
         let traj = trajectory(
             0.0,

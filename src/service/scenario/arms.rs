@@ -110,6 +110,8 @@ fn link(report: &mut Report, wire: &WireLink, pointer: &str) -> Option<Link> {
         mass: mass?,
         com: com?,
         inertia: inertia?,
+        velocity_limit: None,
+        torque_limit: None,
     };
     report.built(pointer, Link::new(spec))
 }

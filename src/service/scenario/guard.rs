@@ -37,7 +37,8 @@ fn suffix(error: &ModelError) -> String {
     match *error {
         ModelError::NotFinite(field, _)
         | ModelError::TooSmall(field, _)
-        | ModelError::Negative(field, _) => field_suffix(field),
+        | ModelError::Negative(field, _)
+        | ModelError::NotPositive(field, _) => field_suffix(field),
         ModelError::ReversedLimit { .. } | ModelError::WeightSum(_) => String::new(),
         ModelError::LinkCount(_) => "/links".to_owned(),
         ModelError::JointLimitCount { .. } => "/joint_limits".to_owned(),
@@ -67,6 +68,8 @@ fn field_suffix(field: Field) -> String {
         Field::LinkMass | Field::ObjectMass => "/mass".to_owned(),
         Field::LinkCom => "/com".to_owned(),
         Field::LinkInertia => "/inertia".to_owned(),
+        Field::VelocityLimit => "/velocity_limit".to_owned(),
+        Field::TorqueLimit => "/torque_limit".to_owned(),
         Field::LimitMin => "/0".to_owned(),
         Field::LimitMax => "/1".to_owned(),
         Field::Base(c) => format!("/base/{c}"),

@@ -41,8 +41,8 @@ use super::{arms, guard, trajectory, FieldError, Limits, Rejected};
 #[cfg(doc)]
 use graspmap_engine::model::MIN_DURATION;
 use graspmap_engine::model::{
-    Branch, Candidate, Dexterity, Normalization, Power, Scenario, Settings, SettingsSpec, Weights,
-    WeightsSpec, MIN_POSITIVE, WEIGHT_SUM_TOLERANCE,
+    Branch, Candidate, Dexterity, LimitChecks, Normalization, Power, Scenario, Settings,
+    SettingsSpec, Weights, WeightsSpec, MIN_POSITIVE, WEIGHT_SUM_TOLERANCE,
 };
 
 /// The largest magnitude any number may have. Nothing in a table-top grasp
@@ -365,6 +365,7 @@ fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Sett
         length_scale: length_scale?,
         gravity: gravity?,
         branches: branches?,
+        limits: LimitChecks::ALL,
     };
     report.built(base, Settings::new(spec))
 }

@@ -109,6 +109,8 @@ fn arm(name: &str, base: (f64, f64), grasp_angle: f64) -> Arm {
             mass,
             com,
             inertia,
+            velocity_limit: None,
+            torque_limit: None,
         })
         .expect("a valid link")
     })

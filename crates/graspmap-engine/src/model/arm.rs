@@ -1,20 +1,24 @@
-//! A planar serial arm: its links, joint limits, base and grasp angle.
-//! Lengths m, masses kg, inertias kg·m², angles rad, in the world frame.
+//! A planar serial arm: its links (with their joints' actuator limits),
+//! joint limits, base and grasp angle. Lengths m, masses kg, inertias
+//! kg·m², angles rad, rates rad/s, torques N·m, in the world frame.
 
 use std::ops::RangeInclusive;
 
 use nalgebra::Vector2;
 
-use super::error::{finite, non_negative, positive, Field, ModelError};
+use super::error::{finite, non_negative, positive, strictly_positive, Field, ModelError};
 use super::RRR_LINKS;
 
-/// One rigid link of a planar serial arm.
+/// One rigid link of a planar serial arm, with the actuator limits of the
+/// joint that drives it (the joint at its base).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
     pub(crate) length: f64,
     pub(crate) mass: f64,
     pub(crate) com: f64,
     pub(crate) inertia: f64,
+    pub(crate) velocity_limit: Option<f64>,
+    pub(crate) torque_limit: Option<f64>,
 }
 
 /// What [`Link::new`] checks and builds a link from.
@@ -29,6 +33,12 @@ pub struct LinkSpec {
     /// Moment of inertia about the link's CoM, normal to the plane, kg·m²:
     /// finite, at least 0.
     pub inertia: f64,
+    /// The largest `|thetadot|` of the link's joint, rad/s: finite and
+    /// greater than 0, or `None` for no limit.
+    pub velocity_limit: Option<f64>,
+    /// The largest `|tau|` of the link's joint, N·m: finite and greater
+    /// than 0, or `None` for no limit.
+    pub torque_limit: Option<f64>,
 }
 
 impl Link {
@@ -40,6 +50,14 @@ impl Link {
             mass: positive(Field::LinkMass, spec.mass)?,
             com: finite(Field::LinkCom, spec.com)?,
             inertia: non_negative(Field::LinkInertia, spec.inertia)?,
+            velocity_limit: spec
+                .velocity_limit
+                .map(|v| strictly_positive(Field::VelocityLimit, v))
+                .transpose()?,
+            torque_limit: spec
+                .torque_limit
+                .map(|v| strictly_positive(Field::TorqueLimit, v))
+                .transpose()?,
         })
     }
     /// Joint-to-joint length, m.
@@ -57,6 +75,14 @@ impl Link {
     /// Moment of inertia about the link's CoM, kg·m².
     pub fn inertia(&self) -> f64 {
         self.inertia
+    }
+    /// The largest `|thetadot|` of the link's joint, rad/s, if limited.
+    pub fn velocity_limit(&self) -> Option<f64> {
+        self.velocity_limit
+    }
+    /// The largest `|tau|` of the link's joint, N·m, if limited.
+    pub fn torque_limit(&self) -> Option<f64> {
+        self.torque_limit
     }
 }
 
@@ -177,6 +203,8 @@ mod tests {
         mass: 3.0,
         com: 0.4,
         inertia: 0.16,
+        velocity_limit: None,
+        torque_limit: None,
     };
 
     fn arm(links: usize, limits: Option<usize>) -> ArmSpec {
@@ -221,6 +249,32 @@ mod tests {
             with(|s| s.mass = f64::NAN),
             Err(NotFinite(Field::LinkMass, _))
         ));
+        assert_eq!(
+            with(|s| s.velocity_limit = Some(0.0)),
+            Err(ModelError::NotPositive(Field::VelocityLimit, 0.0))
+        );
+        assert_eq!(
+            with(|s| s.torque_limit = Some(-2.0)),
+            Err(ModelError::NotPositive(Field::TorqueLimit, -2.0))
+        );
+        assert!(matches!(
+            with(|s| s.velocity_limit = Some(f64::NAN)),
+            Err(NotFinite(Field::VelocityLimit, _))
+        ));
+        assert_eq!(
+            with(|s| s.torque_limit = Some(f64::INFINITY)),
+            Err(NotFinite(Field::TorqueLimit, f64::INFINITY))
+        );
+        // Any positive limit is allowed, however small.
+        let limited = with(|s| {
+            s.velocity_limit = Some(f64::MIN_POSITIVE);
+            s.torque_limit = Some(1e-300);
+        })
+        .expect("positive limits");
+        assert_eq!(
+            (limited.velocity_limit(), limited.torque_limit()),
+            (Some(f64::MIN_POSITIVE), Some(1e-300))
+        );
         // The bounds themselves are allowed, and com may be negative.
         assert!(with(|s| {
             s.length = 1e-9;

@@ -23,6 +23,9 @@ pub enum ModelError {
     /// An inertia or weight below 0.
     #[error("{0} must be at least 0 (got {1})")]
     Negative(Field, f64),
+    /// An actuator limit of 0 or below.
+    #[error("{0} must be greater than 0 (got {1})")]
+    NotPositive(Field, f64),
     /// A joint limit whose lower bound is above its upper bound.
     #[error("a joint limit's min must not be greater than its max (got [{min}, {max}])")]
     ReversedLimit {
@@ -111,6 +114,10 @@ pub enum Field {
     LinkCom,
     /// A link's inertia about its CoM, kg·m².
     LinkInertia,
+    /// The velocity limit of a link's joint, rad/s.
+    VelocityLimit,
+    /// The torque limit of a link's joint, N·m.
+    TorqueLimit,
     /// A joint limit's lower bound, rad.
     LimitMin,
     /// A joint limit's upper bound, rad.
@@ -227,6 +234,8 @@ impl fmt::Display for Field {
             Field::LinkMass => f.write_str("the link's mass"),
             Field::LinkCom => f.write_str("the link's com"),
             Field::LinkInertia => f.write_str("the link's inertia"),
+            Field::VelocityLimit => f.write_str("the link's velocity limit"),
+            Field::TorqueLimit => f.write_str("the link's torque limit"),
             Field::LimitMin => f.write_str("the joint limit's min"),
             Field::LimitMax => f.write_str("the joint limit's max"),
             Field::Base(c) => write!(f, "the base's {}", xy(c)),
@@ -287,6 +296,15 @@ pub(super) fn positive(field: Field, value: f64) -> Result<f64, ModelError> {
         Ok(value)
     } else {
         Err(ModelError::TooSmall(field, value))
+    }
+}
+
+/// `value` if it is finite and greater than 0.
+pub(super) fn strictly_positive(field: Field, value: f64) -> Result<f64, ModelError> {
+    if finite(field, value)? > 0.0 {
+        Ok(value)
+    } else {
+        Err(ModelError::NotPositive(field, value))
     }
 }
 

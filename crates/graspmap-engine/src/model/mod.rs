@@ -3,21 +3,23 @@
 //! Frames and units: the world frame is the plane of motion, `x` right, `y`
 //! up; the object frame has its origin at the object's centre of mass (CoM)
 //! and its axes along the object's principal axes. Lengths are metres, masses
-//! kilograms, inertias kg·m², angles radians, times seconds.
+//! kilograms, inertias kg·m², angles radians, times seconds, joint rates
+//! rad/s, torques N·m.
 //!
 //! Every type is built by a checked constructor from a plain `…Spec` (or
 //! from its few arguments) and refuses, with a [`ModelError`] that names the
 //! invariant and the value, anything the maths cannot take: a mass or length
-//! below [`MIN_POSITIVE`], a negative inertia, a number that is not finite,
-//! an arm without [`RRR_LINKS`] links, a joint limit with `min > max`, a task
-//! shorter than [`MIN_DURATION`] or with fewer than 2 samples, weights that
-//! are negative or do not sum to 1 within [`WEIGHT_SUM_TOLERANCE`], repeated
-//! branches, arm names or candidate ids. The fields are private (read through
-//! accessors), so no caller can hand the engine an invalid model.
+//! below [`MIN_POSITIVE`], a negative inertia, an actuator limit of 0 or
+//! below, a number that is not finite, an arm without [`RRR_LINKS`] links, a
+//! joint limit with `min > max`, a task shorter than [`MIN_DURATION`] or with
+//! fewer than 2 samples, weights that are negative or do not sum to 1 within
+//! [`WEIGHT_SUM_TOLERANCE`], repeated branches, arm names or candidate ids.
+//! The fields are private (read through accessors), so no caller can hand
+//! the engine an invalid model.
 //!
 //! Reading order: [`Link`], [`JointLimit`], [`Arm`]; [`Object`];
-//! [`Trajectory`] and its [`Axis`]; [`Weights`] and [`Settings`];
-//! [`Candidate`] and [`Scenario`]; [`ModelError`].
+//! [`Trajectory`] and its [`Axis`]; [`Weights`], [`LimitChecks`] and
+//! [`Settings`]; [`Candidate`] and [`Scenario`]; [`ModelError`].
 
 mod arm;
 mod error;
@@ -31,7 +33,8 @@ pub use error::{AxisName, AxisValue, Field, ModelError, Polygon, Term};
 pub use object::{Object, ObjectSpec};
 pub use scenario::{Candidate, Scenario};
 pub use settings::{
-    Branch, Dexterity, Normalization, Power, Settings, SettingsSpec, Weights, WeightsSpec,
+    Branch, Dexterity, LimitChecks, Normalization, Power, Settings, SettingsSpec, Weights,
+    WeightsSpec,
 };
 pub use trajectory::{Axis, Trajectory, TrajectorySpec};
 

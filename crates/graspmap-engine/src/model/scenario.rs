@@ -128,6 +128,8 @@ mod tests {
             mass: 1.0,
             com: 0.25,
             inertia: 0.02,
+            velocity_limit: None,
+            torque_limit: None,
         })
         .expect("valid");
         Arm::new(ArmSpec {

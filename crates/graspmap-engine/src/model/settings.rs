@@ -1,6 +1,7 @@
 //! The evaluation's settings (SPEC §2, §3): the weights of the index, how
 //! it normalises, which dexterity and power it uses, the grasp matrix's
-//! length scale (m), gravity (m/s², world frame) and the IK branches.
+//! length scale (m), gravity (m/s², world frame), the IK branches and which
+//! limit checks run.
 
 use nalgebra::Vector2;
 
@@ -113,6 +114,33 @@ impl Branch {
     }
 }
 
+/// Which limit checks run: each may be switched off for a what-if study
+/// (the actuator peaks are reported either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LimitChecks {
+    /// Joint position limits (`joint_limit`).
+    pub position: bool,
+    /// Joint velocity limits (`velocity_limit`).
+    pub velocity: bool,
+    /// Joint torque limits (`torque_limit`).
+    pub torque: bool,
+}
+
+impl LimitChecks {
+    /// Every check on (the default).
+    pub const ALL: LimitChecks = LimitChecks {
+        position: true,
+        velocity: true,
+        torque: true,
+    };
+}
+
+impl Default for LimitChecks {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
 /// The evaluation's settings, echoed in every answer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -123,11 +151,12 @@ pub struct Settings {
     pub(crate) length_scale: f64,
     pub(crate) gravity: Vector2<f64>,
     pub(crate) branches: Vec<Branch>,
+    pub(crate) limits: LimitChecks,
 }
 
 /// What [`Settings::new`] checks and builds the settings from. Its
 /// [`Default`] is SPEC's: equal weights, `global`, `contact`, `net`, 1 m,
-/// `(0, -9.81)` m/s², both branches.
+/// `(0, -9.81)` m/s², both branches, every limit checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SettingsSpec {
     /// The weights of the index.
@@ -145,6 +174,8 @@ pub struct SettingsSpec {
     pub gravity: Vector2<f64>,
     /// The branches to evaluate: at least one, each once, in any order.
     pub branches: Vec<Branch>,
+    /// Which limit checks run.
+    pub limits: LimitChecks,
 }
 
 impl Default for SettingsSpec {
@@ -157,6 +188,7 @@ impl Default for SettingsSpec {
             length_scale: 1.0,
             gravity: Vector2::new(0.0, -9.81),
             branches: vec![Branch::Positive, Branch::Negative],
+            limits: LimitChecks::ALL,
         }
     }
 }
@@ -187,6 +219,7 @@ impl Settings {
             length_scale,
             gravity: spec.gravity,
             branches,
+            limits: spec.limits,
         })
     }
     /// The weights of the index.
@@ -216,6 +249,10 @@ impl Settings {
     /// The requested branches: distinct, in canonical order (positive first).
     pub fn branches(&self) -> &[Branch] {
         &self.branches
+    }
+    /// Which limit checks run.
+    pub fn limits(&self) -> LimitChecks {
+        self.limits
     }
 }
 

@@ -16,9 +16,9 @@ use super::chain::Chain;
 use super::ik::{Solution, Solutions, Solver};
 use super::inertia::Inertia;
 use super::motion::Trajectory;
-use super::track::{follow, AngularRates, ArmConfig, ArmTrack, LimitChecks};
+use super::track::{follow, AngularRates, ArmConfig, LimitChecks};
 use crate::model::Power;
-use crate::track::{Infeasible, Reason};
+use crate::track::{Infeasible, Reason, Track};
 use crate::Error;
 
 /// One spatial arm as a set uses it.
@@ -56,7 +56,7 @@ pub struct Configuration {
     /// Its number in the full order of the candidate's solutions.
     pub number: usize,
     pub solution: Solution,
-    pub outcome: Result<ArmTrack, Infeasible>,
+    pub outcome: Result<Track, Infeasible>,
 }
 
 /// One arm at one candidate.

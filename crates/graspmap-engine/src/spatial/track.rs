@@ -15,8 +15,9 @@ use super::ik::{is_singular, newton, Solution, LIMIT_TOLERANCE};
 use super::inertia::Inertia;
 use super::kinematics::{drift_of, jacobian_of, Joints};
 use super::motion::Sample;
+pub use crate::model::LimitChecks;
 use crate::model::Power;
-use crate::track::{Infeasible, Profile, Reason, Track};
+use crate::track::{exceeds, peak_ratio, Infeasible, Peaks, Reason, Track, TrackSums};
 
 /// A tracked joint may move at most this far from the predictor in one
 /// sample (rad, or m) before tracking counts as lost.
@@ -33,14 +34,6 @@ pub enum AngularRates {
     Velocity,
     /// The Euler-angle rates `etadot` (the paper's eq. 1 literally).
     Euler,
-}
-
-/// Which limit checks run (each may be switched off for a what-if study).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LimitChecks {
-    pub position: bool,
-    pub velocity: bool,
-    pub torque: bool,
 }
 
 /// What one arm configuration needs that does not change along the task.
@@ -91,18 +84,6 @@ impl<'c> ArmConfig<'c> {
     }
 }
 
-/// A feasible configuration's profiles and actuator peaks.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArmTrack {
-    /// `D` before the grasp factor (`det(J)²`, over `cos² pitch` in the
-    /// Euler reading) and the power `P`.
-    pub track: Track,
-    /// `max |qdot_j| / velocity_limit_j` over samples and limited joints.
-    pub peak_velocity_ratio: Option<f64>,
-    /// `max |tau_j| / torque_limit_j` likewise.
-    pub peak_torque_ratio: Option<f64>,
-}
-
 /// One sample's state of a configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleState {
@@ -113,14 +94,6 @@ pub struct SampleState {
     pub det_jacobian: f64,
 }
 
-fn max_ratio(values: &Joints, limits: impl Iterator<Item = Option<f64>>) -> Option<f64> {
-    values
-        .iter()
-        .zip(limits)
-        .filter_map(|(v, l)| l.map(|l| v.abs() / l))
-        .reduce(f64::max)
-}
-
 fn outside(motion: Motion, v: f64) -> bool {
     motion
         .bounds()
@@ -128,7 +101,9 @@ fn outside(motion: Motion, v: f64) -> bool {
 }
 
 /// Follows `solution` along `samples` (with their trapezoid `weights`);
-/// stops at the first failing sample. `observe` sees every feasible
+/// stops at the first failing sample. A feasible configuration's track holds
+/// `D` before the grasp factor (`det(J)²`, over `cos² pitch` in the Euler
+/// reading), the power `P` and the actuator peaks. `observe` sees every feasible
 /// sample's state (tests use it; pass `|_| ()`).
 pub fn follow(
     cfg: &ArmConfig,
@@ -137,13 +112,10 @@ pub fn follow(
     weights: &[f64],
     keep_series: bool,
     mut observe: impl FnMut(&SampleState),
-) -> Result<ArmTrack, Infeasible> {
+) -> Result<Track, Infeasible> {
     let chain = cfg.chain;
     let joints = chain.joints();
-    let cap = if keep_series { samples.len() } else { 0 };
-    let (mut dex, mut pow) = (Vec::with_capacity(cap), Vec::with_capacity(cap));
-    let (mut dex_mean, mut dex_max, mut pow_mean, mut pow_max) = (0.0, 0.0_f64, 0.0, 0.0_f64);
-    let (mut peak_v, mut peak_t): (Option<f64>, Option<f64>) = (None, None);
+    let mut sums = TrackSums::new(samples.len(), keep_series);
     let mut prev: Option<(f64, SampleState)> = None;
     for (s, w) in samples.iter().zip(weights) {
         let fail = |reason| Infeasible { reason, at: s.t };
@@ -183,44 +155,24 @@ pub fn follow(
         let qddot = lu
             .solve(&(contact.acceleration - drift_of(chain, &f, &qdot)))
             .ok_or(fail(Reason::Singular))?;
-        let over = |values: &Joints, limit: fn(&super::chain::ActiveJoint) -> Option<f64>| {
-            joints
-                .iter()
-                .zip(values.iter())
-                .any(|(jt, v)| limit(jt).is_some_and(|l| v.abs() > l))
-        };
-        if cfg.limits.velocity && over(&qdot, |jt| jt.velocity_limit) {
+        let velocity_limits = || joints.iter().map(|jt| jt.velocity_limit);
+        let torque_limits = || joints.iter().map(|jt| jt.torque_limit);
+        if cfg.limits.velocity && exceeds(qdot.iter().copied(), velocity_limits()) {
             return Err(fail(Reason::VelocityLimit));
         }
         let tau = inverse_dynamics(chain, &cfg.bodies, &q, &qdot, &qddot, &cfg.gravity);
-        if cfg.limits.torque && over(&tau, |jt| jt.torque_limit) {
+        if cfg.limits.torque && exceeds(tau.iter().copied(), torque_limits()) {
             return Err(fail(Reason::TorqueLimit));
         }
-        let max_of = |a: Option<f64>, b: Option<f64>| match (a, b) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            (a, b) => a.or(b),
+        let ratios = Peaks {
+            velocity: peak_ratio(qdot.iter().copied(), velocity_limits()),
+            torque: peak_ratio(tau.iter().copied(), torque_limits()),
         };
-        peak_v = max_of(
-            peak_v,
-            max_ratio(&qdot, joints.iter().map(|jt| jt.velocity_limit)),
-        );
-        peak_t = max_of(
-            peak_t,
-            max_ratio(&tau, joints.iter().map(|jt| jt.torque_limit)),
-        );
         let d = match cfg.angular_rates {
             AngularRates::Velocity => det * det,
             AngularRates::Euler => det * det / (cos_pitch * cos_pitch),
         };
-        let p = power(cfg.power, &qdot, &tau);
-        dex_mean += w * d;
-        dex_max = dex_max.max(d);
-        pow_mean += w * p;
-        pow_max = pow_max.max(p);
-        if keep_series {
-            dex.push(d);
-            pow.push(p);
-        }
+        sums.add(*w, d, power(cfg.power, &qdot, &tau), ratios);
         let state = SampleState {
             q,
             qdot,
@@ -231,23 +183,7 @@ pub fn follow(
         observe(&state);
         prev = Some((s.t, state));
     }
-    let series = |v: Vec<f64>| keep_series.then_some(v);
-    Ok(ArmTrack {
-        track: Track {
-            dexterity: Profile {
-                mean: dex_mean,
-                max: dex_max,
-                series: series(dex),
-            },
-            power: Profile {
-                mean: pow_mean,
-                max: pow_max,
-                series: series(pow),
-            },
-        },
-        peak_velocity_ratio: peak_v,
-        peak_torque_ratio: peak_t,
-    })
+    Ok(sums.finish())
 }
 
 #[cfg(test)]
@@ -405,7 +341,7 @@ mod tests {
         assert_eq!(err.reason, Reason::TorqueLimit);
         let ok =
             follow(&config(&limited, 2, ALL), &sol, &samples, &w, false, |_| ()).expect("within");
-        assert!(ok.peak_torque_ratio.expect("limited joints") <= 1.0);
+        assert!(ok.peaks.torque.expect("limited joints") <= 1.0);
         // Switched off, the alone case passes and reports a peak above one.
         let off = LimitChecks {
             torque: false,
@@ -413,7 +349,7 @@ mod tests {
         };
         let over = follow(&config(&limited, 1, off), &sol, &samples, &w, false, |_| ())
             .expect("unchecked");
-        assert!(over.peak_torque_ratio.expect("limited") > 1.0);
+        assert!(over.peaks.torque.expect("limited") > 1.0);
     }
 
     #[test]

@@ -18,6 +18,9 @@ pub struct Direct {
     pub dex: Vec<Vec<f64>>,
     /// `P_i(t_k)` per slot.
     pub pow: Vec<Vec<f64>>,
+    /// Per slot, `[max |qdot_j| / velocity_limit_j, max |tau_j| / torque_limit_j]`
+    /// over the samples and the limited joints (`None`: no joint limited).
+    pub peaks: Vec<[Option<f64>; 2]>,
 }
 
 fn rot(a: f64) -> nalgebra::Matrix2<f64> {
@@ -174,6 +177,7 @@ pub fn direct(
     let samples = sc.trajectory().samples();
     let (t0, tf) = sc.trajectory().span();
     let (mut dex, mut pow) = (vec![vec![]; n], vec![vec![]; n]);
+    let mut peaks = vec![[None; 2]; n];
     let mut c = 0.0;
     for k in 0..samples {
         let t = t0 + k as f64 * (tf - t0) / (samples - 1) as f64;
@@ -228,7 +232,7 @@ pub fn direct(
             if jsv.min() / jsv.max() < 1e-9 {
                 return None;
             }
-            if let Some(lim) = arm.joint_limits() {
+            if let (true, Some(lim)) = (st.limits().position, arm.joint_limits()) {
                 let wrap = |a: f64| {
                     let mut y = a % (2.0 * std::f64::consts::PI);
                     if y <= -std::f64::consts::PI {
@@ -263,6 +267,12 @@ pub fn direct(
             );
             let jinv = jac.try_inverse().expect("regular");
             let qd = jinv * vc;
+            // SPEC-spatial §1: `|thetadot_j| > velocity_limit_j` fails.
+            let velocity = |i: usize| arm.links()[i].velocity_limit();
+            if st.limits().velocity && (0..3).any(|i| velocity(i).is_some_and(|l| qd[i].abs() > l))
+            {
+                return None;
+            }
             let (w1, w12, w123) = (qd[0], qd[0] + qd[1], qd[0] + qd[1] + qd[2]);
             let jdot = Matrix3::new(
                 -(l1 * c1 * w1 + l2 * c12 * w12 + l3 * c123 * w123),
@@ -283,13 +293,26 @@ pub fn direct(
                 sc.candidates()[cands[slot]].point_in_object(),
             );
             let tau = torques(arm, aug, &q, &qd, &qdd, st.gravity());
+            let torque = |i: usize| arm.links()[i].torque_limit();
+            if st.limits().torque && (0..3).any(|i| torque(i).is_some_and(|l| tau[i].abs() > l)) {
+                return None;
+            }
+            for i in 0..3 {
+                let [pv, pt] = &mut peaks[slot];
+                if let Some(l) = velocity(i) {
+                    *pv = Some(pv.map_or(qd[i].abs() / l, |p: f64| p.max(qd[i].abs() / l)));
+                }
+                if let Some(l) = torque(i) {
+                    *pt = Some(pt.map_or(tau[i].abs() / l, |p: f64| p.max(tau[i].abs() / l)));
+                }
+            }
             pow[slot].push(match st.power() {
                 Power::Net => qd.dot(&tau).abs(),
                 Power::Absolute => (0..3).map(|i| (qd[i] * tau[i]).abs()).sum(),
             });
         }
     }
-    Some(Direct { c, dex, pow })
+    Some(Direct { c, dex, pow, peaks })
 }
 
 /// A configuration: each slot's candidate and branch.

@@ -2,19 +2,21 @@
 //! API only: `direct.rs` evaluates every configuration straight from SPEC's
 //! formulas; `sweeps.rs` compares the one-arm evaluation, the pair and
 //! three-arm sweeps and the time series with it in every mode, and checks
-//! chunking and candidate order; `dynamics.rs` checks the mass matrix
+//! chunking and candidate order; `limits.rs` does the same with actuator
+//! limits and checks their peaks; `dynamics.rs` checks the mass matrix
 //! against SPEC's closed form.
 
 mod direct;
 mod dynamics;
+mod limits;
 mod sweeps;
 
 use nalgebra::Vector2;
 
 use graspmap_engine::model::{
-    Arm, ArmSpec, Axis, Branch, Candidate, Dexterity, JointLimit, Link, LinkSpec, Normalization,
-    Object, ObjectSpec, Power, Scenario, Settings, SettingsSpec, Trajectory, TrajectorySpec,
-    Weights,
+    Arm, ArmSpec, Axis, Branch, Candidate, Dexterity, JointLimit, LimitChecks, Link, LinkSpec,
+    Normalization, Object, ObjectSpec, Power, Scenario, Settings, SettingsSpec, Trajectory,
+    TrajectorySpec, Weights,
 };
 
 /// The paper scenario's links: 0.8, 0.6 and 0.4 m uniform rods of 3, 2 and
@@ -32,6 +34,8 @@ pub fn paper_links() -> Vec<Link> {
             mass,
             com,
             inertia,
+            velocity_limit: None,
+            torque_limit: None,
         })
         .expect("a valid link")
     })
@@ -61,29 +65,66 @@ pub const POINTS: [(f64, f64); 7] = [
 
 /// Two arms facing each other (B with joint limits), a third one below; a
 /// moving and turning object; the candidates `POINTS[i]` for `i` in
-/// `which`, with ids `"1"`, `"2"`, … in that order.
+/// `which`, with ids `"1"`, `"2"`, … in that order. No actuator limits.
 pub fn scenario(modes: &Modes, which: &[usize]) -> Scenario {
+    scenario_with_actuators(modes, which, &[], LimitChecks::ALL)
+}
+
+/// One arm's actuator limits: `(velocity_limit, torque_limit)` per link
+/// (rad/s, N·m).
+pub type Actuators = [(Option<f64>, Option<f64>); 3];
+
+/// [`scenario`] with `actuators[i]` on arm `i` (none on the arms past the
+/// list) and the limit checks `checks`.
+pub fn scenario_with_actuators(
+    modes: &Modes,
+    which: &[usize],
+    actuators: &[Actuators],
+    checks: LimitChecks,
+) -> Scenario {
     let limit = |min: f64, max: f64| JointLimit::new(min..=max).expect("a valid limit");
-    let arm = |name: &str, base: Vector2<f64>, grasp_angle, joint_limits| {
+    let links = |i: usize| -> Vec<Link> {
+        let Some(limits) = actuators.get(i) else {
+            return paper_links();
+        };
+        paper_links()
+            .iter()
+            .zip(limits)
+            .map(|(l, &(velocity_limit, torque_limit))| {
+                Link::new(LinkSpec {
+                    length: l.length(),
+                    mass: l.mass(),
+                    com: l.com(),
+                    inertia: l.inertia(),
+                    velocity_limit,
+                    torque_limit,
+                })
+                .expect("a valid link")
+            })
+            .collect()
+    };
+    let arm = |i: usize, name: &str, base: Vector2<f64>, grasp_angle, joint_limits| {
         Arm::new(ArmSpec {
             name: name.into(),
             base_in_world: base,
             grasp_angle,
-            links: paper_links(),
+            links: links(i),
             joint_limits,
         })
         .expect("a valid arm")
     };
     let b_limits = vec![limit(0.9, 3.1), limit(-3.1, 3.1), limit(-3.1, 3.1)];
     let arms = vec![
-        arm("A", Vector2::new(0.0, 0.0), 0.0, None),
+        arm(0, "A", Vector2::new(0.0, 0.0), 0.0, None),
         arm(
+            1,
             "B",
             Vector2::new(0.85, 0.0),
             std::f64::consts::PI,
             Some(b_limits),
         ),
         arm(
+            2,
             "C",
             Vector2::new(0.3, -0.2),
             std::f64::consts::FRAC_PI_2,
@@ -127,6 +168,7 @@ pub fn scenario(modes: &Modes, which: &[usize]) -> Scenario {
         length_scale: 0.7,
         gravity: Vector2::new(0.0, -9.81),
         branches: vec![Branch::Positive, Branch::Negative],
+        limits: checks,
     })
     .expect("valid settings");
     Scenario::new(object, arms, trajectory, candidates, settings).expect("a valid scenario")

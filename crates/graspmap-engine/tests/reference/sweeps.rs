@@ -27,9 +27,9 @@ fn modes(normalization: Normalization, dexterity: Dexterity, power: Power) -> Mo
 }
 
 /// The engine's scores of every feasible configuration, by key.
-type ScoreMap = HashMap<Key, [f64; 4]>;
+pub type ScoreMap = HashMap<Key, [f64; 4]>;
 
-fn engine_scores(sc: &Scenario, arms: &[usize]) -> (ScoreMap, u64) {
+pub fn engine_scores(sc: &Scenario, arms: &[usize]) -> (ScoreMap, u64) {
     let sweep = Sweep::new(ConfigSet::new(sc, arms)).expect("small");
     let all = sweep.chunk(0..sweep.assignments(), 1 << 20);
     let evaluated = all.evaluated;
@@ -46,7 +46,7 @@ fn engine_scores(sc: &Scenario, arms: &[usize]) -> (ScoreMap, u64) {
     (map, evaluated)
 }
 
-fn assert_sweep_equals_direct(sc: &Scenario, arms: &[usize]) {
+pub fn assert_sweep_equals_direct(sc: &Scenario, arms: &[usize]) {
     let direct = all_scores(sc, arms);
     let (fast, evaluated) = engine_scores(sc, arms);
     assert_eq!(evaluated as usize, direct.len());

@@ -31,6 +31,8 @@ fn link_spec(link: &Link) -> LinkSpec {
         mass: link.mass(),
         com: link.com(),
         inertia: link.inertia(),
+        velocity_limit: link.velocity_limit(),
+        torque_limit: link.torque_limit(),
     }
 }
 
@@ -68,6 +70,7 @@ fn settings_spec(settings: &Settings) -> SettingsSpec {
         length_scale: settings.length_scale(),
         gravity: settings.gravity(),
         branches: settings.branches().to_vec(),
+        limits: settings.limits(),
     }
 }
 

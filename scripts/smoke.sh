@@ -23,7 +23,7 @@ if grep -q "Unable to process" "$work/generate.log"; then
   exit 1
 fi
 # openapi-python-client 0.29 calls the dict in every from_dict `d`, which the
-# D-index's property `d` (SPEC §6) then shadows; rename the generator's local.
+# D-index's property `d` then shadows; rename the generator's local.
 sed -i -E -e 's/\bd = dict\(src_dict\)/_src = dict(src_dict)/' -e 's/\bd\.pop\(/_src.pop(/g' \
   -e 's/\.additional_properties = d$/.additional_properties = _src/' -e 's/ in d\.items\(\)/ in _src.items()/' \
   "$work"/client/graspmap_client/models/*.py

@@ -1,7 +1,7 @@
 //! The command line: `graspmap evaluate FILE`, `graspmap pairs FILE`,
 //! `graspmap map FILE -o map.svg|map.png`, `graspmap serve`,
 //! `graspmap openapi`, `graspmap healthcheck`. Answers go to stdout as the
-//! JSON bodies of SPEC §6 (a map goes to its file); bad input goes to
+//! JSON answers described in docs/scenario.md (a map goes to its file); bad input goes to
 //! stderr, one `pointer: detail` line per problem, with exit status 2. Every
 //! `serve` setting can also come from its `GRASPMAP_*` environment variable.
 
@@ -43,7 +43,7 @@ pub struct Cli {
 enum Command {
     /// One arm: every candidate × branch (the body of `POST /v1/evaluate`).
     Evaluate {
-        /// A scenario file (JSON, SPEC §5), e.g. examples/paper.json.
+        /// A scenario file (JSON, docs/scenario.md), e.g. examples/paper.json.
         file: PathBuf,
         /// The arm to evaluate (default: the request's, else the first).
         #[arg(long)]
@@ -54,7 +54,7 @@ enum Command {
     },
     /// Cooperating arms: the ranking of pairs (the body of `POST /v1/pairs`).
     Pairs {
-        /// A scenario file (JSON, SPEC §5), e.g. examples/paper.json.
+        /// A scenario file (JSON, docs/scenario.md), e.g. examples/paper.json.
         file: PathBuf,
         /// Ranking rows to print (default: the request's, else 20).
         #[arg(long)]
@@ -69,7 +69,7 @@ enum Command {
     /// The Object Grasping Map of an evaluation (or, with `--pairs`, of the
     /// pair ranking), as SVG or PNG by the extension of `-o`.
     Map {
-        /// A scenario file (JSON, SPEC §5), e.g. examples/paper.json.
+        /// A scenario file (JSON, docs/scenario.md), e.g. examples/paper.json.
         file: PathBuf,
         /// The picture to write: `map.svg` or `map.png`.
         #[arg(short, long)]
@@ -107,7 +107,7 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
-    /// Serve the HTTP/JSON API (SPEC §6) until SIGTERM or SIGINT.
+    /// Serve the HTTP/JSON API (docs/http-api.md) until SIGTERM or SIGINT.
     Serve(Box<ServeArgs>),
     /// Print the OpenAPI document (the committed `openapi/openapi.json`).
     Openapi,

@@ -139,7 +139,7 @@ fn nothing_feasible_is_still_an_answer() {
 #[test]
 fn two_samples_at_rest_spend_no_power_so_r_is_one() {
     // A rest-to-rest task sampled only at t0 and tf: qdot = 0 at both, so
-    // P = 0 everywhere, P_max = 0 and every r is exactly 1 (SPEC §3).
+    // P = 0 everywhere, P_max = 0 and every r is exactly 1 (docs/model.md §3).
     let mut v = paper();
     v["trajectory"]["samples"] = 2.into();
     let ev = evaluate(&v);
@@ -190,7 +190,7 @@ fn a_pair_sweep_of_two_candidates_has_eight_configurations() {
     keys.sort();
     keys.dedup();
     assert_eq!(keys.len(), 8);
-    // Both orders share one C (SPEC §2: {6,7} and {7,6}).
+    // Both orders share one C (docs/model.md §2: {6,7} and {7,6}).
     assert!(r
         .ranking
         .iter()
@@ -277,7 +277,7 @@ fn the_two_candidate_pair_sweep_has_the_closed_form_c() {
     let least = eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
     let greatest = eigenvalues.iter().copied().fold(0.0, f64::max);
     let c = (least / greatest).sqrt();
-    // SPEC §6's example answer has c = 0.9800 for (6, 7).
+    // the documented example answer has c = 0.9800 for (6, 7).
     assert!((c - 0.9800).abs() < 5e-5, "{c}");
     let r = rank(&v);
     for row in &r.ranking {

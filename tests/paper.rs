@@ -1,8 +1,8 @@
-//! The paper's example end to end (SPEC §4), through the same path as the
+//! The paper's example end to end (docs/paper.md), through the same path as the
 //! command line and the service: parse, validate, evaluate, rank.
 //!
 //! Expected values come from the paper's trends and from hand derivations
-//! of the C term (SPEC §2's closed form for one contact, the SVD of the
+//! of the C term (docs/model.md §2's closed form for one contact, the SVD of the
 //! literal grasp matrix for pairs), never from the code's own output.
 
 use std::sync::atomic::AtomicBool;

@@ -195,14 +195,14 @@ fn pairs_job(
     })
 }
 
-/// One arm: every candidate × branch (SPEC §6).
+/// One arm: every candidate × branch (docs/scenario.md).
 #[utoipa::path(
     post,
     path = "/v1/evaluate",
     tag = "grasps",
     operation_id = "evaluate",
     request_body(content = EvaluateRequest, content_type = "application/json",
-        description = "A scenario (SPEC §5) and, optionally, the manipulator to evaluate.",
+        description = "A scenario (docs/scenario.md) and, optionally, the manipulator to evaluate.",
         // Last: utoipa reads the comma after an example itself.
         example = crate::http::openapi::scenario_example),
     responses(
@@ -219,14 +219,14 @@ pub async fn evaluate(State(state): State<AppState>, JsonBody(body): JsonBody) -
     answer(&state, "evaluate", body, evaluate_job).await
 }
 
-/// Cooperating arms: the ranking of candidate pairs (SPEC §6).
+/// Cooperating arms: the ranking of candidate pairs (docs/scenario.md).
 #[utoipa::path(
     post,
     path = "/v1/pairs",
     tag = "grasps",
     operation_id = "pairs",
     request_body(content = PairsRequest, content_type = "application/json",
-        description = "A scenario (SPEC §5) and, optionally, the cooperating arms and the length of the ranking.",
+        description = "A scenario (docs/scenario.md) and, optionally, the cooperating arms and the length of the ranking.",
         // Last: utoipa reads the comma after an example itself.
         example = crate::http::openapi::scenario_example),
     responses(

@@ -108,7 +108,7 @@ fn map_job(
     tag = "grasps",
     operation_id = "map",
     request_body(content = MapRequest, content_type = "application/json",
-        description = "A scenario (SPEC §5), what to show, and the image's size.",
+        description = "A scenario (docs/scenario.md), what to show, and the image's size.",
         // Last: utoipa reads the comma after an example itself.
         example = crate::http::openapi::scenario_example),
     responses(

@@ -1,4 +1,4 @@
-//! The HTTP service (SPEC §6): the router, its handlers and middleware.
+//! The HTTP service (docs/http-api.md): the router, its handlers and middleware.
 //!
 //! Reading order: [`state`] (the shared [`AppState`]), [`problem`] (every
 //! error as problem+json), [`limits`] (the synchronous cost check),
@@ -40,7 +40,7 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/pairs", post(handlers::pairs))
         .route("/v1/map", post(map::map))
         .route("/map", post(map::map))
-        // The current version's short twins (SPEC §6).
+        // The current version's short twins (README, Endpoints).
         .route("/evaluate", post(handlers::evaluate))
         .route("/pairs", post(handlers::pairs));
     let jobs = Router::new()

@@ -114,7 +114,7 @@ impl Modify for Security {
     }
 }
 
-/// The paper's example (SPEC §5), the example body of every operation that
+/// The paper's example (docs/scenario.md), the example body of every operation that
 /// takes a scenario: it shows a working request in `/docs`, and lets contract
 /// tests reach the answers, not only the rejections.
 const PAPER: &str = include_str!("../../examples/paper.json");

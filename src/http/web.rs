@@ -1,4 +1,4 @@
-//! The web page at `/` (SPEC §6): static files embedded in the binary
+//! The web page at `/` (README, Web page): static files embedded in the binary
 //! (`web/`, plain JavaScript, no CDN, no build step) and the paper's example
 //! scenario for the page's "load example" button. Every answer carries a
 //! Content-Security-Policy that allows this origin only, so the page can

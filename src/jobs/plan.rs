@@ -1,5 +1,5 @@
 //! A valid job request into its units of work: the configurations it
-//! scores and its chunks (ranges of the sweep's assignments, SPEC §3's
+//! scores and its chunks (ranges of the sweep's assignments, the lexicographic
 //! lexicographic numbering), sized so that a chunk holds about the
 //! configured number of configurations and a job has at most
 //! [`MAX_CHUNKS`] of them.

@@ -62,7 +62,7 @@ impl Status {
     }
 }
 
-/// What a job computes (SPEC §5: `evaluate`, `pairs`, `cooperate`).
+/// What a job computes (docs/scenario.md: `evaluate`, `pairs`, `cooperate`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Kind {
     /// One arm: every candidate × branch.

@@ -20,7 +20,7 @@ use crate::service::answer::{
 use crate::service::scenario::WireBranch;
 use graspmap_engine::model::Scenario;
 
-/// The term a map shows (SPEC §3).
+/// The term a map shows (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Term {

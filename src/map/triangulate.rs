@@ -23,7 +23,7 @@ use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 use graspmap_engine::geometry::{contains, distance_to_segment, signed_area};
 
 /// How far a point may lie from an edge and still count as on it, m (the
-/// tolerance SPEC §5 allows a candidate on the outline).
+/// tolerance docs/scenario.md allows a candidate on the outline).
 const ON_EDGE: f64 = 1e-9;
 
 /// How far inside a triangle a point must lie to count as in its open

@@ -1,4 +1,4 @@
-//! The answers on the wire (SPEC §6): `/v1/evaluate` and `/v1/pairs`
+//! The answers on the wire (docs/scenario.md): `/v1/evaluate` and `/v1/pairs`
 //! bodies, built from the engine's results. The command line prints the
 //! same bodies.
 //!
@@ -51,7 +51,7 @@ impl From<Reason> for WireReason {
     }
 }
 
-/// The settings an answer was computed with (SPEC §5 defaults filled in).
+/// The settings an answer was computed with (the documented defaults filled in).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct SettingsOut {
     pub weights: WireWeights,
@@ -194,7 +194,7 @@ pub struct SummariesOut {
     pub negative: Option<SummaryOut>,
 }
 
-/// The answer of `POST /v1/evaluate` (SPEC §6).
+/// The answer of `POST /v1/evaluate` (docs/scenario.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct EvaluateResponse {
     /// The evaluated arm's name.

@@ -1,4 +1,4 @@
-//! The body of `POST /v1/jobs` (SPEC §5: a job wraps the scenario) and its
+//! The body of `POST /v1/jobs` (docs/scenario.md: a job wraps the scenario) and its
 //! validation into the work a job does: `evaluate` (one arm), `pairs` (two
 //! cooperating arms) or `cooperate` (two or more).
 
@@ -33,7 +33,7 @@ pub enum JobKind {
 pub struct JobRequest {
     /// What to compute.
     pub kind: JobKind,
-    /// The scenario (SPEC §5).
+    /// The scenario (docs/scenario.md).
     #[serde(deserialize_with = "map_only")]
     pub scenario: WireScenario,
     /// `evaluate` only: the arm to evaluate. Absent: the first manipulator.

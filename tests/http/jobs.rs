@@ -140,7 +140,7 @@ async fn a_three_arm_cooperate_job_equals_brute_force() {
     let answer = &app.get(&format!("/v1/jobs/{id}")).await.json()["result"];
     assert_eq!(answer["arms"], json!(["A", "B", "C"]));
     // Brute force: every ordered triple of distinct candidates × every
-    // branch combination, scored one by one, sorted by SPEC §3's rule.
+    // branch combination, scored one by one, sorted by the ranking rule of docs/model.md §4.
     let request: JobRequest = parse_json(body.to_string().as_bytes()).expect("parses");
     let work = request.validate(&Limits::default(), 1000).expect("valid");
     let set = ConfigSet::new(&work.scenario, &work.arms);

@@ -1,4 +1,4 @@
-//! The job endpoints (SPEC §6): `POST /v1/jobs`, `GET /v1/jobs`,
+//! The job endpoints (docs/http-api.md): `POST /v1/jobs`, `GET /v1/jobs`,
 //! `GET /v1/jobs/{id}`, `GET /v1/jobs/{id}/events` (server-sent events),
 //! `POST /v1/jobs/{id}/cancel`, `DELETE /v1/jobs/{id}`, and their
 //! unversioned twins. The work itself is
@@ -172,7 +172,7 @@ fn accepted(job: &JobRecord, settings: &JobSettings, replayed: bool) -> Response
     tag = "jobs",
     operation_id = "submit_job",
     request_body(content = JobRequest, content_type = "application/json",
-        description = "The kind of work, the scenario (SPEC §5) and the kind's own fields.",
+        description = "The kind of work, the scenario (docs/scenario.md) and the kind's own fields.",
         // Last: utoipa reads the comma after an example itself.
         example = crate::http::openapi::job_example),
     params(("Idempotency-Key" = Option<String>, Header, min_length = 1, max_length = 255, pattern = r"^[!-~]+$",

@@ -155,7 +155,7 @@ pub struct WireSeriesRequest {
 }
 
 scenario_struct! {
-    /// A scenario (SPEC §5): the object, the arms, the trajectory, the
+    /// A scenario (docs/scenario.md): the object, the arms, the trajectory, the
     /// candidates and the settings. A job request carries one as its
     /// `scenario`.
     pub struct WireScenario {}

@@ -1,4 +1,4 @@
-//! The scenario on the wire (SPEC §5) and its validation into the engine's
+//! The scenario on the wire (docs/scenario.md) and its validation into the engine's
 //! [`Scenario`](graspmap_engine::model::Scenario).
 //!
 //! Reading order: the wire types (`wire.rs`) and the request bodies that

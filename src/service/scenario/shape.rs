@@ -28,7 +28,7 @@ use graspmap_engine::geometry::{
 };
 use graspmap_engine::model::{Object, ObjectSpec};
 
-/// How close to a boundary counts as on it, m (SPEC §5), and the shortest
+/// How close to a boundary counts as on it, m (docs/scenario.md), and the shortest
 /// edge a polygon may have.
 pub(super) const BOUNDARY_TOLERANCE: f64 = 1e-9;
 

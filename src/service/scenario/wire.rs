@@ -1,4 +1,4 @@
-//! The scenario as it travels in JSON (SPEC §5): serde and OpenAPI types.
+//! The scenario as it travels in JSON (docs/scenario.md): serde and OpenAPI types.
 //!
 //! These types only describe the shape of a request; the ranges written in
 //! their doc comments are enforced by the validation (`validate.rs`), which
@@ -332,7 +332,7 @@ pub struct WireWeights {
     pub r: f64,
 }
 
-/// How the D and P maxima are taken (SPEC §3).
+/// How the D and P maxima are taken (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum WireNormalization {
@@ -342,7 +342,7 @@ pub enum WireNormalization {
     PerInstant,
 }
 
-/// Which `J*` the dexterity term uses (SPEC §2).
+/// Which `J*` the dexterity term uses (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum WireDexterity {
@@ -352,7 +352,7 @@ pub enum WireDexterity {
     Grasp,
 }
 
-/// How an arm's power is summed over its joints (SPEC §2).
+/// How an arm's power is summed over its joints (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum WirePower {
@@ -362,7 +362,7 @@ pub enum WirePower {
     Absolute,
 }
 
-/// An inverse-kinematics branch of an RRR arm (SPEC §2).
+/// An inverse-kinematics branch of an RRR arm (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum WireBranch {

@@ -5,7 +5,7 @@
 //! installed example-robot-data package is read (its directory in
 //! `GRASPMAP_EXAMPLE_ROBOT_DATA`; required when `CI=true`).
 
-#![allow(dead_code)]
+#![expect(dead_code, reason = "the test reads a few of the shared fixtures")]
 
 use std::path::{Path, PathBuf};
 

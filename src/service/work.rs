@@ -86,7 +86,6 @@ pub fn rank(
 }
 
 /// As [`rank`], with the Pareto front when `pareto` is set.
-#[allow(clippy::too_many_arguments)]
 pub fn rank_with(
     pool: &Pool,
     scenario: &Scenario,

@@ -7,8 +7,6 @@
 //! the request (or its parent, for a missing field), an accepted request
 //! yields terms in `[0, 1]` and finite numbers only.
 
-#![allow(dead_code)]
-
 use proptest::prelude::*;
 use serde_json::{json, Value};
 

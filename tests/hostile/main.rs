@@ -6,6 +6,7 @@
 //! request answers terms in `[0, 1]` and finite numbers only. The same
 //! bodies go over HTTP, fewer of them, in `tests/http/robustness.rs`.
 
+#[expect(dead_code, reason = "as_job is for the HTTP tests")]
 mod gen;
 
 use std::sync::atomic::AtomicBool;

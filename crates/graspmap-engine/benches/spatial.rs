@@ -8,7 +8,7 @@
 //! `cargo bench -p graspmap-engine --bench spatial`; docs/performance.md
 //! records the figures.
 
-#![allow(dead_code)]
+#![expect(dead_code, reason = "the benchmark takes three of the shared fixtures")]
 
 use std::sync::atomic::AtomicBool;
 

@@ -24,6 +24,7 @@ pub const RANK_TIE: f64 = 1e-12;
 /// One ranked configuration, compactly: its scores and its keys.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {
+    /// The configuration's index and terms.
     pub scores: Scores,
     /// Lexicographic index of the assignment of candidates to the slots.
     pub assignment: u64,
@@ -247,9 +248,13 @@ impl Partial {
 /// An arm configuration that is infeasible, listed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InfeasibleArm {
+    /// The arm's slot in the set.
     pub slot: usize,
+    /// The candidate's index in the scenario.
     pub candidate: usize,
+    /// The IK branch.
     pub branch: Branch,
+    /// The reason and the first failing sample.
     pub why: Infeasible,
 }
 

@@ -19,18 +19,24 @@ pub struct CandidateResult {
 /// The best configuration of the evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Best {
+    /// The candidate's index in the scenario.
     pub candidate: usize,
+    /// The IK branch.
     pub branch: Branch,
+    /// Its index and terms.
     pub scores: Scores,
 }
 
 /// The candidates feasible on one branch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BranchSummary {
+    /// The IK branch.
     pub branch: Branch,
+    /// How many candidates are feasible on it.
     pub feasible: usize,
     /// Mean `mag` over them (`None` when there are none).
     pub mean_mag: Option<f64>,
+    /// The largest `mag` among them (`None` when there are none).
     pub best_mag: Option<f64>,
 }
 
@@ -39,6 +45,8 @@ pub struct BranchSummary {
 pub struct Evaluation {
     /// Per candidate, in the scenario's order.
     pub results: Vec<CandidateResult>,
+    /// The feasible configuration with the highest `mag` (`None` when none
+    /// is feasible).
     pub best: Option<Best>,
     /// The branch with the higher mean `mag` over the candidates feasible on
     /// every requested branch (positive on a tie; `None` without such a

@@ -1,13 +1,17 @@
-//! graspmap's engine: the pure maths of the Multiple Aspect Grasp index
-//! (std + nalgebra + thiserror, and rayon for the CPU pool).
+#![doc = include_str!("../README.md")]
 //!
-//! Reading order: [`model`] (validated types), [`trajectory`] (samples and
-//! trapezoid weights), [`kinematics`] (FK, Jacobian, IK), [`dynamics`]
-//! (recursive Newton–Euler), [`grasp`] (grasp matrix, C), [`track`] (one
-//! arm configuration along the trajectory), [`mag`] (normalisation and the
+//! ## Reading order
+//!
+//! [`model`] (validated types), [`trajectory`] (samples and trapezoid
+//! weights), [`kinematics`] (FK, Jacobian, IK), [`dynamics`] (recursive
+//! Newton–Euler), [`grasp`] (grasp matrix, C), [`track`] (one arm
+//! configuration along the trajectory), [`mag`] (normalisation and the
 //! index), [`evaluate`] (one arm), [`cooperate`] (n arms, chunked sweeps),
 //! [`pareto`] (the non-dominated configurations), [`compute`] (the bounded
-//! CPU pool that runs sweeps in chunks).
+//! CPU pool that runs sweeps in chunks); [`spatial`] the same for 6-DOF
+//! chains.
+
+#![warn(missing_docs)]
 
 pub mod assignment;
 pub mod compute;

@@ -31,9 +31,13 @@ pub const PER_INSTANT_ZERO: f64 = 1e-12;
 /// A configuration's time-averaged terms and index.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Scores {
+    /// The index, `W1 c + W2 d + W3 r`.
     pub mag: f64,
+    /// The grasp term.
     pub c: f64,
+    /// The dexterity term, the mean over the arms.
     pub d: f64,
+    /// The power term, the mean over the arms.
     pub r: f64,
 }
 
@@ -290,9 +294,11 @@ pub struct SeriesSample {
     pub t: f64,
     /// The arm's state (angles, rates, accelerations, torques, power).
     pub state: super::track::SampleState,
-    /// The integrand's terms at this sample: `c`, `d_i`, `r_i`, in `[0, 1]`.
+    /// The integrand's grasp term at this sample, in `[0, 1]`.
     pub c: f64,
+    /// The arm's dexterity term `d_i` at this sample, in `[0, 1]`.
     pub d: f64,
+    /// The arm's power term `r_i` at this sample, in `[0, 1]`.
     pub r: f64,
 }
 

@@ -51,6 +51,7 @@ impl Reason {
 /// The first sample at which a configuration fails.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Infeasible {
+    /// What failed.
     pub reason: Reason,
     /// The failing sample's time, s.
     pub at: f64,
@@ -298,8 +299,11 @@ pub struct Profile {
 /// actuator peaks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
+    /// `det(J)^2` along the task.
     pub dexterity: Profile,
+    /// The power `P`, W, along the task.
     pub power: Profile,
+    /// The actuator peaks along the task.
     pub peaks: Peaks,
 }
 

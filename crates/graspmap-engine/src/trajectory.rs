@@ -10,8 +10,11 @@ use super::model::{Axis, Trajectory};
 /// Position, velocity and acceleration of one axis at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AxisState {
+    /// The position (m, or rad for `psi`).
     pub pos: f64,
+    /// Its first time derivative (per s).
     pub vel: f64,
+    /// Its second time derivative (per s²).
     pub acc: f64,
 }
 

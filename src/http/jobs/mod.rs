@@ -479,7 +479,6 @@ pub async fn delete(
 
 /// The name of a job stream's event.
 #[derive(Debug, Deserialize, ToSchema)]
-#[allow(dead_code)] // the stream's documentation only
 #[serde(rename_all = "snake_case")]
 pub enum JobEventName {
     /// The job changed; more events follow.
@@ -491,7 +490,6 @@ pub enum JobEventName {
 /// One server-sent event of a job's stream, as OpenAPI 3.1 describes an
 /// event of `text/event-stream`: its name and its data (no `id`, no `retry`).
 #[derive(Debug, Deserialize, ToSchema)]
-#[allow(dead_code)] // the stream's documentation only
 #[serde(deny_unknown_fields)]
 pub struct JobEvent {
     pub event: JobEventName,

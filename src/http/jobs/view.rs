@@ -91,7 +91,6 @@ pub struct Page {
 
 /// A job's answer: that of `POST /v1/evaluate` or of `POST /v1/pairs`.
 #[derive(Serialize, ToSchema)]
-#[allow(dead_code)] // only its schema is used: the answer is stored as text
 #[serde(untagged)]
 pub enum JobResult {
     Evaluate(EvaluateResponse),

@@ -494,7 +494,6 @@ impl Reader {
     }
 
     /// `(lower, upper, velocity, effort)` from `<limit>`.
-    #[allow(clippy::type_complexity)]
     fn limits(
         &mut self,
         node: &Node,

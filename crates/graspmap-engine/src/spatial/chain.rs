@@ -41,20 +41,26 @@ pub enum JointKind {
 /// N); `None` is no limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
+    /// The lower position bound, rad or m.
     pub lower: f64,
+    /// The upper position bound, rad or m.
     pub upper: f64,
+    /// The speed limit, rad/s or m/s.
     pub velocity: Option<f64>,
+    /// The effort limit, N·m or N.
     pub effort: Option<f64>,
 }
 
 /// One joint of the chain as the URDF gives it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointSpec {
+    /// How the joint moves (URDF `type`).
     pub kind: JointKind,
     /// The joint frame in its parent link's frame (URDF `origin`).
     pub parent_from_joint: Isometry3<f64>,
     /// The axis in the joint frame, any non-zero length (normalised here).
     pub axis: Vector3<f64>,
+    /// Its limits.
     pub limits: JointLimits,
     /// `Some(value)` holds a movable joint at `value` (rad or m) for the whole task.
     pub locked: Option<f64>,
@@ -92,28 +98,71 @@ pub struct ChainSpec {
 /// attached bodies in their list's order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum ChainError {
+    /// `links` does not hold one body per chain link.
     #[error("the chain needs one body per link: {expected} (joints + 1), found {found}")]
-    LinkCount { expected: usize, found: usize },
+    LinkCount {
+        /// The joints' count + 1.
+        expected: usize,
+        /// The bodies given.
+        found: usize,
+    },
+    /// Not exactly [`ACTIVE_JOINTS`] joints are free to move.
     #[error(
         "the chain has {found} active joints; it needs exactly {ACTIVE_JOINTS} (lock the others)"
     )]
-    ActiveJoints { found: usize },
+    ActiveJoints {
+        /// The active joints given.
+        found: usize,
+    },
+    /// A joint's origin, axis, limits or locked value is not finite.
     #[error("joint {joint}: a number is not finite")]
-    NotFinite { joint: usize },
+    NotFinite {
+        /// The joint.
+        joint: usize,
+    },
+    /// A moving joint's axis is zero.
     #[error("joint {joint}: the axis is zero")]
-    ZeroAxis { joint: usize },
+    ZeroAxis {
+        /// The joint.
+        joint: usize,
+    },
+    /// The lower position limit is above the upper one.
     #[error("joint {joint}: lower limit above upper limit")]
-    Limits { joint: usize },
+    Limits {
+        /// The joint.
+        joint: usize,
+    },
+    /// A velocity or effort limit is 0 or below.
     #[error("joint {joint}: a velocity or effort limit must be > 0 (or absent)")]
-    ActuatorLimit { joint: usize },
+    ActuatorLimit {
+        /// The joint.
+        joint: usize,
+    },
+    /// A fixed joint is given a locked value.
     #[error("joint {joint}: a fixed joint cannot be locked")]
-    LockedFixed { joint: usize },
+    LockedFixed {
+        /// The joint.
+        joint: usize,
+    },
+    /// A locked value lies outside the joint's position limits.
     #[error("joint {joint}: the locked value lies outside the joint's limits")]
-    LockedOutsideLimits { joint: usize },
+    LockedOutsideLimits {
+        /// The joint.
+        joint: usize,
+    },
+    /// An attached body names a link the chain does not have.
     #[error("attached body {body}: no such chain link")]
-    AttachedLink { body: usize },
+    AttachedLink {
+        /// The body, in the attached list's order.
+        body: usize,
+    },
+    /// An attached body's pose is not finite.
     #[error("attached body {body}: its pose is not finite")]
-    AttachedPose { body: usize },
+    AttachedPose {
+        /// The body, in the attached list's order.
+        body: usize,
+    },
+    /// The base pose or the tool frame is not finite.
     #[error("the base pose or the tool frame is not finite")]
     Pose,
 }
@@ -121,9 +170,22 @@ pub enum ChainError {
 /// How an active joint moves, with its position limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Motion {
-    Revolute { lower: f64, upper: f64 },
+    /// Turns between two angles.
+    Revolute {
+        /// The lower bound, rad.
+        lower: f64,
+        /// The upper bound, rad.
+        upper: f64,
+    },
+    /// Turns without bounds.
     Continuous,
-    Prismatic { lower: f64, upper: f64 },
+    /// Slides between two positions.
+    Prismatic {
+        /// The lower bound, m.
+        lower: f64,
+        /// The upper bound, m.
+        upper: f64,
+    },
 }
 
 impl Motion {
@@ -150,6 +212,7 @@ pub struct ActiveJoint {
     pub prev_from_joint: IsometryMatrix3<f64>,
     /// The unit axis in the joint frame (and in its child frame).
     pub axis: Unit<Vector3<f64>>,
+    /// How it moves, with its position limits.
     pub motion: Motion,
     /// rad/s (m/s), `None` for none.
     pub velocity_limit: Option<f64>,

@@ -21,7 +21,10 @@ pub fn pose(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     )
 }
 
-#[allow(clippy::too_many_arguments)]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "a URDF joint's fields, in the order the generated data gives them"
+)]
 pub fn joint(
     kind: JointKind,
     xyz: [f64; 3],

@@ -90,7 +90,12 @@ pub enum PositionCase {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// A closed form, on the chain as given or reversed (tool to base).
-    Analytic { family: Family, reversed: bool },
+    Analytic {
+        /// The closed form.
+        family: Family,
+        /// Whether it solves the reversed chain.
+        reversed: bool,
+    },
     /// The bounded multi-start search.
     Numerical,
 }

@@ -32,12 +32,15 @@ pub struct Trajectory {
 pub struct Sample {
     /// Time, s.
     pub t: f64,
+    /// The object frame in the world.
     pub world_from_object: IsometryMatrix3<f64>,
-    /// The CoM's velocity, m/s, and acceleration, m/s² (world).
+    /// The CoM's velocity, m/s (world).
     pub velocity: Vector3<f64>,
+    /// The CoM's acceleration, m/s² (world).
     pub acceleration: Vector3<f64>,
-    /// Angular velocity, rad/s, and acceleration, rad/s² (world).
+    /// Angular velocity, rad/s (world).
     pub omega: Vector3<f64>,
+    /// Angular acceleration, rad/s² (world).
     pub alpha: Vector3<f64>,
     /// `(roll, pitch, yaw)`, rad.
     pub eta: Vector3<f64>,

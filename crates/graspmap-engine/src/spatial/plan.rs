@@ -24,6 +24,7 @@ use crate::Error;
 /// One spatial arm as a set uses it.
 #[derive(Debug, Clone)]
 pub struct SpatialArm {
+    /// The arm's folded chain.
     pub chain: Chain,
     /// Active-joint indices whose signs make the branch label (empty: `"all"`).
     pub branch_joints: Vec<usize>,
@@ -40,11 +41,15 @@ pub struct SetSpec<'a> {
     pub candidates: &'a [IsometryMatrix3<f64>],
     /// The object's inertia about its CoM, in the object frame.
     pub object: Inertia,
+    /// The object's motion.
     pub trajectory: &'a Trajectory,
     /// World frame, m/s².
     pub gravity: Vector3<f64>,
+    /// How an arm's power is summed over its joints.
     pub power: Power,
+    /// How the object's angular rates enter `G` and `D`.
     pub angular_rates: AngularRates,
+    /// Which limit checks run.
     pub limits: LimitChecks,
     /// Keep every sample's `D` and `P` (for per-instant normalisation).
     pub keep_series: bool,
@@ -55,7 +60,9 @@ pub struct SetSpec<'a> {
 pub struct Configuration {
     /// Its number in the full order of the candidate's solutions.
     pub number: usize,
+    /// The joint angles at t0.
     pub solution: Solution,
+    /// Its track along the task, or why it fails.
     pub outcome: Result<Track, Infeasible>,
 }
 

@@ -39,6 +39,7 @@ pub enum AngularRates {
 /// What one arm configuration needs that does not change along the task.
 #[derive(Debug, Clone)]
 pub struct ArmConfig<'c> {
+    /// The arm's folded chain.
     pub chain: &'c Chain,
     /// The contact frame in the object frame (the tool coincides with it).
     pub object_from_contact: IsometryMatrix3<f64>,
@@ -46,8 +47,11 @@ pub struct ArmConfig<'c> {
     pub bodies: [Inertia; ACTIVE_JOINTS],
     /// World frame, m/s².
     pub gravity: Vector3<f64>,
+    /// How the power is summed over the joints.
     pub power: Power,
+    /// How the object's angular rates enter `G` and `D`.
     pub angular_rates: AngularRates,
+    /// Which limit checks run.
     pub limits: LimitChecks,
 }
 
@@ -55,7 +59,10 @@ impl<'c> ArmConfig<'c> {
     /// The configuration of `chain` grasping at `object_from_contact`,
     /// carrying `object` (its inertia about its CoM in the object frame)
     /// divided among `arms` arms.
-    #[allow(clippy::too_many_arguments)]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the fields of the configuration, each of its own type"
+    )]
     pub fn new(
         chain: &'c Chain,
         object_from_contact: IsometryMatrix3<f64>,
@@ -87,10 +94,15 @@ impl<'c> ArmConfig<'c> {
 /// One sample's state of a configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleState {
+    /// Joint positions, rad or m.
     pub q: Joints,
+    /// Joint rates, rad/s or m/s.
     pub qdot: Joints,
+    /// Joint accelerations, rad/s² or m/s².
     pub qddot: Joints,
+    /// Joint torques (forces), N·m or N.
     pub tau: Joints,
+    /// `det(J)` of the 6 × 6 geometric Jacobian.
     pub det_jacobian: f64,
 }
 

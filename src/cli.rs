@@ -185,6 +185,12 @@ struct ServeArgs {
     #[arg(long = limit::SERIES.flag, env = limit::SERIES.variable,
           default_value_t = limit::SERIES.default_as::<usize>(), value_parser = limit::SERIES.parser::<usize>())]
     max_series: usize,
+    /// Samples of an evaluation's time series together (`series` ×
+    /// trajectory samples): they are most of the answer's bytes.
+    #[arg(long = limit::SERIES_SAMPLES.flag, env = limit::SERIES_SAMPLES.variable,
+          default_value_t = limit::SERIES_SAMPLES.default_as::<u64>(),
+          value_parser = limit::SERIES_SAMPLES.parser::<u64>())]
+    max_series_samples: u64,
     /// Arm-configuration samples (arms × candidates × branches × samples)
     /// a synchronous request may need.
     #[arg(long = limit::SYNC_SAMPLES.flag, env = limit::SYNC_SAMPLES.variable,
@@ -383,6 +389,7 @@ impl ServeArgs {
             max_top: self.max_top,
             max_body_bytes: self.body_limit,
             max_map_configurations: self.max_map_configurations,
+            max_series_samples: self.max_series_samples,
         };
         Ok(Config {
             addr: self.addr,

@@ -156,6 +156,7 @@ fn evaluate_job(
         .validate_until(&limits.scenario, stop)
         .map_err(rejected)?;
     let cost = limits.check(&valid.scenario, 1)?;
+    limits.check_series(valid.series.len(), valid.scenario.trajectory().samples())?;
     let extras = work::Extras {
         pareto: valid.pareto,
         series: valid.series,

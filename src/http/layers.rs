@@ -1,7 +1,8 @@
 //! The middleware stack, outermost first: request id (accepted or made,
 //! echoed as `x-request-id`), a tracing span per request with its latency
 //! and status, CORS (closed unless origins are configured; it answers the
-//! preflights), metrics, the API key check (when keys are configured), gzip,
+//! preflights), metrics, the API key check (when keys are configured), gzip
+//! (on blocking threads, [`compress`]),
 //! problem+json for every bare error a layer answers, catch-panic as the
 //! last resort, the request timeout and the body limit. The evaluate/pairs
 //! routes add admission: a concurrency limit that sheds with 503 and
@@ -29,7 +30,6 @@ use tower::load_shed::error::Overloaded;
 use tower::load_shed::LoadShedLayer;
 use tower::ServiceBuilder;
 use tower_http::catch_panic::CatchPanicLayer;
-use tower_http::compression::CompressionLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -38,10 +38,10 @@ use tower_http::trace::{DefaultOnFailure, DefaultOnResponse, TraceLayer};
 use tower_http::LatencyUnit;
 use tracing::Level;
 
-use super::auth;
 use super::metrics::track;
 use super::problem::{Problem, PROBLEM_JSON};
 use super::state::AppState;
+use super::{auth, compress};
 
 /// The request id header, accepted from the client or made here.
 pub const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
@@ -79,7 +79,7 @@ pub fn apply(router: Router<AppState>, state: &AppState) -> Router<AppState> {
         .layer(cors(&settings.cors_origins))
         .layer(from_fn_with_state(state.clone(), track))
         .layer(from_fn_with_state(state.clone(), auth::require_key))
-        .layer(CompressionLayer::new())
+        .layer(from_fn_with_state(state.clone(), compress::gzip))
         .layer(map_response_with_state(state.clone(), problemify))
         .layer(CatchPanicLayer::custom(panic_problem))
         .layer(TimeoutLayer::with_status_code(

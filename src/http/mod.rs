@@ -9,6 +9,7 @@
 //! [`server`] (start-up and shutdown).
 
 pub mod auth;
+pub mod compress;
 pub mod connection;
 pub mod connections;
 pub mod handlers;

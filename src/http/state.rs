@@ -9,6 +9,7 @@ use std::time::Duration;
 use tokio::sync::Semaphore;
 
 use super::auth::{ApiKeys, OpenRoutes};
+use super::compress::Compressor;
 use super::connection::ConnectionStats;
 use super::limits::{table, ServiceLimits};
 use super::metrics::Metrics;
@@ -88,6 +89,8 @@ pub struct AppState {
     pub jobs: Option<Arc<Jobs>>,
     /// What the connection edge did (served by `/metrics`).
     pub connections: Arc<ConnectionStats>,
+    /// gzip, on blocking threads.
+    pub compressor: Arc<Compressor>,
 }
 
 impl AppState {
@@ -103,6 +106,7 @@ impl AppState {
             openapi: super::openapi::to_json().into(),
             jobs: None,
             connections: Arc::default(),
+            compressor: Arc::default(),
         }
     }
 

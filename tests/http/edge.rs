@@ -247,7 +247,7 @@ fn with_series(candidates: usize, series: usize, samples: u64) -> Value {
 async fn a_client_that_does_not_read_its_answer_is_closed_after_the_write_timeout() {
     let server = served(|c| c.connections.timeouts.write = Duration::from_secs(1)).await;
     // An answer of tens of megabytes: more than the sockets' buffers hold.
-    let body = with_series(4, 8, 20_001).to_string();
+    let body = with_series(4, 4, 20_001).to_string();
     let mut stream = connect(&server).await;
     stream
         .write_all(

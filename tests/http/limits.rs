@@ -143,22 +143,57 @@ async fn outline_vertices_at_the_limit_are_answered_and_one_more_is_422() {
     server_7.stop().await;
 }
 
+/// The paper's evaluation with the time series of candidates 1 to `n` on
+/// the negative branch.
+fn series(n: usize) -> Value {
+    let mut body = paper();
+    body["series"] = (1..=n)
+        .map(|i| json!({ "id": i.to_string(), "branch": "negative" }))
+        .collect();
+    body
+}
+
 #[tokio::test]
 async fn series_at_the_limit_are_answered_and_one_more_is_422() {
     let server = served(|c| c.http.limits.scenario.max_series = 2).await;
-    let series = |n: usize| -> Value {
-        let mut body = paper();
-        body["series"] = (1..=n)
-            .map(|i| json!({ "id": i.to_string(), "branch": "negative" }))
-            .collect();
-        body
-    };
     let ok = server.post("/v1/evaluate", &series(2)).await;
     assert_eq!(ok.status, 200);
     assert_eq!(ok.json()["series"].as_array().map(Vec::len), Some(2));
     let reply = server.post("/v1/evaluate", &series(3)).await;
     assert_problem(&reply, 422, "invalid-request", &["/series"]);
     assert!(first_detail(&reply).contains("at most 2"));
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn series_samples_at_the_limit_are_answered_and_one_more_is_422() {
+    // The paper's trajectory has 101 samples: two series are 202 of them.
+    let server = served(|c| c.http.limits.max_series_samples = 202).await;
+    let ok = server.post("/v1/evaluate", &series(2)).await;
+    assert_eq!(ok.status, 200);
+    let reply = server.post("/v1/evaluate", &series(3)).await;
+    assert_problem(&reply, 422, "invalid-request", &["/series"]);
+    let detail = first_detail(&reply);
+    assert!(
+        detail.contains("3 series of 101 samples")
+            && detail.contains("303")
+            && detail.contains("202"),
+        "{detail}"
+    );
+    server.stop().await;
+    // By default, the 2.7 KB request of a 521 MB answer (8 candidates, 16
+    // series of 100,001 samples) is refused before any work.
+    let server = served(|c| c.http.limits.max_sync_samples = 10_000_000).await;
+    let mut huge = series(16);
+    let candidates = huge["candidates"].as_array().expect("candidates")[..8].to_vec();
+    huge["candidates"] = json!(candidates);
+    huge["trajectory"]["samples"] = json!(100_001);
+    huge["series"] = (1..=8)
+        .flat_map(|i| ["positive", "negative"].map(|b| json!({ "id": i.to_string(), "branch": b })))
+        .collect();
+    assert!(huge.to_string().len() < 4_000);
+    let reply = server.post("/v1/evaluate", &huge).await;
+    assert_problem(&reply, 422, "invalid-request", &["/series"]);
     server.stop().await;
 }
 

@@ -167,7 +167,28 @@ async fn answers_are_gzipped_when_asked() {
     let reply = app.send(request).await;
     assert_eq!(reply.status, 200);
     assert_eq!(reply.headers[CONTENT_ENCODING], "gzip");
+    assert_eq!(reply.headers["vary"], "accept-encoding");
     assert_eq!(&reply.body[..2], [0x1f, 0x8b], "the gzip magic");
+    let mut unzipped = Vec::new();
+    std::io::Read::read_to_end(
+        &mut flate2::read::GzDecoder::new(&reply.body[..]),
+        &mut unzipped,
+    )
+    .expect("gunzips");
+    let plain = app.post_json("/v1/evaluate", PAPER).await;
+    assert_eq!(unzipped, plain.body, "the same answer, compressed");
+    assert!(!plain.headers.contains_key(CONTENT_ENCODING));
+    // Refused by a zero q-value: sent as it is.
+    let request = Request::builder()
+        .method(Method::POST)
+        .uri("/v1/evaluate")
+        .header(CONTENT_TYPE, "application/json")
+        .header(ACCEPT_ENCODING, "gzip;q=0, *")
+        .body(Body::from(PAPER))
+        .expect("a request");
+    let refused = app.send(request).await;
+    assert!(!refused.headers.contains_key(CONTENT_ENCODING));
+    assert_eq!(refused.body, plain.body);
 }
 
 async fn allowed_origin(app: &TestApp, origin: &str) -> Option<String> {

@@ -32,6 +32,10 @@ pub struct ServiceLimits {
     /// to give each candidate its best value, so it is bounded more tightly
     /// than pairs.
     pub max_map_configurations: u64,
+    /// At most this many samples in the time series of one evaluation
+    /// together, `series` × trajectory samples ([`table::SERIES_SAMPLES`]):
+    /// they are most of the answer's bytes.
+    pub max_series_samples: u64,
 }
 
 impl Default for ServiceLimits {
@@ -43,6 +47,7 @@ impl Default for ServiceLimits {
             max_top: table::TOP.default_as(),
             max_body_bytes: table::BODY_BYTES.default_as(),
             max_map_configurations: table::MAP_CONFIGURATIONS.default,
+            max_series_samples: table::SERIES_SAMPLES.default,
         }
     }
 }
@@ -83,6 +88,27 @@ impl ServiceLimits {
         } else {
             Err(too_large(errors))
         }
+    }
+}
+
+impl ServiceLimits {
+    /// The size of an evaluation's time series, `series` of `samples`
+    /// each, checked against [`ServiceLimits::max_series_samples`] before
+    /// any work: they are most of the answer, which is built whole.
+    pub fn check_series(&self, series: usize, samples: usize) -> Result<(), Problem> {
+        let total = (series as u64).saturating_mul(samples as u64);
+        if total <= self.max_series_samples {
+            return Ok(());
+        }
+        Err(Problem::invalid(vec![FieldError {
+            pointer: "/series".to_owned(),
+            detail: format!(
+                "asks for {series} series of {samples} samples each ({total} samples), more than \
+                 the limit of {} samples of time series in one answer; ask for fewer series or \
+                 fewer trajectory samples",
+                self.max_series_samples
+            ),
+        }]))
     }
 }
 

@@ -148,6 +148,20 @@ pub const SERIES: Limit = Limit {
     past: "422 `invalid-request` at `/series`",
 };
 
+/// Samples of the time series of one evaluation together.
+pub const SERIES_SAMPLES: Limit = Limit {
+    what: "samples of an evaluation's time series together (`series` × trajectory samples; \
+           each sample is 17 numbers, about 330 bytes of the answer)",
+    flag: "max-series-samples",
+    variable: "GRASPMAP_MAX_SERIES_SAMPLES",
+    default: 100_001,
+    min: 2,
+    max: 100_000_000,
+    unit: Unit::Count,
+    note: "one series of the longest trajectory: about 33 MB of JSON",
+    past: "422 `invalid-request` at `/series`, with the size and the limit",
+};
+
 /// Arm-configuration samples of a synchronous request.
 pub const SYNC_SAMPLES: Limit = Limit {
     what: "synchronous arm-configuration samples (arms × candidates × branches × samples)",
@@ -395,6 +409,7 @@ pub const LIMITS: &[Limit] = &[
     ARMS,
     OUTLINE_VERTICES,
     SERIES,
+    SERIES_SAMPLES,
     SYNC_SAMPLES,
     SYNC_CONFIGURATIONS,
     TOP,

@@ -436,15 +436,7 @@ mod tests {
                 }
             })
             .collect();
-        let dominated = |a: &Row| {
-            rows.iter().any(|b| {
-                let (x, y) = (
-                    [b.scores.c, b.scores.d, b.scores.r],
-                    [a.scores.c, a.scores.d, a.scores.r],
-                );
-                (0..3).all(|i| x[i] >= y[i]) && (0..3).any(|i| x[i] > y[i])
-            })
-        };
+        let dominated = |a: &Row| rows.iter().any(|b| dominates(b, a));
         let mut brute: Vec<u64> = rows
             .iter()
             .filter(|r| !dominated(r))
@@ -472,6 +464,114 @@ mod tests {
             assert_eq!(got, brute, "split {split}");
         }
         assert_eq!(Partial::new(3).into_ranking_and_front().1, None);
+    }
+
+    /// `b` dominates `a`: at least as good on `c`, `d` and `r`, better on one.
+    fn dominates(b: &Row, a: &Row) -> bool {
+        let (x, y) = (
+            [b.scores.c, b.scores.d, b.scores.r],
+            [a.scores.c, a.scores.d, a.scores.r],
+        );
+        (0..3).all(|i| x[i] >= y[i]) && (0..3).any(|i| x[i] > y[i])
+    }
+
+    #[test]
+    fn the_pareto_front_is_exact_across_compactions_at_the_slack() {
+        // 2 × PARETO_SLACK + 1,234 rows: 1,000 on the plane c + d + r = 1 (no
+        // two of them comparable: one at least as good on all three terms
+        // would have the larger sum), the rest each a point of the plane
+        // scaled by a factor in [0.3, 0.9) (dominated by that point), all
+        // shuffled together. Pushing them compacts the buffer twice; the
+        // merge of two halves compacts again.
+        let mut seed = 7u64;
+        let mut uniform = || {
+            seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = seed;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let on_plane = 1000;
+        let n = 2 * PARETO_SLACK + 1234;
+        let mut terms: Vec<[f64; 3]> = (0..on_plane)
+            .map(|_| {
+                let c = 0.01 + 0.98 * uniform();
+                let d = 0.01 + (0.98 - (c - 0.01)) * uniform();
+                [c, d, 1.0 - c - d]
+            })
+            .collect();
+        for i in on_plane..n {
+            let p = terms[i % on_plane];
+            let s = 0.3 + 0.6 * uniform();
+            terms.push([s * p[0], s * p[1], s * p[2]]);
+        }
+        for i in (1..n).rev() {
+            let j = (uniform() * (i + 1) as f64) as usize;
+            terms.swap(i, j);
+        }
+        let rows: Vec<Row> = terms
+            .iter()
+            .enumerate()
+            .map(|(i, &[c, d, r])| Row {
+                scores: Scores {
+                    mag: (c + d + r) / 3.0,
+                    c,
+                    d,
+                    r,
+                },
+                assignment: i as u64,
+                combo: 0,
+            })
+            .collect();
+        // The expected front: every row that no other row dominates.
+        let mut brute: Vec<u64> = rows
+            .iter()
+            .filter(|a| !rows.iter().any(|b| dominates(b, a)))
+            .map(|r| r.assignment)
+            .collect();
+        brute.sort_unstable();
+        assert_eq!(brute.len(), on_plane, "the plane's points, and only they");
+        let same = |front: Option<Vec<Row>>, what: &str| {
+            let mut ids: Vec<u64> = front
+                .expect("asked for")
+                .iter()
+                .map(|r| r.assignment)
+                .collect();
+            ids.sort_unstable();
+            let wrong = ids
+                .iter()
+                .filter(|i| brute.binary_search(i).is_err())
+                .count();
+            assert!(
+                ids == brute,
+                "{what}: {} rows on the front, {wrong} of them dominated; {} expected",
+                ids.len(),
+                brute.len()
+            );
+        };
+        // One result fed every row: its buffer was compacted on the way.
+        let mut whole = Partial::with_pareto(5);
+        rows.iter().for_each(|r| whole.push(*r));
+        let held = whole.pareto_rows().expect("asked for").len();
+        assert!(held < PARETO_SLACK, "{held} rows held of {n} pushed");
+        same(whole.into_ranking_and_front().1, "pushed");
+        // Two halves, each below the slack after its own compactions,
+        // merged past it.
+        let (a, b) = rows.split_at(PARETO_SLACK / 2 + 1000);
+        let fill = |part: &[Row]| {
+            let mut p = Partial::with_pareto(5);
+            part.iter().for_each(|r| p.push(*r));
+            p
+        };
+        let (a, b) = (fill(a), fill(b));
+        let held = |p: &Partial| p.pareto_rows().expect("asked for").len();
+        assert!(
+            held(&a) + held(&b) >= PARETO_SLACK,
+            "the merge crosses the slack"
+        );
+        let merged = a.merge(b);
+        assert!(held(&merged) < PARETO_SLACK, "the merge compacted");
+        same(merged.into_ranking_and_front().1, "merged");
     }
 
     #[test]

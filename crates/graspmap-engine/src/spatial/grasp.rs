@@ -7,7 +7,11 @@
 //! `G Gᵀ = [[n I3, −[S]×], [[S]×, n I3 + Σ_j (|r_j|² I3 − r_j r_jᵀ)]]` with
 //! `S = Σ_j r_j`. A rotation of the object turns every block alike
 //! (`G Gᵀ → diag(R, R) G Gᵀ diag(R, R)ᵀ`), so its eigenvalues, C and the
-//! determinant may be taken with the object-frame offsets.
+//! determinant may be taken with the object-frame offsets. The determinant
+//! is `n³ det(n I3 + tr(Σ) I3 − Σ)` with `Σ = Σ_j (r_j − r̄)(r_j − r̄)ᵀ` the
+//! scatter about the centroid `r̄` (the Schur complement of the block `n I3`;
+//! [`crate::participation`] derives it), computed so: no cancellation, and at
+//! least `n⁶`.
 //!
 //! Units: offsets divided by the length scale (dimensionless).
 
@@ -46,17 +50,50 @@ pub fn gram(offsets: &[Vector3<f64>]) -> Matrix6<f64> {
     g
 }
 
-fn from_gram(g: &Matrix6<f64>) -> GraspInvariants {
+/// `sqrt(λmin / λmax)` of a Gram matrix `G Gᵀ`: `σmin(G) / σmax(G)`.
+pub fn inverse_condition(g: &Matrix6<f64>) -> f64 {
     let eig = g.symmetric_eigenvalues();
-    GraspInvariants {
-        inverse_condition: (eig.min().max(0.0) / eig.max()).sqrt(),
-        gram_determinant: g.determinant(),
+    (eig.min().max(0.0) / eig.max()).sqrt()
+}
+
+/// `det(G Gᵀ) = n³ det(n I3 + tr(Σ) I3 − Σ)` for contacts at `offsets`
+/// (`Σ` their scatter about the centroid), summed over the offsets sorted
+/// by coordinates so that any order of the same contacts gives the same
+/// bits.
+pub fn gram_determinant(offsets: &[Vector3<f64>]) -> f64 {
+    let mut r: Vec<Vector3<f64>> = offsets.to_vec();
+    r.sort_by(|a, b| {
+        a.x.total_cmp(&b.x)
+            .then(a.y.total_cmp(&b.y))
+            .then(a.z.total_cmp(&b.z))
+    });
+    let n = r.len() as f64;
+    let centroid = r.iter().sum::<Vector3<f64>>() / n;
+    let mut scatter = Matrix3::zeros();
+    for ri in &r {
+        let d = ri - centroid;
+        scatter += d * d.transpose();
     }
+    let a = Matrix3::identity() * (n + scatter.trace()) - scatter;
+    n * n * n * a.determinant()
+}
+
+/// `diag(I3, S_objᵀ) M diag(I3, S_obj)` at the attitude `eta`: the Gram
+/// matrix of the Euler-rate reading from the angular-velocity one `M`
+/// (object-frame offsets).
+pub fn euler_gram(g: &Matrix6<f64>, eta: &Vector3<f64>) -> Matrix6<f64> {
+    let mut d = Matrix6::identity();
+    d.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&s_obj(eta).transpose());
+    d * g * d.transpose()
 }
 
 /// `C` and `det(G Gᵀ)` in the angular-velocity reading.
 pub fn invariants(offsets: &[Vector3<f64>]) -> GraspInvariants {
-    from_gram(&gram(offsets))
+    GraspInvariants {
+        inverse_condition: inverse_condition(&gram(offsets)),
+        gram_determinant: gram_determinant(offsets),
+    }
 }
 
 /// `S_obj` of eq. (2): `Rᵀ omega = S_obj etadot` for `eta = (roll, pitch, yaw)`.
@@ -69,10 +106,11 @@ pub fn s_obj(eta: &Vector3<f64>) -> Matrix3<f64> {
 /// `C` and `det` of the Euler-rate reading `diag(I3, S_objᵀ) G_obj` with
 /// the object-frame offsets, at the attitude `eta`.
 pub fn euler_invariants(offsets_in_object: &[Vector3<f64>], eta: &Vector3<f64>) -> GraspInvariants {
-    let mut d = Matrix6::identity();
-    d.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&s_obj(eta).transpose());
-    from_gram(&(d * gram(offsets_in_object) * d.transpose()))
+    let g = euler_gram(&gram(offsets_in_object), eta);
+    GraspInvariants {
+        inverse_condition: inverse_condition(&g),
+        gram_determinant: g.determinant(),
+    }
 }
 
 #[cfg(test)]
@@ -148,7 +186,47 @@ mod tests {
         assert!((ratio - 0.7_f64.cos().powi(2)).abs() < 1e-12);
     }
 
+    /// `det(G Gᵀ)` of the literal 6 × 6n `G`.
+    fn literal_determinant(offsets: &[Vector3<f64>]) -> f64 {
+        let mut g = DMatrix::zeros(6, 6 * offsets.len());
+        for (j, r) in offsets.iter().enumerate() {
+            let mut b = Matrix6::identity();
+            b.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(r));
+            g.view_mut((0, 6 * j), (6, 6)).copy_from(&b);
+        }
+        (&g * g.transpose()).determinant()
+    }
+
+    #[test]
+    fn two_contacts_have_the_determinant_of_their_distance_alone() {
+        // Two contacts d apart: Σ = u uᵀ/2 with |u| = d, so
+        // det = 8 · 2 (2 + d²/2)² = 4 (4 + d²)², wherever they sit.
+        for (a, b) in [
+            (Vector3::zeros(), Vector3::new(0.3, 0.0, 0.0)),
+            (Vector3::new(1.0, -2.0, 0.5), Vector3::new(1.2, -2.1, 0.3)),
+        ] {
+            let d2 = (a - b).norm_squared();
+            let want = 4.0 * (4.0 + d2) * (4.0 + d2);
+            assert!((gram_determinant(&[a, b]) / want - 1.0).abs() < 1e-14);
+            assert!((literal_determinant(&[a, b]) / want - 1.0).abs() < 1e-12);
+        }
+        // One contact: det G_1 = 1.
+        assert!((gram_determinant(&[Vector3::new(0.4, 0.1, -0.3)]) - 1.0).abs() < 1e-15);
+    }
+
     proptest! {
+        #[test]
+        fn the_closed_form_determinant_is_that_of_the_literal_grasp_matrix(
+            pts in prop::collection::vec(prop::array::uniform3(-2.0f64..2.0), 1..5),
+        ) {
+            let pts: Vec<Vector3<f64>> = pts.into_iter().map(Vector3::from).collect();
+            let closed = gram_determinant(&pts);
+            prop_assert!((closed / literal_determinant(&pts) - 1.0).abs() < 1e-9, "{}", closed);
+            let mut reversed = pts.clone();
+            reversed.reverse();
+            prop_assert_eq!(gram_determinant(&reversed).to_bits(), closed.to_bits());
+        }
+
         #[test]
         fn c_equals_the_svd_of_the_literal_grasp_matrix_in_both_readings(
             pts in prop::collection::vec(prop::array::uniform3(-2.0f64..2.0), 1..5),

@@ -80,6 +80,13 @@ pub fn advance(k: usize, out: &mut [usize]) -> bool {
     false
 }
 
+/// The ranges of `0..total` with `len` numbers each (the last one shorter;
+/// `len` 0 counts as 1): a sweep's chunks.
+pub fn ranges(total: u64, len: u64) -> impl Iterator<Item = std::ops::Range<u64>> {
+    let len = len.max(1);
+    (0..total.div_ceil(len)).map(move |i| i * len..((i + 1) * len).min(total))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,15 +1,19 @@
 //! The bounded CPU pool that runs the engine's work in parallel: following
-//! the arm configurations of a set, and the chunks of a sweep. Callers on an
-//! async runtime bridge to it with a oneshot channel; nothing here blocks a
-//! runtime thread.
+//! the arm configurations of a set (planar, or spatial with its IK), and the
+//! chunks of a sweep (either kind, [`Chunked`]). Callers on an async runtime
+//! bridge to it with a oneshot channel; nothing here blocks a runtime
+//! thread.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use crate::cooperate::{Partial, Sweep};
+use crate::cooperate::{Chunked, Partial};
 use crate::mag::{ConfigSet, Plan};
 use crate::model::Scenario;
+use crate::participation::{Gram, Participation, Space};
+use crate::spatial::plan::{self as spatial_plan, SetSpec};
+use crate::spatial::set::SpatialSet;
 use crate::Error;
 
 /// Assignments per chunk are chosen so that a chunk holds about this many
@@ -17,9 +21,10 @@ use crate::Error;
 /// cancel within milliseconds and to spread over the threads.
 pub const CHUNK_CONFIGS: u64 = 1 << 15;
 
-/// How far a preparation is ([`Pool::prepare_with`]): steps done of the
-/// steps to do, arm configurations followed and then (slot, candidate)
-/// pairs settled.
+/// How far a preparation is ([`Pool::prepare_with`],
+/// [`Pool::prepare_spatial`]): steps done of the steps to do, arm
+/// configurations followed (planar) or (slot, candidate) pairs solved and
+/// followed (spatial), and then (slot, candidate) pairs settled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Prepared {
     /// Steps done.
@@ -108,9 +113,24 @@ impl Pool {
                 .collect::<Result<Vec<_>, _>>()
         })?;
         let part = plan.participation(&tracks);
-        let k = scenario.candidates().len();
-        let factors = self.pool.install(|| {
-            (0..pairs)
+        let factors = self.factors(&part, scenario.candidates().len(), stop, &step)?;
+        Ok(ConfigSet::from_parts(plan, tracks, factors))
+    }
+
+    /// Every (slot, candidate) pair's participation factor in parallel,
+    /// calling `step` after each.
+    fn factors<const D: usize>(
+        &self,
+        part: &Participation<D>,
+        k: usize,
+        stop: &AtomicBool,
+        step: &(dyn Fn() + Sync),
+    ) -> Result<Vec<Option<f64>>, Error>
+    where
+        Space<D>: Gram<D>,
+    {
+        self.pool.install(|| {
+            (0..part.len())
                 .into_par_iter()
                 .map(|i| {
                     let factor = part.factor(i / k, i % k, stop);
@@ -118,29 +138,55 @@ impl Pool {
                     factor
                 })
                 .collect::<Result<Vec<_>, _>>()
-        })?;
-        Ok(ConfigSet::from_parts(plan, tracks, factors))
+        })
+    }
+
+    /// Prepares the spatial set `spec` in parallel: every IK solution at t0
+    /// of each (slot, candidate), each followed along the task, then the
+    /// participation pass; and normalises. Polls `stop` before each (slot,
+    /// candidate) of both passes (the IK search polls it within) and calls
+    /// `progress` (from any pool thread) after each: `2 n k` steps.
+    pub fn prepare_spatial<'a>(
+        &self,
+        spec: SetSpec<'a>,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(Prepared) + Sync),
+    ) -> Result<SpatialSet<'a>, Error> {
+        let k = spec.candidates.len();
+        let pairs = spec.arms.len() * k;
+        let total = 2 * pairs as u64;
+        let done = AtomicU64::new(0);
+        let step = || {
+            let done = done.fetch_add(1, Ordering::Relaxed) + 1;
+            progress(Prepared { done, total });
+        };
+        let cells = self
+            .pool
+            .install(|| spatial_plan::prepare(&spec, stop, &step))?;
+        let part = SpatialSet::participation(&spec, &cells);
+        let factors = self.factors(&part, k, stop, &step)?;
+        Ok(SpatialSet::from_parts(spec, cells, factors))
     }
 
     /// The number of assignments per chunk for `sweep`.
-    pub fn chunk_len(sweep: &Sweep) -> u64 {
-        (CHUNK_CONFIGS / u64::from(sweep.combos().max(1))).max(1)
+    pub fn chunk_len<S: Chunked>(sweep: &S) -> u64 {
+        (CHUNK_CONFIGS / sweep.configurations_per_assignment().max(1)).max(1)
     }
 
     /// The whole sweep, chunks in parallel, each chunk filling a copy of
     /// `empty` (which says what to keep: the top rows, and the Pareto front
     /// when asked for). Polls `stop` before each chunk and calls `progress`
     /// with the configurations done so far (from any pool thread).
-    pub fn sweep_into(
+    pub fn sweep_into<S: Chunked>(
         &self,
-        sweep: &Sweep,
+        sweep: &S,
         empty: &Partial,
         stop: &AtomicBool,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Partial, Error> {
         let done = AtomicU64::new(0);
         let len = Self::chunk_len(sweep);
-        let ranges: Vec<_> = sweep.chunks(len).collect();
+        let ranges: Vec<_> = crate::assignment::ranges(sweep.assignments(), len).collect();
         let merged = self.pool.install(|| {
             ranges
                 .into_par_iter()
@@ -161,9 +207,9 @@ impl Pool {
     /// chunks in parallel, each filling a copy of `empty`; polls `stop`
     /// before each engine chunk, so a cancelled job leaves within
     /// milliseconds.
-    pub fn sweep_range_into(
+    pub fn sweep_range_into<S: Chunked>(
         &self,
-        sweep: &Sweep,
+        sweep: &S,
         range: std::ops::Range<u64>,
         empty: &Partial,
         stop: &AtomicBool,

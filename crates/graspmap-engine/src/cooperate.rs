@@ -21,6 +21,19 @@ use super::Error;
 /// Scores within this of each other count as tied (SPEC §3).
 pub const RANK_TIE: f64 = 1e-12;
 
+/// A sweep over assignments that runs in chunks (the planar [`Sweep`] and
+/// the spatial [`crate::spatial::sweep::SpatialSweep`]): what the CPU pool
+/// and the job layer need of it.
+pub trait Chunked: Sync {
+    /// The sweep's index range is `0..assignments()`.
+    fn assignments(&self) -> u64;
+    /// Configurations per assignment (the mean, rounded up; at least 1):
+    /// sizes the chunks.
+    fn configurations_per_assignment(&self) -> u64;
+    /// Scores the assignments in `range` into `out` (an empty result).
+    fn fill(&self, range: Range<u64>, out: Partial) -> Partial;
+}
+
 /// One ranked configuration, compactly: its scores and its keys.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Row {
@@ -374,9 +387,7 @@ impl<'s> Sweep<'s> {
     /// The chunks of `0..assignments()` with `len` assignments each (the
     /// last one shorter).
     pub fn chunks(&self, len: u64) -> impl Iterator<Item = Range<u64>> + use<'_> {
-        let len = len.max(1);
-        (0..self.assignments.div_ceil(len))
-            .map(move |i| i * len..((i + 1) * len).min(self.assignments))
+        assignment::ranges(self.assignments, len)
     }
 
     /// Every infeasible arm configuration once, by slot, candidate, branch.
@@ -398,6 +409,20 @@ impl<'s> Sweep<'s> {
             }
         }
         out
+    }
+}
+
+impl Chunked for Sweep<'_> {
+    fn assignments(&self) -> u64 {
+        self.assignments
+    }
+
+    fn configurations_per_assignment(&self) -> u64 {
+        u64::from(self.combos.max(1))
+    }
+
+    fn fill(&self, range: Range<u64>, out: Partial) -> Partial {
+        Sweep::fill(self, range, out)
     }
 }
 

@@ -18,7 +18,7 @@ use std::sync::atomic::AtomicBool;
 use nalgebra::Vector2;
 
 use super::grasp::{invariants, GraspInvariants};
-use super::model::{Branch, Dexterity, Normalization, Scenario};
+use super::model::{Branch, Dexterity, Normalization, Scenario, Weights};
 use super::participation::Participation;
 use super::track::{follow, ArmConfig, ArmConfigSpec, Infeasible, Peaks, Profile, Track};
 use super::trajectory::Sample;
@@ -39,6 +39,21 @@ pub struct Scores {
     pub d: f64,
     /// The power term, the mean over the arms.
     pub r: f64,
+}
+
+impl Scores {
+    /// The scores of a configuration of `n` arms from `c` and the sums over
+    /// its arms of the dexterity (grasp factor included) and power terms:
+    /// `d = Σ/n`, `r = Σ/n`, `mag = W1 c + W2 d + W3 r`.
+    pub(crate) fn combine(w: Weights, c: f64, d_sum: f64, r_sum: f64, n: f64) -> Self {
+        let (d, r) = (d_sum / n, r_sum / n);
+        Scores {
+            mag: w.c * c + w.d * d + w.r * r,
+            c,
+            d,
+            r,
+        }
+    }
 }
 
 /// The arm configurations of a set, ready to be followed (possibly in
@@ -267,7 +282,7 @@ impl<'s> ConfigSet<'s> {
         branches: &[usize],
         grasp: &GraspInvariants,
     ) -> Result<Scores, Infeasible> {
-        let factor = grasp_factor(self.scenario.settings.dexterity, grasp);
+        let factor = grasp_factor(self.scenario.settings.dexterity, grasp.gram_determinant);
         let n = cands.len() as f64;
         let (mut d, mut r) = (0.0, 0.0);
         for (slot, (&c, &b)) in cands.iter().zip(branches).enumerate() {
@@ -275,15 +290,8 @@ impl<'s> ConfigSet<'s> {
             d += factor * t.dexterity;
             r += t.power;
         }
-        let w = self.scenario.settings.weights;
         let c = grasp.inverse_condition * self.weight_sum;
-        let (d, r) = (d / n, r / n);
-        Ok(Scores {
-            mag: w.c * c + w.d * d + w.r * r,
-            c,
-            d,
-            r,
-        })
+        Ok(Scores::combine(self.scenario.settings.weights, c, d, r, n))
     }
 }
 
@@ -333,11 +341,12 @@ impl ConfigSet<'_> {
     }
 }
 
-/// `g(σ)`: the factor that the `grasp` dexterity mode divides `det(J)^2` by.
-fn grasp_factor(mode: Dexterity, grasp: &GraspInvariants) -> f64 {
+/// `g(σ)`: the factor by which the `grasp` dexterity mode divides
+/// `det(J)^2`, `1 / det(G Gᵀ)²` (1 in the `contact` mode).
+pub(crate) fn grasp_factor(mode: Dexterity, gram_determinant: f64) -> f64 {
     match mode {
         Dexterity::Contact => 1.0,
-        Dexterity::Grasp => 1.0 / (grasp.gram_determinant * grasp.gram_determinant),
+        Dexterity::Grasp => 1.0 / (gram_determinant * gram_determinant),
     }
 }
 
@@ -348,8 +357,9 @@ enum Maxima {
     PerInstant { dex: Vec<f64>, pow: Vec<f64> },
 }
 
+/// A slot's normalisation: its maxima `D_max` and `P_max` (SPEC §3).
 #[derive(Debug)]
-struct SlotNorm {
+pub(crate) struct SlotNorm {
     maxima: Maxima,
 }
 
@@ -369,7 +379,7 @@ fn series(p: &Profile) -> &[f64] {
 impl SlotNorm {
     /// Maxima over the taking-part arm configurations (`members`: track and
     /// best grasp factor).
-    fn new(mode: Normalization, members: &[(&Track, f64)], samples: usize) -> Self {
+    pub(crate) fn new(mode: Normalization, members: &[(&Track, f64)], samples: usize) -> Self {
         let maxima = match mode {
             Normalization::Global => Maxima::Global {
                 dex: members
@@ -411,7 +421,9 @@ impl SlotNorm {
         }
     }
 
-    fn terms(&self, t: &Track, weights: &[f64], weight_sum: f64) -> ArmTerms {
+    /// The fixed terms of an arm configuration followed as `t`, `weights`
+    /// the samples' trapezoid weights and `weight_sum` their sum.
+    pub(crate) fn terms(&self, t: &Track, weights: &[f64], weight_sum: f64) -> ArmTerms {
         match &self.maxima {
             Maxima::Global { dex, pow } => ArmTerms {
                 dexterity: ratio(t.dexterity.mean, *dex),

@@ -1,8 +1,10 @@
 //! Every arm configuration of a spatial set: for each arm slot and
 //! candidate, every IK solution at t0 on the arm's requested branches, each
 //! followed along the task with its share of the object (`m/n`, `n` the
-//! number of slots). This is the work before normalisation; it runs on the
-//! current rayon pool and polls the stop flag before each (slot, candidate).
+//! number of slots). This is the work before normalisation
+//! ([`super::set`]); it runs on the current rayon pool, polls the stop flag
+//! before each (slot, candidate) (and the IK search polls it within) and
+//! reports each (slot, candidate) done.
 //!
 //! Frames and units: as [`super::track`]; candidates are contact frames
 //! `object_from_contact` (m, rad).
@@ -15,9 +17,9 @@ use rayon::prelude::*;
 use super::chain::Chain;
 use super::ik::{Solution, Solutions, Solver};
 use super::inertia::Inertia;
-use super::motion::Trajectory;
+use super::motion::{Sample, Trajectory};
 use super::track::{follow, AngularRates, ArmConfig, LimitChecks};
-use crate::model::Power;
+use crate::model::{Dexterity, Normalization, Power, Weights};
 use crate::track::{Infeasible, Reason, Track};
 use crate::Error;
 
@@ -32,12 +34,14 @@ pub struct SpatialArm {
     pub branches: Option<Vec<String>>,
 }
 
-/// What the set's arm configurations share.
+/// A spatial set of configurations: its arm slots, candidates, task and
+/// settings. The service builds it from a validated scenario (the invariants
+/// below are the validation's).
 #[derive(Debug, Clone)]
 pub struct SetSpec<'a> {
-    /// The arm slots, in order.
+    /// The arm slots, in order (at least one).
     pub arms: &'a [&'a SpatialArm],
-    /// The candidates' contact frames in the object frame.
+    /// The candidates' contact frames `object_from_contact` (m, rad).
     pub candidates: &'a [IsometryMatrix3<f64>],
     /// The object's inertia about its CoM, in the object frame.
     pub object: Inertia,
@@ -51,8 +55,22 @@ pub struct SetSpec<'a> {
     pub angular_rates: AngularRates,
     /// Which limit checks run.
     pub limits: LimitChecks,
-    /// Keep every sample's `D` and `P` (for per-instant normalisation).
-    pub keep_series: bool,
+    /// `W1`, `W2`, `W3` of the index.
+    pub weights: Weights,
+    /// Whether the maxima are taken over the whole task or per sample.
+    pub normalization: Normalization,
+    /// Which `J*` the dexterity term takes (`contact` or `grasp`).
+    pub dexterity: Dexterity,
+    /// The grasp matrix takes the offsets divided by this (m, > 0).
+    pub length_scale: f64,
+}
+
+impl SetSpec<'_> {
+    /// Whether the tracks keep every sample's `D` and `P` (per-instant
+    /// normalisation needs them).
+    fn keep_series(&self) -> bool {
+        self.normalization == Normalization::PerInstant
+    }
 }
 
 /// One listed solution and how it fares along the task.
@@ -75,72 +93,93 @@ pub enum ArmCandidate {
     None(Infeasible),
 }
 
-/// Every arm configuration of the set, `[slot][candidate]`.
-pub fn prepare(spec: &SetSpec, stop: &AtomicBool) -> Result<Vec<Vec<ArmCandidate>>, Error> {
-    let samples = spec.trajectory.all_samples();
-    let weights = spec.trajectory.trapezoid_weights();
+/// Every arm configuration of the set, `[slot][candidate]`, calling `done`
+/// (from any thread) after each (slot, candidate).
+pub fn prepare(
+    spec: &SetSpec,
+    stop: &AtomicBool,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<Vec<ArmCandidate>>, Error> {
+    let work = Work {
+        spec,
+        solvers: spec.arms.iter().map(|a| Solver::new(&a.chain)).collect(),
+        samples: spec.trajectory.all_samples(),
+        weights: spec.trajectory.trapezoid_weights(),
+    };
     let (slots, k) = (spec.arms.len(), spec.candidates.len());
-    let solvers: Vec<Solver> = spec.arms.iter().map(|a| Solver::new(&a.chain)).collect();
     let cells: Vec<ArmCandidate> = (0..slots * k)
         .into_par_iter()
         .map(|cell| {
             if stop.load(Ordering::Relaxed) {
                 return Err(Error::Cancelled);
             }
-            let (slot, cand) = (cell / k, cell % k);
-            let arm = spec.arms[slot];
-            let contact = spec.candidates[cand];
-            let target = samples[0].contact(&contact).target;
-            let at = samples[0].t;
-            let found = match solvers[slot].solve(&target, &arm.branch_joints, stop)? {
-                Solutions::Found(v) => v,
-                Solutions::Unreachable => {
-                    return Ok(ArmCandidate::None(Infeasible {
-                        reason: Reason::Unreachable,
-                        at,
-                    }))
-                }
-                Solutions::Singular => {
-                    return Ok(ArmCandidate::None(Infeasible {
-                        reason: Reason::Singular,
-                        at,
-                    }))
-                }
-            };
-            let cfg = ArmConfig::new(
-                &arm.chain,
-                contact,
-                &spec.object,
-                slots,
-                spec.gravity,
-                spec.power,
-                spec.angular_rates,
-                spec.limits,
-            );
-            let listed = found
-                .into_iter()
-                .enumerate()
-                .filter(|(_, s)| arm.branches.as_ref().is_none_or(|b| b.contains(&s.branch)))
-                .map(|(number, solution)| Configuration {
-                    number,
-                    outcome: follow(
-                        &cfg,
-                        &solution,
-                        &samples,
-                        &weights,
-                        spec.keep_series,
-                        |_| (),
-                    ),
-                    solution,
-                })
-                .collect();
-            Ok(ArmCandidate::Listed(listed))
+            let cell = work.cell(cell / k, cell % k, stop);
+            done();
+            cell
         })
         .collect::<Result<_, _>>()?;
     let mut cells = cells.into_iter();
     Ok((0..slots)
         .map(|_| cells.by_ref().take(k).collect())
         .collect())
+}
+
+/// What every (slot, candidate) of a preparation shares.
+struct Work<'s, 'a> {
+    spec: &'s SetSpec<'a>,
+    solvers: Vec<Solver<'a>>,
+    samples: Vec<Sample>,
+    weights: Vec<f64>,
+}
+
+impl Work<'_, '_> {
+    /// Every listed solution of arm slot `slot` at candidate `cand`, followed.
+    fn cell(&self, slot: usize, cand: usize, stop: &AtomicBool) -> Result<ArmCandidate, Error> {
+        let spec = self.spec;
+        let arm = spec.arms[slot];
+        let contact = spec.candidates[cand];
+        let first = &self.samples[0];
+        let none = |reason| {
+            Ok(ArmCandidate::None(Infeasible {
+                reason,
+                at: first.t,
+            }))
+        };
+        let target = first.contact(&contact).target;
+        let found = match self.solvers[slot].solve(&target, &arm.branch_joints, stop)? {
+            Solutions::Found(v) => v,
+            Solutions::Unreachable => return none(Reason::Unreachable),
+            Solutions::Singular => return none(Reason::Singular),
+        };
+        let cfg = ArmConfig::new(
+            &arm.chain,
+            contact,
+            &spec.object,
+            spec.arms.len(),
+            spec.gravity,
+            spec.power,
+            spec.angular_rates,
+            spec.limits,
+        );
+        let listed = found
+            .into_iter()
+            .enumerate()
+            .filter(|(_, s)| arm.branches.as_ref().is_none_or(|b| b.contains(&s.branch)))
+            .map(|(number, solution)| Configuration {
+                number,
+                outcome: follow(
+                    &cfg,
+                    &solution,
+                    &self.samples,
+                    &self.weights,
+                    spec.keep_series(),
+                    |_| (),
+                ),
+                solution,
+            })
+            .collect();
+        Ok(ArmCandidate::Listed(listed))
+    }
 }
 
 #[cfg(test)]
@@ -183,7 +222,10 @@ mod tests {
                 velocity: true,
                 torque: true,
             },
-            keep_series: false,
+            weights: Weights::EQUAL,
+            normalization: Normalization::Global,
+            dexterity: Dexterity::Contact,
+            length_scale: 1.0,
         }
     }
 
@@ -227,7 +269,16 @@ mod tests {
         let cands = candidates();
         let traj = task();
         let set = spec(&arms, &cands, &traj);
-        let cells = prepare(&set, &AtomicBool::new(false)).expect("not cancelled");
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let done = || {
+            calls.fetch_add(1, Ordering::Relaxed);
+        };
+        let cells = prepare(&set, &AtomicBool::new(false), &done).expect("not cancelled");
+        assert_eq!(
+            calls.load(Ordering::Relaxed),
+            2 * 3,
+            "one call per slot and candidate"
+        );
         assert_eq!(cells.len(), 2);
         for (slot, row) in cells.iter().enumerate() {
             assert_eq!(row.len(), 3);
@@ -291,7 +342,7 @@ mod tests {
         let cands = candidates();
         let traj = task();
         assert_eq!(
-            prepare(&spec(&arms, &cands, &traj), &AtomicBool::new(true)),
+            prepare(&spec(&arms, &cands, &traj), &AtomicBool::new(true), &|| ()),
             Err(Error::Cancelled)
         );
     }

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The spatial engine's test data regenerate from their sources: the fixture
 # arms from example-robot-data's URDFs (exactly, after rustfmt) and the
-# reference numbers from Pinocchio (to 1e-12 relative, number by number).
+# reference numbers from Pinocchio (to 1e-12 relative, number by number):
+# kinematics and dynamics at fixed states, and a UR5's track along a task.
 # Needs the PyPI packages `example-robot-data` and `pin` (pinned below).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,16 +24,22 @@ python3 scripts/urdf_fixture.py "$robots" > "$tmp/fixtures_data.rs"
 rustfmt --edition 2021 "$tmp/fixtures_data.rs"
 diff -u "$dir/fixtures_data.rs" "$tmp/fixtures_data.rs" \
   || { echo "$dir/fixtures_data.rs differs from the URDFs: rerun scripts/urdf_fixture.py" >&2; exit 1; }
-python3 scripts/pinocchio_reference.py "$robots" > "$tmp/pinocchio_data.rs"
-python3 - "$dir/pinocchio_data.rs" "$tmp/pinocchio_data.rs" <<'PY'
+# Pinocchio's numbers: the kinematics and dynamics at fixed states, and a track.
+agree() {  # committed file, regenerated file
+  python3 - "$1" "$2" <<'PY'
 import re, sys
 num = re.compile(r"-?\d+\.\d+(?:e-?\d+)?")
 a, b = (num.findall(open(p).read()) for p in sys.argv[1:])
 if len(a) != len(b):
-    sys.exit(f"{len(a)} numbers committed, {len(b)} regenerated")
+    sys.exit(f"{sys.argv[1]}: {len(a)} numbers committed, {len(b)} regenerated")
 bad = [(x, y) for x, y in zip(a, b) if abs(float(x) - float(y)) > 1e-12 * max(1.0, abs(float(y)))]
 if bad:
-    sys.exit(f"{len(bad)} numbers differ from Pinocchio's, e.g. {bad[:3]}")
-print(f"{len(a)} reference numbers agree with Pinocchio's")
+    sys.exit(f"{sys.argv[1]}: {len(bad)} numbers differ from Pinocchio's, e.g. {bad[:3]}")
+print(f"{sys.argv[1]}: {len(a)} reference numbers agree with Pinocchio's")
 PY
+}
+python3 scripts/pinocchio_reference.py "$robots" > "$tmp/pinocchio_data.rs"
+agree "$dir/pinocchio_data.rs" "$tmp/pinocchio_data.rs"
+python3 scripts/pinocchio_tracking.py "$robots" > "$tmp/pinocchio_tracking_data.rs"
+agree "$dir/pinocchio_tracking_data.rs" "$tmp/pinocchio_tracking_data.rs"
 echo "spatial test data regenerate from their sources"

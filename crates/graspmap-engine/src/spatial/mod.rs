@@ -32,3 +32,7 @@ mod fixtures_data;
 mod pinocchio;
 #[cfg(test)]
 mod pinocchio_data;
+#[cfg(test)]
+mod pinocchio_tracking;
+#[cfg(test)]
+mod pinocchio_tracking_data;

@@ -1,6 +1,5 @@
 //! Success shapes, and the same bytes as the engine and the command line.
 
-use std::process::Command;
 use std::sync::atomic::AtomicBool;
 
 use graspmap::service::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
@@ -8,14 +7,12 @@ use graspmap::service::work;
 use graspmap_engine::compute::Pool;
 use serde_json::Value;
 
+use crate::common::graspmap;
 use crate::support::{paper, TestApp, PAPER};
 
 /// The command line's answer for the paper's example.
 fn cli(args: &[&str]) -> Value {
-    let out = Command::new(env!("CARGO_BIN_EXE_graspmap"))
-        .args(args)
-        .output()
-        .expect("the binary runs");
+    let out = graspmap(args);
     assert!(
         out.status.success(),
         "{}",

@@ -3,15 +3,14 @@
 //! states; and through the real binary: keys from the environment and from
 //! a file, start-up refusals, and logs that never show a key.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::sync::{mpsc, Arc, Mutex};
-use std::time::Duration;
+use std::path::Path;
+use std::process::Command;
 
 use axum::http::{HeaderMap, Method, StatusCode};
 use graspmap::http::{ApiKeys, HttpSettings, OpenRoutes};
 use serde_json::Value;
 
+use crate::common::{Scratch, Server, BIN};
 use crate::support::{over_socket_with, Running, PAPER};
 
 const KEY_A: &str = "alpha-4f1c9e27d8b3a6c0";
@@ -308,74 +307,27 @@ async fn cors_opens_to_configured_origins_with_the_authorization_header() {
 
 // ---- the real binary ----------------------------------------------------
 
-/// `graspmap serve` on a loopback port 0 with `env`, its log lines (JSON,
-/// every level) collected from stderr; killed when dropped.
+/// `graspmap serve` on a loopback port 0 in `dir` with `env`, one pool
+/// thread and every log level (JSON).
+fn serve_command(dir: &Path, env: &[(&str, &str)]) -> Command {
+    let mut command = crate::common::serve_command(&dir.join("jobs.db"), &["--threads", "1"]);
+    command.env("RUST_LOG", "trace").envs(env.iter().copied());
+    command
+}
+
+/// The real binary serving from its scratch directory (removed after the
+/// server has gone).
 struct Binary {
-    child: Child,
-    addr: std::net::SocketAddr,
-    lines: Arc<Mutex<Vec<String>>>,
-    dir: std::path::PathBuf,
-}
-
-impl Drop for Binary {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-fn scratch_dir() -> std::path::PathBuf {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static N: AtomicU64 = AtomicU64::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("graspmap-auth-{}-{n}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a scratch directory");
-    dir
-}
-
-fn serve_command(dir: &std::path::Path, env: &[(&str, &str)]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_graspmap"));
-    command
-        .args(["serve", "--addr", "127.0.0.1:0", "--threads", "1", "--db"])
-        .arg(dir.join("jobs.db"))
-        .env("RUST_LOG", "trace")
-        .env("GRASPMAP_LOG_FORMAT", "json")
-        .env_remove("GRASPMAP_API_KEYS")
-        .env_remove("GRASPMAP_API_KEYS_FILE")
-        .env_remove("GRASPMAP_OPEN_ROUTES")
-        .envs(env.iter().copied());
-    command
+    server: Server,
+    _scratch: Scratch,
 }
 
 impl Binary {
-    fn start(dir: std::path::PathBuf, env: &[(&str, &str)]) -> Self {
-        let mut child = serve_command(&dir, env)
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("the binary starts");
-        let stderr = child.stderr.take().expect("a piped stderr");
-        let lines = Arc::new(Mutex::new(Vec::new()));
-        let (found, addr) = mpsc::channel();
-        let collected = Arc::clone(&lines);
-        std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                let json: Value = serde_json::from_str(&line).unwrap_or_default();
-                if json["fields"]["message"] == "graspmap serving" {
-                    let _ = found.send(json["fields"]["addr"].as_str().unwrap_or("").to_owned());
-                }
-                collected.lock().expect("the log lines").push(line);
-            }
-        });
-        let addr = addr
-            .recv_timeout(Duration::from_secs(60))
-            .unwrap_or_else(|_| panic!("the binary did not start: {:?}", lines.lock()));
+    fn start(scratch: Scratch, env: &[(&str, &str)]) -> Self {
+        let server = Server::started(serve_command(scratch.dir(), env), scratch.path("stderr"));
         Self {
-            child,
-            addr: addr.parse().expect("a socket address"),
-            lines,
-            dir,
+            server,
+            _scratch: scratch,
         }
     }
 
@@ -385,41 +337,22 @@ impl Binary {
             .iter()
             .map(|v| ("authorization", v.as_str()))
             .collect();
-        over_socket_with(self.addr, method, path, &headers, body)
+        over_socket_with(self.server.addr(), method, path, &headers, body)
             .await
             .0
             .as_u16()
     }
 
-    /// Every log line so far, after the server has shut down.
-    fn stop(mut self) -> String {
-        #[cfg(unix)]
-        {
-            let _ = Command::new("kill")
-                .arg(self.child.id().to_string())
-                .status();
-        }
-        let _ = self.child.wait();
-        // The reader thread sees the end of the pipe once the process is gone.
-        let deadline = std::time::Instant::now() + Duration::from_secs(10);
-        while std::time::Instant::now() < deadline
-            && !self
-                .lines
-                .lock()
-                .expect("lines")
-                .iter()
-                .any(|l| l.contains("shutting down"))
-        {
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        self.lines.lock().expect("lines").join("\n")
+    /// Every log line, after a SIGTERM and the process's exit.
+    fn stop(self) -> String {
+        self.server.stop().1
     }
 }
 
 #[tokio::test]
 async fn keys_come_from_the_environment_and_a_file_and_never_reach_the_log() {
-    let dir = scratch_dir();
-    let file = dir.join("keys");
+    let scratch = Scratch::new("auth");
+    let file = scratch.path("keys");
     std::fs::write(
         &file,
         format!("# the keys of the test\n\n  {KEY_C}  \n#{KEY_A}x\r\ndelta-77aa88bb99cc00dd\n"),
@@ -428,7 +361,7 @@ async fn keys_come_from_the_environment_and_a_file_and_never_reach_the_log() {
     let env_keys = format!("{KEY_A}, {KEY_B}");
     let file_name = file.to_string_lossy().into_owned();
     let server = Binary::start(
-        dir,
+        scratch,
         &[
             ("GRASPMAP_API_KEYS", &env_keys),
             ("GRASPMAP_API_KEYS_FILE", &file_name),
@@ -498,7 +431,7 @@ async fn keys_come_from_the_environment_and_a_file_and_never_reach_the_log() {
 
 #[tokio::test]
 async fn without_keys_the_start_up_log_says_authentication_is_off() {
-    let server = Binary::start(scratch_dir(), &[]);
+    let server = Binary::start(Scratch::new("auth"), &[]);
     assert_eq!(server.status(Method::GET, "/metrics", None, "").await, 200);
     let log = server.stop();
     assert!(log.contains("authentication is off"), "{log}");
@@ -507,14 +440,13 @@ async fn without_keys_the_start_up_log_says_authentication_is_off() {
 /// `graspmap serve` with `args` and `env`: it must refuse to start with a
 /// message containing each of `says`.
 fn refuses_to_start(args: &[&str], env: &[(&str, &str)], says: &[&str]) {
-    let dir = scratch_dir();
-    let out = serve_command(&dir, env)
+    let scratch = Scratch::new("auth");
+    let out = serve_command(scratch.dir(), env)
         .args(args)
         .env("RUST_LOG", "off")
         .output()
         .expect("the binary runs");
-    let started = dir.join("jobs.db").exists();
-    let _ = std::fs::remove_dir_all(&dir);
+    let started = scratch.path("jobs.db").exists();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{args:?} {env:?}: {stderr}");
     for text in says {
@@ -540,11 +472,11 @@ fn an_unknown_open_route_group_stops_start_up() {
 
 #[test]
 fn a_bad_keys_file_or_key_stops_start_up_without_showing_the_key() {
-    let dir = scratch_dir();
-    let missing = dir.join("missing");
-    let empty = dir.join("empty");
+    let scratch = Scratch::new("auth");
+    let missing = scratch.path("missing");
+    let empty = scratch.path("empty");
     std::fs::write(&empty, "# no key yet\n\n").expect("a file");
-    let short = dir.join("short");
+    let short = scratch.path("short");
     std::fs::write(&short, format!("{KEY_A}\nshort-secret\n")).expect("a file");
     let path = |p: &std::path::Path| p.to_string_lossy().into_owned();
     refuses_to_start(
@@ -573,7 +505,7 @@ fn a_bad_keys_file_or_key_stops_start_up_without_showing_the_key() {
         (vec![], vec![("GRASPMAP_API_KEYS", "short-secret")]),
     ] {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        let out = serve_command(&dir, &env)
+        let out = serve_command(scratch.dir(), &env)
             .args(&args)
             .output()
             .expect("runs");
@@ -584,12 +516,11 @@ fn a_bad_keys_file_or_key_stops_start_up_without_showing_the_key() {
             "{stderr}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn the_help_does_not_show_the_keys_of_the_environment() {
-    let out = Command::new(env!("CARGO_BIN_EXE_graspmap"))
+    let out = Command::new(BIN)
         .args(["serve", "--help"])
         .env("GRASPMAP_API_KEYS", KEY_A)
         .output()

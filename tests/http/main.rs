@@ -1,10 +1,17 @@
 //! The HTTP service end to end: the real router through
 //! `tower::ServiceExt::oneshot`, and a few tests over a real socket; and,
 //! beside the job tests, the job store's conformance suite on SQLite and
-//! PostgreSQL (`store`).
+//! PostgreSQL (`store`). The real binary through the shared process harness
+//! (`tests/common`).
 
 mod answers;
 mod auth;
+#[path = "../common/mod.rs"]
+#[expect(
+    dead_code,
+    reason = "the HTTP tests call the binary through hyper, not the blocking client"
+)]
+mod common;
 mod edge;
 mod errors;
 #[path = "../hostile/gen.rs"]

@@ -7,250 +7,16 @@
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::value::RawValue;
 use serde_json::{json, Value};
 
-const BIN: &str = env!("CARGO_BIN_EXE_graspmap");
-const PAPER: &str = include_str!("../examples/paper.json");
+use crate::common::{exit_within, http, poll, send, Scratch, Server, BIN};
 
-/// A scratch directory, removed when dropped.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        use std::sync::atomic::{AtomicU64, Ordering};
-        static N: AtomicU64 = AtomicU64::new(0);
-        let n = N.fetch_add(1, Ordering::Relaxed);
-        let dir =
-            std::env::temp_dir().join(format!("graspmap-faults-{name}-{}-{n}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("a scratch directory");
-        Self(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-/// Waits for `child` to exit, at most `limit`; kills it past that.
-fn exit_within(child: &mut Child, limit: Duration) -> ExitStatus {
-    let end = Instant::now() + limit;
-    loop {
-        if let Some(status) = child.try_wait().expect("waits") {
-            return status;
-        }
-        if Instant::now() > end {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("the process did not exit within {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// `graspmap serve` on a loopback port chosen by the system, JSON logs to
-/// a file; killed when dropped if still running.
-struct Server {
-    child: Child,
-    port: u16,
-    log: PathBuf,
-}
-
-impl Server {
-    fn start(db: &Path, log: PathBuf, args: &[&str]) -> Self {
-        let mut child = Command::new(BIN)
-            .args([
-                "serve",
-                "--addr",
-                "127.0.0.1:0",
-                "--log-format",
-                "json",
-                "--db",
-            ])
-            .arg(db)
-            .args(args)
-            .env("RUST_LOG", "info")
-            .stdout(Stdio::null())
-            .stderr(std::fs::File::create(&log).expect("a log file"))
-            .spawn()
-            .expect("the binary starts");
-        let end = Instant::now() + Duration::from_secs(60);
-        loop {
-            let text = std::fs::read_to_string(&log).unwrap_or_default();
-            let addr = text
-                .lines()
-                .filter_map(|l| serde_json::from_str::<Value>(l).ok())
-                .find(|l| l["fields"]["message"] == "graspmap serving")
-                .and_then(|l| l["fields"]["addr"].as_str().map(str::to_owned));
-            if let Some(addr) = addr {
-                let port = addr.rsplit(':').next().and_then(|p| p.parse().ok());
-                return Self {
-                    child,
-                    port: port.expect("a port in the log"),
-                    log,
-                };
-            }
-            if let Some(status) = child.try_wait().expect("waits") {
-                panic!("the server exited with {status} before serving: {text}");
-            }
-            assert!(Instant::now() < end, "the server did not start: {text}");
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-
-    fn terminate(&self) {
-        let status = Command::new("kill")
-            .args(["-TERM", &self.child.id().to_string()])
-            .status()
-            .expect("kill runs");
-        assert!(status.success(), "SIGTERM was not delivered");
-    }
-
-    fn call(&self, method: &str, path: &str, body: Option<&str>) -> Reply {
-        http(self.port, method, path, body).expect("the server answers")
-    }
-
-    /// A gauge or counter of `/metrics` (without labels).
-    fn metric(&self, name: &str) -> f64 {
-        let reply = self.call("GET", "/metrics", None);
-        assert_eq!(reply.status, 200);
-        let text = String::from_utf8(reply.body).expect("UTF-8 metrics");
-        text.lines()
-            .find_map(|l| l.strip_prefix(name)?.strip_prefix(' ')?.parse().ok())
-            .unwrap_or_else(|| panic!("no {name} in /metrics:\n{text}"))
-    }
-
-    fn job(&self, id: &str) -> (Value, Vec<u8>) {
-        let reply = self.call("GET", &format!("/v1/jobs/{id}"), None);
-        assert_eq!(reply.status, 200, "{}", reply.text());
-        (reply.json(), reply.body)
-    }
-
-    /// Polls the job until `until` holds (bounded).
-    fn job_until(&self, id: &str, until: impl Fn(&Value) -> bool) -> (Value, Vec<u8>) {
-        self.job_within(id, Duration::from_secs(240), until)
-    }
-
-    /// Polls the job until `until` holds, for at most `limit`.
-    fn job_within(
-        &self,
-        id: &str,
-        limit: Duration,
-        until: impl Fn(&Value) -> bool,
-    ) -> (Value, Vec<u8>) {
-        let end = Instant::now() + limit;
-        loop {
-            let (view, body) = self.job(id);
-            if until(&view) {
-                return (view, body);
-            }
-            assert!(Instant::now() < end, "job {id} never got there: {view}");
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-
-    fn submit(&self, body: &str) -> String {
-        let reply = self.call("POST", "/v1/jobs", Some(body));
-        assert_eq!(reply.status, 202, "{}", reply.text());
-        reply.json()["id"].as_str().expect("an id").to_owned()
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        if self.child.try_wait().ok().flatten().is_none() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
-        if std::thread::panicking() {
-            eprintln!(
-                "server log:\n{}",
-                std::fs::read_to_string(&self.log).unwrap_or_default()
-            );
-        }
-    }
-}
-
-struct Reply {
-    status: u16,
-    body: Vec<u8>,
-}
-
-impl Reply {
-    fn text(&self) -> String {
-        String::from_utf8_lossy(&self.body).into_owned()
-    }
-
-    fn json(&self) -> Value {
-        serde_json::from_slice(&self.body).unwrap_or_else(|e| panic!("{e}: {}", self.text()))
-    }
-}
-
-/// Writes one HTTP/1.1 request (`Connection: close`) on `stream`.
-fn send(
-    stream: &mut TcpStream,
-    method: &str,
-    path: &str,
-    body: Option<&str>,
-) -> std::io::Result<()> {
-    let body = body.unwrap_or("");
-    write!(
-        stream,
-        "{method} {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\
-         Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
-        body.len()
-    )
-}
-
-/// One request on a new connection; the whole answer (to the close).
-fn http(port: u16, method: &str, path: &str, body: Option<&str>) -> std::io::Result<Reply> {
-    let mut stream = TcpStream::connect(("127.0.0.1", port))?;
-    stream.set_read_timeout(Some(Duration::from_secs(240)))?;
-    send(&mut stream, method, path, body)?;
-    let mut raw = Vec::new();
-    stream.read_to_end(&mut raw)?;
-    let split = raw
-        .windows(4)
-        .position(|w| w == b"\r\n\r\n")
-        .ok_or_else(|| std::io::Error::other("no end of headers"))?;
-    let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
-    let status = head
-        .split(' ')
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .ok_or_else(|| std::io::Error::other(format!("no status in {head:?}")))?;
-    let mut body = raw[split + 4..].to_vec();
-    if head.contains("transfer-encoding: chunked") {
-        body = dechunk(&body);
-    }
-    Ok(Reply { status, body })
-}
-
-fn dechunk(mut raw: &[u8]) -> Vec<u8> {
-    let mut out = Vec::new();
-    while let Some(eol) = raw.windows(2).position(|w| w == b"\r\n") {
-        let size = std::str::from_utf8(&raw[..eol])
-            .ok()
-            .and_then(|s| usize::from_str_radix(s.trim(), 16).ok())
-            .expect("a chunk size");
-        if size == 0 {
-            break;
-        }
-        out.extend_from_slice(&raw[eol + 2..eol + 2 + size]);
-        raw = &raw[eol + 4 + size..];
-    }
-    out
-}
+const PAPER: &str = include_str!("../../examples/paper.json");
 
 /// The raw text of a job view's `result`: the stored bytes.
 fn raw_result(body: &[u8]) -> String {
@@ -391,7 +157,7 @@ fn a_database_that_cannot_be_used_stops_start_up_with_one_clear_line() {
     refuses(&file.join("jobs.db"), "is not a directory");
     refuses(&file.join("sub").join("jobs.db"), "Not a directory");
     refuses(&scratch.path("missing").join("jobs.db"), "does not exist");
-    refuses(&scratch.0, "is a directory");
+    refuses(scratch.dir(), "is a directory");
     refuses(
         Path::new("/proc/graspmap-jobs.db"),
         "cannot be opened or created",
@@ -458,25 +224,24 @@ fn sigterm_during_a_sweep_answers_the_request_in_flight_and_the_job_resumes_exac
     let in_flight = std::thread::spawn(move || {
         http(port, "POST", "/v1/pairs", Some(&sync.to_string())).expect("an answer")
     });
-    let end = Instant::now() + Duration::from_secs(60);
-    while first.metric("graspmap_pool_running") < 1.0 {
+    poll(Duration::from_secs(60), "the request running", || {
         assert!(
             !in_flight.is_finished(),
             "the request ended before it was seen running"
         );
-        assert!(Instant::now() < end, "the request never ran");
-        std::thread::sleep(Duration::from_millis(5));
-    }
+        (first.metric("graspmap_pool_running") >= 1.0).then_some(())
+    });
     first.terminate();
     // Intake stops while the request is still being answered.
-    let end = Instant::now() + Duration::from_secs(20);
-    while TcpStream::connect(("127.0.0.1", port)).is_ok() {
-        assert!(
-            Instant::now() < end,
-            "still accepting connections after SIGTERM"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    poll(
+        Duration::from_secs(20),
+        "intake stopping after SIGTERM",
+        || {
+            TcpStream::connect(("127.0.0.1", port))
+                .is_err()
+                .then_some(())
+        },
+    );
     assert!(
         !in_flight.is_finished(),
         "the request in flight ended before intake stopped"
@@ -702,21 +467,15 @@ fn a_client_that_disconnects_frees_its_pool_thread() {
     for (path, body) in [("/v1/evaluate", evaluate), ("/v1/pairs", pairs)] {
         let mut stream = TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
         send(&mut stream, "POST", path, Some(&body.to_string())).expect("sends");
-        let end = Instant::now() + Duration::from_secs(60);
-        while server.metric("graspmap_pool_running") < 1.0 {
-            assert!(Instant::now() < end, "{path}: the request never ran");
-            std::thread::sleep(Duration::from_millis(10));
-        }
+        poll(Duration::from_secs(60), &format!("{path} running"), || {
+            (server.metric("graspmap_pool_running") >= 1.0).then_some(())
+        });
         let gone = Instant::now();
         drop(stream);
-        let end = gone + Duration::from_secs(10);
-        while server.metric("graspmap_pool_running") > 0.0 {
-            assert!(
-                Instant::now() < end,
-                "{path}: the pool thread is still busy 10 s after the client left"
-            );
-            std::thread::sleep(Duration::from_millis(10));
-        }
+        let freeing = format!("{path}: the pool thread freed after the client left");
+        poll(Duration::from_secs(10), &freeing, || {
+            (server.metric("graspmap_pool_running") <= 0.0).then_some(())
+        });
         let freed = gone.elapsed();
         // The one thread answers a small request now.
         let small = server.call("POST", "/v1/evaluate", Some(PAPER));
@@ -840,14 +599,12 @@ fn sigterm_with_slow_connections_open_exits_within_the_grace_and_the_cap_is_logg
         })
         .collect();
     assert_eq!(server.call("GET", "/healthz", None).status, 200);
-    let end = Instant::now() + Duration::from_secs(60);
-    while !std::fs::read_to_string(&server.log)
-        .unwrap_or_default()
-        .contains("the connection cap is reached")
-    {
-        assert!(Instant::now() < end, "the cap was not logged");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    poll(Duration::from_secs(60), "the cap logged", || {
+        server
+            .log_text()
+            .contains("the connection cap is reached")
+            .then_some(())
+    });
     assert!(server.metric("graspmap_http_connections_closed_total{reason=\"evicted\"}") >= 2.0);
     // SIGTERM: the slow connections close at once; the process exits well
     // within the grace (before the fix it waited for them without end).

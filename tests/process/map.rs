@@ -1,25 +1,11 @@
 //! `graspmap map` as a user runs it: the real binary, real files.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn graspmap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_graspmap"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("graspmap-map-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
+use crate::common::{graspmap, Scratch};
 
 #[test]
 fn map_writes_the_papers_map_as_svg_with_every_candidate() {
-    let dir = scratch("svg");
-    let file = dir.join("map.svg");
+    let dir = Scratch::new("map-svg");
+    let file = dir.path("map.svg");
     let out = graspmap(&[
         "map",
         "examples/paper.json",
@@ -36,13 +22,12 @@ fn map_writes_the_papers_map_as_svg_with_every_candidate() {
     for id in 1..=16 {
         assert!(svg.contains(&format!(">{id}</text>")), "no label {id}");
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn map_writes_a_png_of_the_requested_size_for_pairs() {
-    let dir = scratch("png");
-    let file = dir.join("pairs.png");
+    let dir = Scratch::new("map-png");
+    let file = dir.path("pairs.png");
     let path = file.to_str().expect("utf-8");
     let out = graspmap(&[
         "map",
@@ -73,7 +58,6 @@ fn map_writes_a_png_of_the_requested_size_for_pairs() {
         u32::from_be_bytes([png[20], png[21], png[22], png[23]]),
         300
     );
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -1,13 +1,6 @@
 //! The command line as a user runs it: the real binary, real files.
 
-use std::process::Command;
-
-fn graspmap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_graspmap"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use crate::common::{graspmap, serve_command, Scratch, Server, Started};
 
 #[test]
 fn evaluate_prints_the_answer_for_the_paper_example() {
@@ -36,11 +29,10 @@ fn pairs_prints_the_requested_number_of_rows() {
 
 #[test]
 fn bad_input_names_the_field_and_exits_with_status_2() {
-    let dir = std::env::temp_dir().join(format!("graspmap-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let file = dir.join("bad.json");
+    let scratch = Scratch::new("cli");
+    let file = scratch.path("bad.json");
     let mut v: serde_json::Value =
-        serde_json::from_str(include_str!("../examples/paper.json")).expect("json");
+        serde_json::from_str(include_str!("../../examples/paper.json")).expect("json");
     v["trajectory"]["samples"] = 1.into();
     v["object"]["mass"] = (-5.0).into();
     std::fs::write(&file, v.to_string()).expect("write");
@@ -53,7 +45,6 @@ fn bad_input_names_the_field_and_exits_with_status_2() {
     let missing = graspmap(&["evaluate", "no-such-file.json"]);
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("no-such-file.json"));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -86,58 +77,19 @@ fn ranged_flags() -> Vec<(String, &'static str, u64, u64)> {
 }
 
 /// `graspmap serve` with `args` and `envs` on a loopback port 0 and a
-/// scratch store: its exit status and stderr if it exits within 10 s, or
-/// `None` (and it is killed) once it says it is serving.
+/// scratch store: its exit status and stderr if it exits before serving,
+/// or `None` (and it is stopped) once it serves.
 fn serve(args: &[String], envs: &[(&str, String)]) -> Option<(Option<i32>, String)> {
-    use std::io::{BufRead, BufReader};
-    static RUN: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let run = RUN.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let db = std::env::temp_dir().join(format!("graspmap-cli-{}-{run}.db", std::process::id()));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_graspmap"))
-        .arg("serve")
-        .args(["--addr", "127.0.0.1:0", "--threads", "1", "--db"])
-        .arg(&db)
-        .args(args)
-        .envs(envs.iter().map(|(k, v)| (k, v)))
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("starts");
-    let stderr = child.stderr.take().expect("stderr");
-    let (lines, seen) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if lines.send(line).is_err() {
-                break;
-            }
+    let scratch = Scratch::new("cli-serve");
+    let mut command = serve_command(&scratch.path("jobs.db"), &["--threads", "1"]);
+    command.args(args).envs(envs.iter().map(|(k, v)| (k, v)));
+    match Server::spawn(command, scratch.path("stderr")) {
+        Started::Serving(server) => {
+            drop(server);
+            None
         }
-    });
-    let mut text = String::new();
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
-    loop {
-        let left = deadline.saturating_duration_since(std::time::Instant::now());
-        match seen.recv_timeout(left) {
-            Ok(line) if line.contains("graspmap serving") => {
-                child.kill().expect("stops");
-                child.wait().expect("reaped");
-                std::fs::remove_file(&db).ok();
-                return None;
-            }
-            Ok(line) => {
-                text.push_str(&line);
-                text.push('\n');
-            }
-            // stderr closed: the process is exiting.
-            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
-            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                child.kill().expect("stops");
-                child.wait().expect("reaped");
-                panic!("serve neither started nor exited within 10 s: {text}");
-            }
-        }
+        Started::Exited(status, stderr) => Some((status.code(), stderr)),
     }
-    let status = child.wait().expect("an exit status");
-    std::fs::remove_file(&db).ok();
-    Some((status.code(), text))
 }
 
 #[test]

@@ -62,34 +62,24 @@ if [ -z "$ready" ]; then
   exit 1
 fi
 
+status=0
 # From the scratch directory: schemathesis keeps its replay data in the
-# working directory.
-run_schemathesis() {
-  status=0
-  (cd "$work" && schemathesis run "$base/openapi.json" \
-    --exclude-checks positive_data_acceptance \
-    --phases examples,coverage,fuzzing,stateful \
-    --seed "$SEED" \
-    --max-examples "$MAX_EXAMPLES" \
-    --max-time "$MAX_TIME" \
-    --workers 2 \
-    --request-timeout 30 \
-    --generation-database none \
-    --no-color) \
-    > "$work/schemathesis.log" 2>&1 || status=$?
-  cat "$work/schemathesis.log"
-}
-run_schemathesis
-# CPython 3.11's AST constructor is not thread-safe (python/cpython#106905):
-# with two workers, hypothesis's ast.parse of a lambda's source can raise
-# this SystemError inside schemathesis itself. That is the tool failing, not
-# a finding about the service; it is retried once, and only when nothing else
-# failed.
-if [ "$status" -ne 0 ] && grep -q "AST constructor recursion depth mismatch" "$work/schemathesis.log" \
-  && ! grep -q "^Failures:" "$work/schemathesis.log"; then
-  echo "contract: schemathesis itself hit CPython's AST race (no finding); running it once more" >&2
-  run_schemathesis
-fi
+# working directory. One worker: CPython 3.11's AST constructor is not
+# thread-safe (python/cpython#106905), and two workers parsing the same
+# module's source for hypothesis's lambda descriptions at once make
+# schemathesis itself fail with "AST constructor recursion depth mismatch".
+(cd "$work" && schemathesis run "$base/openapi.json" \
+  --exclude-checks positive_data_acceptance \
+  --phases examples,coverage,fuzzing,stateful \
+  --seed "$SEED" \
+  --max-examples "$MAX_EXAMPLES" \
+  --max-time "$MAX_TIME" \
+  --workers 1 \
+  --request-timeout 30 \
+  --generation-database none \
+  --no-color) \
+  > "$work/schemathesis.log" 2>&1 || status=$?
+cat "$work/schemathesis.log"
 
 # The server must still be up, then stop cleanly (exit 0) on SIGTERM.
 if ! kill -0 "$pid" 2>/dev/null; then

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the PyPI package example-robot-data (pinned) and prints its
-# robots/ directory, for GRASPMAP_EXAMPLE_ROBOT_DATA (tests/urdf.rs) and
+# robots/ directory, for GRASPMAP_EXAMPLE_ROBOT_DATA (tests/service/urdf.rs) and
 # scripts/urdf_examples.py:
 #   export GRASPMAP_EXAMPLE_ROBOT_DATA="$(scripts/example-robot-data.sh)"
 set -euo pipefail

@@ -1,7 +1,8 @@
 //! Every configurable limit (docs/operations.md, *Limits*), at the limit and one past
 //! it, over a real server on a loopback port configured with small limits:
 //! the value at the limit is answered 200 (202 for a job), one more is the
-//! documented 4xx problem naming the field.
+//! documented 4xx problem naming the field. The limits whose bodies are the
+//! paper's with one thing more are one table (`cases`).
 
 use axum::http::Method;
 use graspmap::http::server::Config;
@@ -63,62 +64,6 @@ async fn a_body_of_exactly_the_limit_is_accepted_and_one_byte_more_is_413() {
 }
 
 #[tokio::test]
-async fn candidates_at_the_limit_are_answered_and_one_more_is_422() {
-    // The paper lists 16 candidates.
-    let server = served(|c| c.http.limits.scenario.max_candidates = 16).await;
-    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
-    let past = with_candidate(paper(), "17", [0.0, 0.0]);
-    let reply = server.post("/v1/evaluate", &past).await;
-    assert_problem(&reply, 422, "invalid-request", &["/candidates"]);
-    assert!(first_detail(&reply).contains("at most 16"));
-    // Generated candidates count too: a grid of 5 cm inside the L-shaped
-    // outline has more than 16 points.
-    let mut grid = paper();
-    grid["candidates"] = json!({ "grid": { "spacing": 0.05 } });
-    let reply = server.post("/v1/evaluate", &grid).await;
-    assert_problem(&reply, 422, "invalid-request", &["/candidates"]);
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn samples_at_the_limit_are_answered_and_one_more_is_422() {
-    let server = served(|c| c.http.limits.scenario.max_samples = 101).await;
-    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
-    let mut past = paper();
-    past["trajectory"]["samples"] = 102.into();
-    let reply = server.post("/v1/evaluate", &past).await;
-    assert_problem(&reply, 422, "invalid-request", &["/trajectory/samples"]);
-    assert!(first_detail(&reply).contains("at most 101"));
-    // Inside a job, the pointer is under /scenario.
-    let job = json!({ "kind": "evaluate", "scenario": past });
-    let reply = server.post("/v1/jobs", &job).await;
-    assert_problem(
-        &reply,
-        422,
-        "invalid-request",
-        &["/scenario/trajectory/samples"],
-    );
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn arms_at_the_limit_are_answered_and_one_more_is_422() {
-    let server = served(|c| c.http.limits.scenario.max_arms = 2).await;
-    assert_eq!(server.post("/v1/pairs", &paper()).await.status, 200);
-    let mut past = paper();
-    let mut third = past["manipulators"][1].clone();
-    third["name"] = "C".into();
-    past["manipulators"]
-        .as_array_mut()
-        .expect("arms")
-        .push(third);
-    let reply = server.post("/v1/pairs", &past).await;
-    assert_problem(&reply, 422, "invalid-request", &["/manipulators"]);
-    assert!(first_detail(&reply).contains("at most 2"));
-    server.stop().await;
-}
-
-#[tokio::test]
 async fn outline_vertices_at_the_limit_are_answered_and_one_more_is_422() {
     // The paper's L-shaped outline has 6 vertices.
     let server = served(|c| c.http.limits.scenario.max_outline_vertices = 6).await;
@@ -153,15 +98,290 @@ fn series(n: usize) -> Value {
     body
 }
 
+/// A body at a limit and the status it is answered, with a further check.
+struct At {
+    path: &'static str,
+    body: Value,
+    status: u16,
+    check: fn(&Reply),
+}
+
+/// A body one past a limit and the problem it is answered: its status,
+/// kind, pointers and words its first error's detail holds.
+struct Past {
+    path: &'static str,
+    body: Value,
+    status: u16,
+    kind: &'static str,
+    pointers: &'static [&'static str],
+    says: &'static [&'static str],
+}
+
+/// One limit: the server's configuration, and the bodies at it and past it.
+struct Case {
+    limit: &'static str,
+    configure: fn(&mut Config),
+    at: Vec<At>,
+    past: Vec<Past>,
+}
+
+fn at(path: &'static str, body: Value, status: u16) -> At {
+    At {
+        path,
+        body,
+        status,
+        check: |_| {},
+    }
+}
+
+fn job(kind: &str, scenario: Value) -> Value {
+    json!({ "kind": kind, "scenario": scenario })
+}
+
+/// The limits whose bodies at and past them are the paper's with one
+/// thing more. The expected counts are worked out by hand in each row.
+fn cases() -> Vec<Case> {
+    let plus_one = || with_candidate(paper(), "17", [0.0, 0.0]);
+    let mut more_samples = paper();
+    more_samples["trajectory"]["samples"] = 102.into();
+    let mut three_arms = paper();
+    let mut third = three_arms["manipulators"][1].clone();
+    third["name"] = "C".into();
+    three_arms["manipulators"]
+        .as_array_mut()
+        .expect("arms")
+        .push(third);
+    // A grid of 5 cm inside the L-shaped outline has more than 16 points.
+    let mut grid = paper();
+    grid["candidates"] = json!({ "grid": { "spacing": 0.05 } });
+    let with_top = |mut body: Value, top: u64| {
+        body["top"] = top.into();
+        body
+    };
+    let mut cooperative = paper();
+    cooperative["arms"] = json!(["A", "B"]);
+    vec![
+        Case {
+            // The paper lists 16 candidates; generated candidates count too.
+            limit: "max_candidates",
+            configure: |c| c.http.limits.scenario.max_candidates = 16,
+            at: vec![at("/v1/evaluate", paper(), 200)],
+            past: vec![
+                Past {
+                    path: "/v1/evaluate",
+                    body: plus_one(),
+                    status: 422,
+                    kind: "invalid-request",
+                    pointers: &["/candidates"],
+                    says: &["at most 16"],
+                },
+                Past {
+                    path: "/v1/evaluate",
+                    body: grid,
+                    status: 422,
+                    kind: "invalid-request",
+                    pointers: &["/candidates"],
+                    says: &[],
+                },
+            ],
+        },
+        Case {
+            // Inside a job, the pointer is under /scenario.
+            limit: "max_samples",
+            configure: |c| c.http.limits.scenario.max_samples = 101,
+            at: vec![at("/v1/evaluate", paper(), 200)],
+            past: vec![
+                Past {
+                    path: "/v1/evaluate",
+                    body: more_samples.clone(),
+                    status: 422,
+                    kind: "invalid-request",
+                    pointers: &["/trajectory/samples"],
+                    says: &["at most 101"],
+                },
+                Past {
+                    path: "/v1/jobs",
+                    body: job("evaluate", more_samples),
+                    status: 422,
+                    kind: "invalid-request",
+                    pointers: &["/scenario/trajectory/samples"],
+                    says: &[],
+                },
+            ],
+        },
+        Case {
+            limit: "max_arms",
+            configure: |c| c.http.limits.scenario.max_arms = 2,
+            at: vec![at("/v1/pairs", paper(), 200)],
+            past: vec![Past {
+                path: "/v1/pairs",
+                body: three_arms,
+                status: 422,
+                kind: "invalid-request",
+                pointers: &["/manipulators"],
+                says: &["at most 2"],
+            }],
+        },
+        Case {
+            limit: "max_series",
+            configure: |c| c.http.limits.scenario.max_series = 2,
+            at: vec![At {
+                check: |ok| assert_eq!(ok.json()["series"].as_array().map(Vec::len), Some(2)),
+                ..at("/v1/evaluate", series(2), 200)
+            }],
+            past: vec![Past {
+                path: "/v1/evaluate",
+                body: series(3),
+                status: 422,
+                kind: "invalid-request",
+                pointers: &["/series"],
+                says: &["at most 2"],
+            }],
+        },
+        Case {
+            // The paper's evaluation: 16 candidates × 2 branches × 101
+            // samples = 3232; with a 17th, 17 × 2 × 101 = 3434.
+            limit: "max_sync_samples",
+            configure: |c| c.http.limits.max_sync_samples = 3232,
+            at: vec![at("/v1/evaluate", paper(), 200)],
+            past: vec![Past {
+                path: "/v1/evaluate",
+                body: plus_one(),
+                status: 422,
+                kind: "too-large-for-sync",
+                pointers: &[""],
+                says: &["3434", "3232"],
+            }],
+        },
+        Case {
+            // The paper's pairs: 16 × 15 ordered pairs × 4 branch
+            // combinations = 960; with a 17th candidate, 17 × 16 × 4 = 1088.
+            limit: "max_sync_configurations",
+            configure: |c| c.http.limits.max_sync_configurations = 960,
+            at: vec![at("/v1/pairs", paper(), 200)],
+            past: vec![Past {
+                path: "/v1/pairs",
+                body: plus_one(),
+                status: 422,
+                kind: "too-large-for-sync",
+                pointers: &[""],
+                says: &["1088", "960"],
+            }],
+        },
+        Case {
+            limit: "max_top",
+            configure: |c| c.http.limits.max_top = 5,
+            at: vec![At {
+                check: |ok| assert_eq!(ok.json()["ranking"].as_array().map(Vec::len), Some(5)),
+                ..at("/v1/pairs", with_top(paper(), 5), 200)
+            }],
+            past: vec![Past {
+                path: "/v1/pairs",
+                body: with_top(paper(), 6),
+                status: 422,
+                kind: "invalid-request",
+                pointers: &["/top"],
+                says: &["at most 5"],
+            }],
+        },
+        Case {
+            // The cooperative map of the paper's pairs: 960 configurations.
+            limit: "max_map_configurations",
+            configure: |c| c.http.limits.max_map_configurations = 960,
+            at: vec![At {
+                check: |ok| assert_eq!(ok.headers["content-type"], "image/svg+xml"),
+                ..at("/v1/map", cooperative.clone(), 200)
+            }],
+            past: vec![Past {
+                path: "/v1/map",
+                body: with_candidate(cooperative, "17", [0.0, 0.0]),
+                status: 422,
+                kind: "invalid-request",
+                pointers: &["/candidates"],
+                says: &["1088"],
+            }],
+        },
+        Case {
+            // A pairs job: 2 arms × 16 candidates × 2 branches × 101
+            // samples = 6464; with a 17th, 2 × 17 × 2 × 101 = 6868.
+            limit: "jobs.max_samples",
+            configure: |c| c.jobs.max_samples = 6464,
+            at: vec![at("/v1/jobs", job("pairs", paper()), 202)],
+            past: vec![Past {
+                path: "/v1/jobs",
+                body: job("pairs", plus_one()),
+                status: 422,
+                kind: "too-large-for-job",
+                pointers: &[""],
+                says: &["6868", "6464"],
+            }],
+        },
+        Case {
+            limit: "jobs.max_configurations",
+            configure: |c| c.jobs.max_configurations = 960,
+            at: vec![at("/v1/jobs", job("pairs", paper()), 202)],
+            past: vec![Past {
+                path: "/v1/jobs",
+                body: job("pairs", plus_one()),
+                status: 422,
+                kind: "too-large-for-job",
+                pointers: &[""],
+                says: &["1088"],
+            }],
+        },
+        Case {
+            limit: "jobs.max_top",
+            configure: |c| c.jobs.max_top = 7,
+            at: vec![at("/v1/jobs", with_top(job("pairs", paper()), 7), 202)],
+            past: vec![Past {
+                path: "/v1/jobs",
+                body: with_top(job("pairs", paper()), 8),
+                status: 422,
+                kind: "invalid-request",
+                pointers: &["/top"],
+                says: &["at most 7"],
+            }],
+        },
+    ]
+}
+
 #[tokio::test]
-async fn series_at_the_limit_are_answered_and_one_more_is_422() {
-    let server = served(|c| c.http.limits.scenario.max_series = 2).await;
-    let ok = server.post("/v1/evaluate", &series(2)).await;
-    assert_eq!(ok.status, 200);
-    assert_eq!(ok.json()["series"].as_array().map(Vec::len), Some(2));
-    let reply = server.post("/v1/evaluate", &series(3)).await;
-    assert_problem(&reply, 422, "invalid-request", &["/series"]);
-    assert!(first_detail(&reply).contains("at most 2"));
+async fn each_limit_answers_at_its_value_and_refuses_one_more_naming_the_field() {
+    for case in cases() {
+        let limit = case.limit;
+        let server = served(case.configure).await;
+        for At {
+            path,
+            body,
+            status,
+            check,
+        } in &case.at
+        {
+            let ok = server.post(path, body).await;
+            assert_eq!(ok.status, *status, "{limit} at {path}: {:?}", ok.body);
+            check(&ok);
+        }
+        for past in &case.past {
+            let reply = server.post(past.path, &past.body).await;
+            assert_problem(&reply, past.status, past.kind, past.pointers);
+            let detail = first_detail(&reply);
+            for word in past.says {
+                assert!(detail.contains(word), "{limit} at {}: {detail}", past.path);
+            }
+        }
+        server.stop().await;
+    }
+}
+
+#[tokio::test]
+async fn a_request_too_large_to_answer_at_once_is_pointed_to_jobs() {
+    let server = served(|c| c.http.limits.max_sync_samples = 3232).await;
+    let past = with_candidate(paper(), "17", [0.0, 0.0]);
+    let reply = server.post("/v1/evaluate", &past).await;
+    assert_problem(&reply, 422, "too-large-for-sync", &[""]);
+    assert!(reply.problem()["detail"]
+        .as_str()
+        .is_some_and(|d| d.contains("POST /v1/jobs")));
     server.stop().await;
 }
 
@@ -194,124 +414,6 @@ async fn series_samples_at_the_limit_are_answered_and_one_more_is_422() {
     assert!(huge.to_string().len() < 4_000);
     let reply = server.post("/v1/evaluate", &huge).await;
     assert_problem(&reply, 422, "invalid-request", &["/series"]);
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn sync_samples_at_the_limit_are_answered_and_one_more_is_422_pointing_to_jobs() {
-    // The paper's evaluation: 16 candidates × 2 branches × 101 samples = 3232.
-    let server = served(|c| c.http.limits.max_sync_samples = 3232).await;
-    assert_eq!(server.post("/v1/evaluate", &paper()).await.status, 200);
-    let past = with_candidate(paper(), "17", [0.0, 0.0]);
-    let reply = server.post("/v1/evaluate", &past).await;
-    assert_problem(&reply, 422, "too-large-for-sync", &[""]);
-    // 17 × 2 × 101 = 3434.
-    let detail = first_detail(&reply);
-    assert!(
-        detail.contains("3434") && detail.contains("3232"),
-        "{detail}"
-    );
-    assert!(reply.problem()["detail"]
-        .as_str()
-        .is_some_and(|d| d.contains("POST /v1/jobs")));
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn sync_configurations_at_the_limit_are_answered_and_one_more_is_422() {
-    // The paper's pairs: 16 × 15 ordered pairs × 4 branch combinations = 960;
-    // with a 17th candidate, 17 × 16 × 4 = 1088.
-    let server = served(|c| c.http.limits.max_sync_configurations = 960).await;
-    assert_eq!(server.post("/v1/pairs", &paper()).await.status, 200);
-    let past = with_candidate(paper(), "17", [0.0, 0.0]);
-    let reply = server.post("/v1/pairs", &past).await;
-    assert_problem(&reply, 422, "too-large-for-sync", &[""]);
-    let detail = first_detail(&reply);
-    assert!(
-        detail.contains("1088") && detail.contains("960"),
-        "{detail}"
-    );
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn top_at_the_limit_is_answered_and_one_more_is_422() {
-    let server = served(|c| c.http.limits.max_top = 5).await;
-    let mut body = paper();
-    body["top"] = 5.into();
-    let ok = server.post("/v1/pairs", &body).await;
-    assert_eq!(ok.status, 200);
-    assert_eq!(ok.json()["ranking"].as_array().map(Vec::len), Some(5));
-    body["top"] = 6.into();
-    let reply = server.post("/v1/pairs", &body).await;
-    assert_problem(&reply, 422, "invalid-request", &["/top"]);
-    assert!(first_detail(&reply).contains("at most 5"));
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn a_cooperative_map_at_the_limit_is_drawn_and_one_more_is_422() {
-    let server = served(|c| c.http.limits.max_map_configurations = 960).await;
-    let mut body = paper();
-    body["arms"] = json!(["A", "B"]);
-    let ok = server.post("/v1/map", &body).await;
-    assert_eq!(ok.status, 200);
-    assert_eq!(ok.headers["content-type"], "image/svg+xml");
-    let past = with_candidate(body, "17", [0.0, 0.0]);
-    let reply = server.post("/v1/map", &past).await;
-    assert_problem(&reply, 422, "invalid-request", &["/candidates"]);
-    assert!(first_detail(&reply).contains("1088"));
-    server.stop().await;
-}
-
-fn job(kind: &str, scenario: Value) -> Value {
-    json!({ "kind": kind, "scenario": scenario })
-}
-
-#[tokio::test]
-async fn job_samples_at_the_limit_are_accepted_and_one_more_is_422() {
-    // A pairs job: 2 arms × 16 candidates × 2 branches × 101 samples = 6464.
-    let server = served(|c| c.jobs.max_samples = 6464).await;
-    assert_eq!(
-        server.post("/v1/jobs", &job("pairs", paper())).await.status,
-        202
-    );
-    let past = with_candidate(paper(), "17", [0.0, 0.0]);
-    let reply = server.post("/v1/jobs", &job("pairs", past)).await;
-    assert_problem(&reply, 422, "too-large-for-job", &[""]);
-    // 2 × 17 × 2 × 101 = 6868.
-    let detail = first_detail(&reply);
-    assert!(
-        detail.contains("6868") && detail.contains("6464"),
-        "{detail}"
-    );
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn job_configurations_at_the_limit_are_accepted_and_one_more_is_422() {
-    let server = served(|c| c.jobs.max_configurations = 960).await;
-    assert_eq!(
-        server.post("/v1/jobs", &job("pairs", paper())).await.status,
-        202
-    );
-    let past = with_candidate(paper(), "17", [0.0, 0.0]);
-    let reply = server.post("/v1/jobs", &job("pairs", past)).await;
-    assert_problem(&reply, 422, "too-large-for-job", &[""]);
-    assert!(first_detail(&reply).contains("1088"));
-    server.stop().await;
-}
-
-#[tokio::test]
-async fn a_job_top_at_the_limit_is_accepted_and_one_more_is_422() {
-    let server = served(|c| c.jobs.max_top = 7).await;
-    let mut body = job("pairs", paper());
-    body["top"] = 7.into();
-    assert_eq!(server.post("/v1/jobs", &body).await.status, 202);
-    body["top"] = 8.into();
-    let reply = server.post("/v1/jobs", &body).await;
-    assert_problem(&reply, 422, "invalid-request", &["/top"]);
-    assert!(first_detail(&reply).contains("at most 7"));
     server.stop().await;
 }
 

@@ -14,7 +14,7 @@ mod auth;
 mod common;
 mod edge;
 mod errors;
-#[path = "../hostile/gen.rs"]
+#[path = "../service/hostile/gen.rs"]
 mod hostile;
 mod jobs;
 mod limits;

@@ -1,9 +1,9 @@
 //! No input makes the service panic, hang or answer 500: random bytes, and
-//! the hostile bodies of `tests/hostile/gen.rs` (arbitrary JSON inside the
+//! the hostile bodies of `tests/service/hostile/gen.rs` (arbitrary JSON inside the
 //! paper's scenario, extreme numbers, deep nesting, repeated keys, unicode)
 //! sent to every endpoint that reads a body get 200/202 with finite terms,
 //! or a 4xx problem whose pointers name fields of the request. The same
-//! bodies run many more times in process in `tests/hostile`.
+//! bodies run many more times in process in `tests/service/hostile`.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};

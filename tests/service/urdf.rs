@@ -5,8 +5,6 @@
 //! installed example-robot-data package is read (its directory in
 //! `GRASPMAP_EXAMPLE_ROBOT_DATA`; required when `CI=true`).
 
-#![expect(dead_code, reason = "the test reads a few of the shared fixtures")]
-
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, IsometryMatrix3};
@@ -14,14 +12,6 @@ use nalgebra::{Isometry3, IsometryMatrix3};
 use graspmap::service::urdf::{ArmRequest, Urdf, UrdfLimits};
 use graspmap_engine::spatial::chain::Chain;
 use graspmap_engine::spatial::kinematics::{world_from_tool, Joints};
-
-/// The engine's test fixtures (real arms typed from example-robot-data).
-#[path = "../crates/graspmap-engine/src/spatial"]
-mod spatial {
-    pub use graspmap_engine::spatial::{chain, inertia};
-    pub mod fixtures;
-    pub mod fixtures_data;
-}
 
 /// One example arm, as scripts/urdf_fixture.py typed its fixture.
 struct Example {
@@ -137,7 +127,8 @@ fn the_example_urdfs_fold_into_the_engines_fixture_chains() {
             })
             .unwrap_or_else(|p| panic!("{file}: {p:?}"));
         assert_eq!(arm.joints, active, "{file}");
-        let expected = Chain::new(&spatial::fixtures::by_name(fixture)).expect("a valid fixture");
+        let expected =
+            Chain::new(&crate::spatial::fixtures::by_name(fixture)).expect("a valid fixture");
         for (k, (got, want)) in arm.chain.joints().iter().zip(expected.joints()).enumerate() {
             assert!(
                 poses_close(&got.prev_from_joint, &want.prev_from_joint, SAME),

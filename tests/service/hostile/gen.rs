@@ -1,5 +1,5 @@
 //! Hostile request bodies for the property tests, shared by the in-process
-//! fuzz (`tests/hostile`) and the one over HTTP (`tests/http/robustness.rs`):
+//! fuzz (`tests/service/hostile`) and the one over HTTP (`tests/http/robustness.rs`):
 //! arbitrary JSON, and edits of the paper's scenario — extreme magnitudes,
 //! zero and negative values, text where numbers belong, huge arrays, deep
 //! nesting, repeated keys, wrong types, unicode in ids and names — and the
@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use serde_json::{json, Value};
 
 /// The paper's scenario.
-pub const PAPER: &str = include_str!("../../examples/paper.json");
+pub const PAPER: &str = include_str!("../../../examples/paper.json");
 
 /// Strings that have broken parsers and renderers elsewhere: right-to-left
 /// overrides, combining marks, emoji, NUL and other controls, JSON-looking

@@ -13,7 +13,7 @@ use graspmap::service::work;
 use graspmap_engine::compute::Pool;
 use nalgebra::{DMatrix, Vector2};
 
-const PAPER: &str = include_str!("../examples/paper.json");
+const PAPER: &str = include_str!("../../examples/paper.json");
 
 /// The paper's 16 candidate points (Table II).
 const POINTS: [(f64, f64); 16] = [

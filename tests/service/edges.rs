@@ -12,7 +12,7 @@ use graspmap_engine::compute::Pool;
 use serde_json::{json, Value};
 
 fn paper() -> Value {
-    serde_json::from_str(include_str!("../examples/paper.json")).expect("json")
+    serde_json::from_str(include_str!("../../examples/paper.json")).expect("json")
 }
 
 fn work_of(v: &Value) -> graspmap::service::scenario::PairsWork {

@@ -7,7 +7,7 @@
 
 use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
@@ -23,8 +23,9 @@ use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
 use crate::jobs::JobSettings;
 use crate::service::scenario::{
-    parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError,
+    parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError, WireArm,
 };
+use crate::service::urdf::UrdfLimits;
 use crate::service::work;
 use graspmap_engine::compute::Pool;
 
@@ -191,6 +192,14 @@ struct ServeArgs {
           default_value_t = limit::SERIES_SAMPLES.default_as::<u64>(),
           value_parser = limit::SERIES_SAMPLES.parser::<u64>())]
     max_series_samples: u64,
+    /// Bytes of URDF text one spatial manipulator may give.
+    #[arg(long = limit::URDF_BYTES.flag, env = limit::URDF_BYTES.variable,
+          default_value_t = limit::URDF_BYTES.default_as::<usize>(), value_parser = limit::URDF_BYTES.parser::<usize>())]
+    max_urdf_bytes: usize,
+    /// `<link>` elements (and as many `<joint>` elements) one URDF may have.
+    #[arg(long = limit::URDF_LINKS.flag, env = limit::URDF_LINKS.variable,
+          default_value_t = limit::URDF_LINKS.default_as::<usize>(), value_parser = limit::URDF_LINKS.parser::<usize>())]
+    max_urdf_links: usize,
     /// Arm-configuration samples (arms × candidates × branches × samples)
     /// a synchronous request may need.
     #[arg(long = limit::SYNC_SAMPLES.flag, env = limit::SYNC_SAMPLES.variable,
@@ -383,6 +392,10 @@ impl ServeArgs {
                 max_arms: self.max_arms,
                 max_outline_vertices: self.max_outline_vertices,
                 max_series: self.max_series,
+                urdf: UrdfLimits {
+                    max_bytes: self.max_urdf_bytes,
+                    max_links: self.max_urdf_links,
+                },
             },
             max_sync_samples: self.max_sync_samples,
             max_sync_configurations: self.max_sync_configurations,
@@ -511,6 +524,59 @@ fn read<T: serde::de::DeserializeOwned>(file: &PathBuf) -> Result<T, Failure> {
     })
 }
 
+/// Reads each manipulator's `urdf_file`, relative to the directory of the
+/// scenario file `scenario`, into its `urdf` (the command line only: HTTP
+/// reads no files). A file that cannot be read, is larger than the URDF
+/// size limit, or is given beside `urdf` is a problem at its
+/// `/manipulators/i/urdf_file`.
+fn read_urdf_files(arms: &mut [WireArm], scenario: &Path, limits: &Limits) -> Result<(), Failure> {
+    let dir = scenario.parent().unwrap_or(Path::new(""));
+    let mut errors = Vec::new();
+    for (i, arm) in arms.iter_mut().enumerate() {
+        let Some(name) = arm.urdf_file.take() else {
+            continue;
+        };
+        let pointer = format!("/manipulators/{i}/urdf_file");
+        if arm.urdf.is_some() {
+            errors.push(FieldError {
+                pointer,
+                detail: "is given beside `urdf`; give the URDF once, as text or as a file".into(),
+            });
+            continue;
+        }
+        let path = dir.join(&name);
+        let max = limits.urdf.max_bytes;
+        let text = std::fs::File::open(&path).and_then(|file| {
+            let mut text = String::new();
+            // One byte more than the limit tells a file that is too long.
+            file.take(max as u64 + 1).read_to_string(&mut text)?;
+            Ok(text)
+        });
+        match text {
+            Ok(text) if text.len() > max => errors.push(FieldError {
+                pointer,
+                detail: format!(
+                    "names {}, more than {max} bytes of URDF, the limit per manipulator",
+                    path.display()
+                ),
+            }),
+            Ok(text) => arm.urdf = Some(text),
+            Err(e) => errors.push(FieldError {
+                pointer,
+                detail: format!(
+                    "cannot read {} (relative to the scenario file): {e}",
+                    path.display()
+                ),
+            }),
+        }
+    }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::Input(errors))
+    }
+}
+
 fn pool(threads: usize) -> Result<Pool, Failure> {
     Pool::new(threads).map_err(|e| Failure::Other(format!("cannot start the CPU pool: {e}")))
 }
@@ -530,6 +596,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             threads,
         } => {
             let mut req: EvaluateRequest = read(&file)?;
+            read_urdf_files(&mut req.manipulators, &file, &limits)?;
             if manipulator.is_some() {
                 req.manipulator = manipulator;
             }
@@ -543,6 +610,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             threads,
         } => {
             let mut req: PairsRequest = read(&file)?;
+            read_urdf_files(&mut req.manipulators, &file, &limits)?;
             if top.is_some() {
                 req.top = top;
             }
@@ -582,6 +650,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             let input = if pairs {
                 let mut req: PairsRequest = read(&file)?;
+                read_urdf_files(&mut req.manipulators, &file, &limits)?;
+                read_urdf_files(&mut req.manipulators, &file, &limits)?;
                 // Every configuration: the field reads each candidate's best.
                 req.top = Some(CLI_MAX_TOP as u64);
                 if arms.is_some() {
@@ -596,6 +666,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     .map_err(|e| Failure::Other(e.to_string()))?
             } else {
                 let mut req: EvaluateRequest = read(&file)?;
+                read_urdf_files(&mut req.manipulators, &file, &limits)?;
+                read_urdf_files(&mut req.manipulators, &file, &limits)?;
                 if manipulator.is_some() {
                     req.manipulator = manipulator;
                 }

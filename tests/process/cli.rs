@@ -1,6 +1,6 @@
 //! The command line as a user runs it: the real binary, real files.
 
-use crate::common::{graspmap, serve_command, Scratch, Server, Started};
+use crate::common::{graspmap, serve_command, Scratch, Server, Started, BIN};
 
 #[test]
 fn evaluate_prints_the_answer_for_the_paper_example() {
@@ -123,4 +123,47 @@ fn serve_starts_with_every_limit_at_either_end_of_its_range() {
             panic!("serve refused the range's ends ({code:?}): {err}");
         }
     }
+}
+
+#[test]
+fn urdf_file_is_read_relative_to_the_scenario_file() {
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/ur5-pair.json");
+    let scratch = Scratch::new("cli-urdf");
+    // From another directory: the example's urdf/ur5.urdf is found beside
+    // it, so no problem is about the URDF (the valid spatial scenario is
+    // refused only as not yet evaluated).
+    let out = std::process::Command::new(BIN)
+        .args(["evaluate", example])
+        .current_dir(scratch.dir())
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("/urdf"), "{err}");
+    assert!(err.contains("cannot evaluate yet"), "{err}");
+    // A copy elsewhere has no urdf/ beside it.
+    let text = std::fs::read_to_string(example).expect("the example");
+    let copy = scratch.path("copy.json");
+    std::fs::write(&copy, &text).expect("write");
+    let out = graspmap(&["evaluate", copy.to_str().expect("utf-8 path")]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/manipulators/0/urdf_file: cannot read"),
+        "{err}"
+    );
+    assert!(
+        err.contains("/manipulators/1/urdf_file: cannot read"),
+        "{err}"
+    );
+    // Text and file at once.
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    v["manipulators"][1]["urdf"] = "<robot name=\"r\"/>".into();
+    std::fs::write(&copy, v.to_string()).expect("write");
+    let out = graspmap(&["pairs", copy.to_str().expect("utf-8 path")]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("/manipulators/1/urdf_file: is given beside `urdf`"),
+        "{err}"
+    );
 }

@@ -162,6 +162,32 @@ pub const SERIES_SAMPLES: Limit = Limit {
     past: "422 `invalid-request` at `/series`, with the size and the limit",
 };
 
+/// URDF text of one spatial arm.
+pub const URDF_BYTES: Limit = Limit {
+    what: "URDF text of one manipulator (`urdf`)",
+    flag: "max-urdf-bytes",
+    variable: "GRASPMAP_MAX_URDF_BYTES",
+    default: Limits::DEFAULT.urdf.max_bytes as u64,
+    min: 1_024,
+    max: 1 << 30,
+    unit: Unit::Bytes,
+    note: "",
+    past: "422 `invalid-request` at `/manipulators/i/urdf`",
+};
+
+/// Links (and joints) of one URDF.
+pub const URDF_LINKS: Limit = Limit {
+    what: "`<link>` elements of one URDF, and as many `<joint>` elements",
+    flag: "max-urdf-links",
+    variable: "GRASPMAP_MAX_URDF_LINKS",
+    default: Limits::DEFAULT.urdf.max_links as u64,
+    min: 7,
+    max: 1_000_000,
+    unit: Unit::Count,
+    note: "",
+    past: "422 `invalid-request` at `/manipulators/i/urdf`, before the links are read",
+};
+
 /// Arm-configuration samples of a synchronous request.
 pub const SYNC_SAMPLES: Limit = Limit {
     what: "synchronous arm-configuration samples (arms × candidates × branches × samples)",
@@ -410,6 +436,8 @@ pub const LIMITS: &[Limit] = &[
     OUTLINE_VERTICES,
     SERIES,
     SERIES_SAMPLES,
+    URDF_BYTES,
+    URDF_LINKS,
     SYNC_SAMPLES,
     SYNC_CONFIGURATIONS,
     TOP,

@@ -9,13 +9,25 @@ use super::wire::{Pair, WireArm, WireLink};
 use super::Limits;
 use graspmap_engine::model::{Arm, ArmSpec, JointLimit, Link, LinkSpec, RRR_LINKS};
 
-/// The manipulators: their number, their names, and each arm.
+/// The planar manipulators: their number, their names, and each arm.
 pub(super) fn arms(
     report: &mut Report,
     manipulators: &[WireArm],
     base: &str,
     limits: &Limits,
 ) -> Option<Vec<Arm>> {
+    each(report, manipulators, base, limits, arm)
+}
+
+/// The manipulators' number and names, and each one built by `build` from
+/// its wire form at its pointer (`…/manipulators/i`).
+pub(super) fn each<T>(
+    report: &mut Report,
+    manipulators: &[WireArm],
+    base: &str,
+    limits: &Limits,
+    mut build: impl FnMut(&mut Report, &WireArm, &str) -> Option<T>,
+) -> Option<Vec<T>> {
     let pointer = format!("{base}/manipulators");
     if manipulators.is_empty() {
         report.push(&pointer, "must list at least one manipulator");
@@ -37,7 +49,7 @@ pub(super) fn arms(
     let mut arms = Vec::with_capacity(manipulators.len());
     for (i, wire) in manipulators.iter().enumerate() {
         let arm_pointer = format!("{pointer}/{i}");
-        arms.push(arm(report, wire, &arm_pointer));
+        arms.push(build(report, wire, &arm_pointer));
         if wire.name.is_empty() || wire.name.chars().count() > MAX_NAME_CHARS {
             continue;
         }
@@ -54,32 +66,39 @@ pub(super) fn arms(
             first_with_name.insert(&wire.name, i);
         }
     }
-    let arms: Option<Vec<Arm>> = arms.into_iter().collect();
+    let arms: Option<Vec<T>> = arms.into_iter().collect();
     arms.filter(|_| count_ok)
 }
 
 /// One arm, at `pointer` (`…/manipulators/i`).
 fn arm(report: &mut Report, wire: &WireArm, pointer: &str) -> Option<Arm> {
     let name = id_text(report, &format!("{pointer}/name"), &wire.name);
-    let base_in_world = report.pair(&format!("{pointer}/base"), &wire.base);
+    let base_pointer = format!("{pointer}/base");
+    let base_in_world = match &wire.base {
+        Some(base) => report.pair(&base_pointer, base),
+        None => report.required(&base_pointer),
+    };
     let grasp_angle = match wire.grasp_angle {
         Some(angle) => report.number(&format!("{pointer}/grasp_angle"), angle),
         None => Some(0.0),
     };
     let links_pointer = format!("{pointer}/links");
-    let count_ok = wire.links.len() == RRR_LINKS;
-    if !count_ok {
+    let links_wire: &[WireLink] = match &wire.links {
+        Some(links) => links,
+        None => report.required(&links_pointer).unwrap_or_default(),
+    };
+    let count_ok = links_wire.len() == RRR_LINKS;
+    if !count_ok && wire.links.is_some() {
         report.push(
             &links_pointer,
             format!(
                 "graspmap solves inverse kinematics in closed form for three links (RRR); \
                  this arm has {}",
-                wire.links.len()
+                links_wire.len()
             ),
         );
     }
-    let links: Vec<Option<Link>> = wire
-        .links
+    let links: Vec<Option<Link>> = links_wire
         .iter()
         .enumerate()
         .map(|(j, link_wire)| link(report, link_wire, &format!("{links_pointer}/{j}")))
@@ -87,7 +106,7 @@ fn arm(report: &mut Report, wire: &WireArm, pointer: &str) -> Option<Arm> {
     let links: Option<Vec<Link>> = links.into_iter().collect();
     let joint_limits = match &wire.joint_limits {
         None => Some(None),
-        Some(pairs) => joint_limits(report, pairs, wire.links.len(), pointer).map(Some),
+        Some(pairs) => joint_limits(report, pairs, links_wire.len(), pointer).map(Some),
     };
     let spec = ArmSpec {
         name: name?,

@@ -9,9 +9,10 @@ use utoipa::ToSchema;
 
 use super::candidates::WireCandidates;
 use super::parse::{map_only, option_map, option_vec_of_maps, vec_of_maps};
+use super::spatial::{WireAngularRates, WireLimits, WireVector};
 use super::wire::{
-    Pair, WireArm, WireBranch, WireDexterity, WireNormalization, WireObject, WirePower,
-    WireTrajectory, WireWeights,
+    WireArm, WireBranch, WireDexterity, WireNormalization, WireObject, WirePower, WireTrajectory,
+    WireWeights,
 };
 
 /// Borrowed views of the scenario's fields, whichever request holds them.
@@ -25,8 +26,10 @@ pub(super) struct Fields<'a> {
     pub dexterity: Option<WireDexterity>,
     pub power: Option<WirePower>,
     pub length_scale: Option<f64>,
-    pub gravity: Option<Pair>,
+    pub gravity: Option<WireVector>,
     pub branches: Option<&'a [WireBranch]>,
+    pub angular_rates: Option<WireAngularRates>,
+    pub limits: Option<&'a WireLimits>,
 }
 
 /// Writes a request struct holding the scenario's fields (written here once)
@@ -61,6 +64,8 @@ macro_rules! scenario_struct {
                     length_scale: self.length_scale,
                     gravity: self.gravity,
                     branches: self.branches,
+                    angular_rates: self.angular_rates,
+                    limits: self.limits,
                     notes: self.notes,
                 };
                 (scenario, $(self.$own),+)
@@ -108,15 +113,26 @@ macro_rules! scenario_struct {
             #[serde(default, skip_serializing_if = "Option::is_none")]
             #[schema(minimum = 1e-9, maximum = 1e6)]
             pub length_scale: Option<f64>,
-            /// Gravitational acceleration `[gx, gy]` in the world frame, m/s²;
-            /// each of magnitude at most 1e6. Absent: `[0, -9.81]`.
+            /// Gravitational acceleration in the world frame, m/s²; each of
+            /// magnitude at most 1e6: `[gx, gy]` in a planar scenario (absent:
+            /// `[0, -9.81]`), `[gx, gy, gz]` in a spatial one (absent:
+            /// `[0, 0, -9.81]`).
             #[serde(default, skip_serializing_if = "Option::is_none")]
-            pub gravity: Option<Pair>,
+            pub gravity: Option<WireVector>,
             /// The IK branches to evaluate: at least one, each at most once;
-            /// answered in the order positive, negative. Absent: both.
+            /// answered in the order positive, negative. Planar scenarios only
+            /// (a spatial arm has its own `branches`). Absent: both.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             #[schema(min_items = 1, max_items = 2)]
             pub branches: Option<Vec<WireBranch>>,
+            /// How the object's angular rates enter `G` and `D`. Spatial
+            /// scenarios only. Absent: `velocity`.
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub angular_rates: Option<WireAngularRates>,
+            /// Which limit checks run. Spatial scenarios only so far. Absent:
+            /// all of them.
+            #[serde(default, deserialize_with = "option_map", skip_serializing_if = "Option::is_none")]
+            pub limits: Option<WireLimits>,
             /// Free text for the user; ignored by the maths.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub notes: Option<String>,
@@ -138,6 +154,8 @@ macro_rules! scenario_struct {
                     length_scale: self.length_scale,
                     gravity: self.gravity,
                     branches: self.branches.as_deref(),
+                    angular_rates: self.angular_rates,
+                    limits: self.limits.as_ref(),
                 }
             }
         }

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::parse::{map_only, vec_of_maps};
+use super::spatial::WireBoxFaces;
 use super::wire::WireCandidate;
 
 /// The spacing of generated candidates.
@@ -28,7 +29,9 @@ pub struct WireSpacing {
     pub spacing: f64,
 }
 
-/// Candidates generated from the object's outline (which must be given).
+/// Generated candidates: from the object's outline (`grid`, `along_outline`;
+/// planar scenarios), or on the faces of its box (`box_faces`; spatial
+/// scenarios). The shape they need must be given.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub enum WireGenerator {
@@ -37,6 +40,11 @@ pub enum WireGenerator {
     Grid(#[serde(deserialize_with = "map_only")] WireSpacing),
     /// Points along the outline from vertex 0, every `spacing` of arc length.
     AlongOutline(#[serde(deserialize_with = "map_only")] WireSpacing),
+    /// Contact frames on the six faces of `object.box`, in the order `+x`,
+    /// `−x`, `+y`, `−y`, `+z`, `−z`: on each face a grid of equal cells
+    /// (`floor(a/spacing + 1e-9)` along each edge `a`, at least one), each
+    /// frame's z axis into the object, rolls innermost.
+    BoxFaces(#[serde(deserialize_with = "map_only")] WireBoxFaces),
 }
 
 /// The candidate contact points: a list, or a generator.
@@ -57,7 +65,8 @@ impl<'de> Deserialize<'de> for WireCandidates {
             type Value = WireCandidates;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str(
-                    "an array of candidates or an object {\"grid\": …} or {\"along_outline\": …}",
+                    "an array of candidates or an object {\"grid\": …}, {\"along_outline\": …} \
+                     or {\"box_faces\": …}",
                 )
             }
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {

@@ -1,5 +1,5 @@
 //! The scenario on the wire (docs/scenario.md) and its validation into the engine's
-//! [`Scenario`](graspmap_engine::model::Scenario).
+//! [`Scenario`].
 //!
 //! Reading order: the wire types (`wire.rs`) and the request bodies that
 //! hold them (`body.rs`); [`parse_json`] turns request bytes into them
@@ -8,15 +8,19 @@
 //! documented rule (`validate.rs`, with `arms.rs`, `trajectory.rs` and
 //! `shape.rs` for the outline) and reports *every* violation, each as a
 //! [`FieldError`]; the requests' own fields are checked in `select.rs`.
+//! A scenario is planar or spatial (`form.rs` decides, and reports the
+//! fields of the other form); [`spatial`] validates the spatial form.
 
 mod arms;
 mod body;
 mod candidates;
+mod form;
 mod guard;
 mod inside;
 mod parse;
 mod select;
 mod shape;
+pub mod spatial;
 mod trajectory;
 mod validate;
 mod wire;
@@ -26,8 +30,12 @@ mod tests;
 
 use std::sync::atomic::AtomicBool;
 
+use super::urdf::UrdfLimits;
+use graspmap_engine::model::Scenario;
+
 pub use body::{EvaluateRequest, MapRequest, PairsRequest, WireScenario, WireSeriesRequest};
 pub use candidates::{WireCandidates, WireGenerator, WireSpacing};
+pub use form::{Form, Place, FORM_FIELDS};
 pub use parse::{map_only, parse_json, ParseError};
 pub use select::{
     select_arms, select_manipulator, select_top, EvaluateWork, MapWork, PairsWork, DEFAULT_TOP,
@@ -48,6 +56,15 @@ pub struct FieldError {
     pub pointer: String,
     /// What is wrong and what is allowed, e.g. `must be greater than 0 (got -3)`.
     pub detail: String,
+}
+
+/// A valid scenario of either form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Validated {
+    /// Three-link arms in the plane: the engine's model.
+    Planar(Box<Scenario>),
+    /// Arms from URDF in space.
+    Spatial(Box<spatial::SpatialScenario>),
 }
 
 /// Why a request gave no work.
@@ -87,6 +104,8 @@ pub struct Limits {
     /// At most this many time series (`series`) in one evaluation
     /// (default 16): each is every sample of a configuration.
     pub max_series: usize,
+    /// The bounds on each spatial arm's URDF (default 1 MiB, 1,000 links).
+    pub urdf: UrdfLimits,
 }
 
 impl Limits {
@@ -97,6 +116,7 @@ impl Limits {
         max_arms: 8,
         max_outline_vertices: 10_000,
         max_series: 16,
+        urdf: UrdfLimits::DEFAULT,
     };
 }
 

@@ -390,6 +390,8 @@ pub(super) fn generate(
     let (kind, spacing) = match generator {
         WireGenerator::Grid(s) => ("grid", s.spacing),
         WireGenerator::AlongOutline(s) => ("along_outline", s.spacing),
+        // Spatial: in a planar scenario the form's check reports it (form.rs).
+        WireGenerator::BoxFaces(_) => return None,
     };
     let spacing = report.positive(&format!("{pointer}/{kind}/spacing"), spacing);
     let shape = shape?;
@@ -455,6 +457,7 @@ pub(super) fn generate(
                 }
             }
         }
+        WireGenerator::BoxFaces(_) => return None,
         WireGenerator::AlongOutline(_) => {
             let edges: Vec<(Vector2<f64>, Vector2<f64>)> = (0..outline.len())
                 .map(|i| (outline[i], outline[(i + 1) % outline.len()]))

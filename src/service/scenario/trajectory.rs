@@ -6,7 +6,7 @@ use super::wire::{WireAxis, WireTrajectory};
 use super::Limits;
 use graspmap_engine::model::{Axis, Trajectory, TrajectorySpec, MIN_DURATION};
 
-/// The trajectory: its span, its samples and its three axes.
+/// The planar trajectory: its span, its samples and its three axes.
 pub(super) fn trajectory(
     report: &mut Report,
     wire: &WireTrajectory,
@@ -14,6 +14,34 @@ pub(super) fn trajectory(
     limits: &Limits,
 ) -> Option<Trajectory> {
     let pointer = format!("{base}/trajectory");
+    let (span, samples) = span_and_samples(report, wire, &pointer, limits);
+    let x = axis(report, &wire.x, &format!("{pointer}/x"));
+    let y = axis(report, &wire.y, &format!("{pointer}/y"));
+    let psi_pointer = format!("{pointer}/psi");
+    let psi = match &wire.psi {
+        Some(psi) => axis(report, psi, &psi_pointer),
+        None => report.required(&psi_pointer),
+    };
+    let (t0, tf) = span?;
+    let spec = TrajectorySpec {
+        t0,
+        tf,
+        samples: samples?,
+        x: x?,
+        y: y?,
+        psi: psi?,
+    };
+    report.built(&pointer, Trajectory::new(spec))
+}
+
+/// The span `(t0, tf)` and the number of samples of the trajectory at
+/// `pointer`, each `None` after its problem is reported.
+pub(super) fn span_and_samples(
+    report: &mut Report,
+    wire: &WireTrajectory,
+    pointer: &str,
+    limits: &Limits,
+) -> (Option<(f64, f64)>, Option<usize>) {
     let t0 = report.number(&format!("{pointer}/t0"), wire.t0);
     let tf = report.number(&format!("{pointer}/tf"), wire.tf);
     let span = match (t0, tf) {
@@ -59,23 +87,11 @@ pub(super) fn trajectory(
             None
         }
     };
-    let x = axis(report, &wire.x, &format!("{pointer}/x"));
-    let y = axis(report, &wire.y, &format!("{pointer}/y"));
-    let psi = axis(report, &wire.psi, &format!("{pointer}/psi"));
-    let (t0, tf) = span?;
-    let spec = TrajectorySpec {
-        t0,
-        tf,
-        samples: samples?,
-        x: x?,
-        y: y?,
-        psi: psi?,
-    };
-    report.built(&pointer, Trajectory::new(spec))
+    (span, samples)
 }
 
 /// One trajectory axis, at `pointer` (`/trajectory/x` and so on).
-fn axis(report: &mut Report, wire: &WireAxis, pointer: &str) -> Option<Axis> {
+pub(super) fn axis(report: &mut Report, wire: &WireAxis, pointer: &str) -> Option<Axis> {
     match wire {
         WireAxis::Constant(value) => report
             .number(&format!("{pointer}/constant"), *value)

@@ -35,9 +35,12 @@ use nalgebra::Vector2;
 
 use super::body::{Fields, WireScenario};
 use super::candidates::WireCandidates;
+use super::form::{self, Form};
 use super::shape::{self, Shape};
-use super::wire::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
-use super::{arms, guard, trajectory, FieldError, Limits, Rejected};
+use super::wire::{
+    Pair, WireBranch, WireCandidate, WireDexterity, WireNormalization, WirePower, WireWeights,
+};
+use super::{arms, guard, spatial, trajectory, FieldError, Limits, Rejected, Validated};
 #[cfg(doc)]
 use graspmap_engine::model::MIN_DURATION;
 use graspmap_engine::model::{
@@ -75,14 +78,48 @@ impl WireScenario {
     }
 }
 
-/// [`WireScenario::validate_until`] for the scenario fields of any request.
+impl WireScenario {
+    /// Checks every rule of the scenario's form (planar or spatial) and
+    /// builds it, or returns every violation (pointers under `base`).
+    pub fn validate_form(&self, limits: &Limits, base: &str) -> Result<Validated, Vec<FieldError>> {
+        Rejected::never_stopped(|stop| validate_any(&self.fields(), limits, base, stop))
+    }
+}
+
+/// [`WireScenario::validate_until`] for the scenario fields of any request:
+/// a valid spatial scenario is refused until the engine evaluates them.
 pub(super) fn validate_fields(
     fields: &Fields<'_>,
     limits: &Limits,
     base: &str,
     stop: &AtomicBool,
 ) -> Result<Scenario, Rejected> {
+    match validate_any(fields, limits, base, stop)? {
+        Validated::Planar(scenario) => Ok(*scenario),
+        Validated::Spatial(_) => Err(Rejected::Invalid(vec![form::not_evaluated(base)])),
+    }
+}
+
+/// The scenario of either form, or every problem with it.
+pub(super) fn validate_any(
+    fields: &Fields<'_>,
+    limits: &Limits,
+    base: &str,
+    stop: &AtomicBool,
+) -> Result<Validated, Rejected> {
     let mut report = Report::default();
+    let form = form::of(fields);
+    form::misplaced(&mut report, fields, form, base);
+    if form == Form::Spatial {
+        return spatial::validate(report, fields, limits, base, stop)
+            .map(|s| Validated::Spatial(Box::new(s)));
+    }
+    if fields.limits.is_some() {
+        report.push(
+            &format!("{base}/limits"),
+            "switches limit checks of spatial arms; planar arms have no limits to switch yet",
+        );
+    }
     let (object, shape) = shape::object(&mut report, fields.object, base, limits);
     let arms = arms::arms(&mut report, fields.manipulators, base, limits);
     let trajectory = trajectory::trajectory(&mut report, fields.trajectory, base, limits);
@@ -103,6 +140,7 @@ pub(super) fn validate_fields(
             if report.errors.is_empty() =>
         {
             Scenario::new(object, arms, trajectory, candidates, settings)
+                .map(|s| Validated::Planar(Box::new(s)))
                 .map_err(|error| Rejected::Invalid(vec![guard::field_error(base, &error)]))
         }
         _ => {
@@ -268,7 +306,11 @@ fn candidates(
         (Some(shape), true) => {
             let points: Vec<Option<Vector2<f64>>> = wire
                 .iter()
-                .map(|c| Report::default().pair("", &c.point))
+                .map(|c| {
+                    c.point
+                        .planar()
+                        .and_then(|p| Report::default().pair("", &p))
+                })
                 .collect();
             match shape::candidate_problems(shape, &points, &holes_pointer, stop) {
                 Ok(problems) => problems,
@@ -283,30 +325,13 @@ fn candidates(
     let mut first_with_id: HashMap<String, usize> = HashMap::new();
     let mut candidates = Vec::with_capacity(wire.len());
     for (i, candidate) in wire.iter().enumerate() {
-        let id_pointer = format!("{pointer}/{i}/id");
-        let id = match &candidate.id {
-            Some(given) => id_text(report, &id_pointer, given),
-            None => Some((i + 1).to_string()),
-        };
-        let id = id.and_then(|id| match first_with_id.get(&id) {
-            Some(first) => {
-                let what = match candidate.id {
-                    Some(_) => format!("repeats the id {id:?} of {pointer}/{first}"),
-                    None => format!(
-                        "is absent, so it defaults to {id:?}, the candidate's 1-based \
-                         position, which repeats the id of {pointer}/{first}"
-                    ),
-                };
-                report.push(&id_pointer, format!("{what}; ids must be unique"));
-                None
-            }
-            None => {
-                first_with_id.insert(id.clone(), i);
-                Some(id)
-            }
-        });
+        let id = candidate_id(report, &mut first_with_id, candidate, i, &pointer);
         let point_pointer = format!("{pointer}/{i}/point");
-        let point = report.pair(&point_pointer, &candidate.point);
+        // A point of three numbers was reported as the other form's.
+        let point = candidate
+            .point
+            .planar()
+            .and_then(|p| report.pair(&point_pointer, &p));
         if point.is_some() {
             for detail in places.get(i).into_iter().flatten() {
                 report.push(&point_pointer, detail.clone());
@@ -323,8 +348,84 @@ fn candidates(
     candidates.filter(|_| count_ok)
 }
 
+/// The id of listed candidate `i` (at `{pointer}/{i}/id`): as given, or its
+/// 1-based position as text; a repeat of an earlier id (`first_with_id`) is
+/// reported at the later one.
+pub(super) fn candidate_id(
+    report: &mut Report,
+    first_with_id: &mut HashMap<String, usize>,
+    candidate: &WireCandidate,
+    i: usize,
+    pointer: &str,
+) -> Option<String> {
+    let id_pointer = format!("{pointer}/{i}/id");
+    let id = match &candidate.id {
+        Some(given) => id_text(report, &id_pointer, given),
+        None => Some((i + 1).to_string()),
+    };
+    id.and_then(|id| match first_with_id.get(&id) {
+        Some(first) => {
+            let what = match candidate.id {
+                Some(_) => format!("repeats the id {id:?} of {pointer}/{first}"),
+                None => format!(
+                    "is absent, so it defaults to {id:?}, the candidate's 1-based \
+                     position, which repeats the id of {pointer}/{first}"
+                ),
+            };
+            report.push(&id_pointer, format!("{what}; ids must be unique"));
+            None
+        }
+        None => {
+            first_with_id.insert(id.clone(), i);
+            Some(id)
+        }
+    })
+}
+
 /// The settings, with their defaults (the engine's: [`SettingsSpec::default`]).
 fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Settings> {
+    let defaults = SettingsSpec::default();
+    let common = common_settings(report, fields, base);
+    let gravity = match &fields.gravity {
+        // Three numbers were reported as the other form's.
+        Some(vector) => vector
+            .planar()
+            .and_then(|pair| report.pair(&format!("{base}/gravity"), &pair)),
+        None => Some(defaults.gravity),
+    };
+    let branches = match fields.branches {
+        Some(listed) => branches(report, listed, &format!("{base}/branches")),
+        None => Some(defaults.branches),
+    };
+    let common = common?;
+    let spec = SettingsSpec {
+        weights: common.weights,
+        normalization: common.normalization,
+        dexterity: common.dexterity,
+        power: common.power,
+        length_scale: common.length_scale,
+        gravity: gravity?,
+        branches: branches?,
+        limits: LimitChecks::ALL,
+    };
+    report.built(base, Settings::new(spec))
+}
+
+/// The settings both forms share.
+pub(super) struct CommonSettings {
+    pub(super) weights: Weights,
+    pub(super) normalization: Normalization,
+    pub(super) dexterity: Dexterity,
+    pub(super) power: Power,
+    pub(super) length_scale: f64,
+}
+
+/// The settings both forms share, with their defaults (the engine's).
+pub(super) fn common_settings(
+    report: &mut Report,
+    fields: &Fields<'_>,
+    base: &str,
+) -> Option<CommonSettings> {
     let defaults = SettingsSpec::default();
     let weights = match fields.weights {
         Some(wire) => weights(report, wire, &format!("{base}/weights")),
@@ -349,25 +450,13 @@ fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Sett
         Some(scale) => report.positive(&format!("{base}/length_scale"), scale),
         None => Some(defaults.length_scale),
     };
-    let gravity = match &fields.gravity {
-        Some(pair) => report.pair(&format!("{base}/gravity"), pair),
-        None => Some(defaults.gravity),
-    };
-    let branches = match fields.branches {
-        Some(listed) => branches(report, listed, &format!("{base}/branches")),
-        None => Some(defaults.branches),
-    };
-    let spec = SettingsSpec {
+    Some(CommonSettings {
         weights: weights?,
         normalization,
         dexterity,
         power,
         length_scale: length_scale?,
-        gravity: gravity?,
-        branches: branches?,
-        limits: LimitChecks::ALL,
-    };
-    report.built(base, Settings::new(spec))
+    })
 }
 
 /// Weights each at least 0, summing to 1.

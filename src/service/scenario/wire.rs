@@ -20,7 +20,8 @@ use utoipa::openapi::schema::{
 };
 use utoipa::openapi::RefOr;
 
-use super::parse::{map_only, option_map, vec_of_maps};
+use super::parse::{map_only, option_map, option_vec_of_maps};
+use super::spatial::{Triple, WireBox, WireLocked, WirePose, WireVector};
 use super::validate::MAX_MAGNITUDE;
 
 /// Two numbers `[a, b]`, each of magnitude at most 1e6; the field that holds
@@ -30,20 +31,28 @@ pub struct Pair(pub [f64; 2]);
 
 impl utoipa::PartialSchema for Pair {
     fn schema() -> RefOr<Schema> {
-        ArrayBuilder::new()
-            .items(bounded_number())
-            .min_items(Some(2))
-            .max_items(Some(2))
-            .description(Some(
-                "Two numbers `[a, b]`, each of magnitude at most 1e6; the field says what they \
-                 mean and in which unit.",
-            ))
-            .into()
+        numbers(
+            2,
+            2,
+            "Two numbers `[a, b]`, each of magnitude at most 1e6; the field says what they \
+             mean and in which unit.",
+        )
     }
 }
 
+/// The schema of an array of `min..=max` numbers, each of magnitude at most
+/// [`MAX_MAGNITUDE`], for hand-written schemas.
+pub(super) fn numbers(min: usize, max: usize, description: &str) -> RefOr<Schema> {
+    ArrayBuilder::new()
+        .items(bounded_number())
+        .min_items(Some(min))
+        .max_items(Some(max))
+        .description(Some(description))
+        .into()
+}
+
 /// A number of magnitude at most [`MAX_MAGNITUDE`], for hand-written schemas.
-fn bounded_number() -> ObjectBuilder {
+pub(super) fn bounded_number() -> ObjectBuilder {
     ObjectBuilder::new()
         .schema_type(Type::Number)
         .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
@@ -53,7 +62,10 @@ fn bounded_number() -> ObjectBuilder {
 
 impl ToSchema for Pair {}
 
-/// The object's principal moments of inertia about its CoM.
+/// The object's inertia tensor about its CoM, in the object frame: in a
+/// planar scenario its principal moments; in a spatial one the tensor
+/// `[[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]]` (as in URDF), which
+/// must be positive definite.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WireInertia {
@@ -63,14 +75,30 @@ pub struct WireInertia {
     /// About the object's y axis, kg·m²; >= 0 and at most 1e6.
     #[schema(minimum = 0.0, maximum = 1e6)]
     pub iyy: f64,
-    /// About the axis normal to the plane, kg·m²; >= 0 and at most 1e6. The
-    /// only one that enters the planar dynamics.
+    /// About the object's z axis (in a planar scenario the axis normal to
+    /// the plane, the only one that enters the planar dynamics), kg·m²; >= 0
+    /// and at most 1e6.
     #[schema(minimum = 0.0, maximum = 1e6)]
     pub izz: f64,
+    /// Product of inertia `ixy`, kg·m²; magnitude at most 1e6. Spatial
+    /// scenarios only. Absent: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub ixy: Option<f64>,
+    /// Product of inertia `ixz`, kg·m²; magnitude at most 1e6. Spatial
+    /// scenarios only. Absent: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub ixz: Option<f64>,
+    /// Product of inertia `iyz`, kg·m²; magnitude at most 1e6. Spatial
+    /// scenarios only. Absent: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = -1e6, maximum = 1e6)]
+    pub iyz: Option<f64>,
 }
 
-/// The rigid object held by the arms, in its own frame (origin at the CoM,
-/// axes along the principal axes).
+/// The rigid object held by the arms, in its own frame (origin at the CoM;
+/// in a planar scenario the axes are the principal axes).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WireObject {
@@ -95,6 +123,15 @@ pub struct WireObject {
     /// no holes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub holes: Option<Vec<Vec<Pair>>>,
+    /// A box centred on the CoM along the object's axes: every candidate
+    /// must lie on or inside it (within 1e-9 m), and `box_faces` generates
+    /// candidates on its faces. Spatial scenarios only. Absent: no box.
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub r#box: Option<WireBox>,
 }
 
 /// One rigid link of an arm.
@@ -117,8 +154,9 @@ pub struct WireLink {
     pub inertia: f64,
 }
 
-/// A planar serial arm of revolute joints (RRR) welded to the object at its
-/// end-effector.
+/// A manipulator welded to the object at its end-effector: a planar serial
+/// arm of three revolute joints (`base`, `links`), or a spatial arm from a
+/// URDF (`urdf`, `tip_link`), never both.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WireArm {
@@ -127,8 +165,9 @@ pub struct WireArm {
     #[schema(min_length = 1, max_length = 64)]
     pub name: String,
     /// Position `[x, y]` of the first joint in the world frame, m; each of
-    /// magnitude at most 1e6.
-    pub base: Pair,
+    /// magnitude at most 1e6. Planar arms only (required there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<Pair>,
     /// End-effector orientation relative to the object's frame, rad: the EE is
     /// held at `psi + grasp_angle` (`pi` takes the object from the right);
     /// magnitude at most 1e6. Absent: 0.
@@ -136,14 +175,73 @@ pub struct WireArm {
     #[schema(minimum = -1e6, maximum = 1e6)]
     pub grasp_angle: Option<f64>,
     /// The links from the base outwards: exactly three (graspmap solves the
-    /// inverse kinematics of RRR arms in closed form).
-    #[serde(deserialize_with = "vec_of_maps")]
+    /// inverse kinematics of RRR arms in closed form). Planar arms only
+    /// (required there).
+    #[serde(
+        default,
+        deserialize_with = "option_vec_of_maps",
+        skip_serializing_if = "Option::is_none"
+    )]
     #[schema(min_items = 3, max_items = 3)]
-    pub links: Vec<WireLink>,
+    pub links: Option<Vec<WireLink>>,
     /// Joint ranges `[min, max]`, rad, one per link (`min <= max`), compared
-    /// with the joint angles wrapped into `(-pi, pi]`. Absent: no limits.
+    /// with the joint angles wrapped into `(-pi, pi]`. Planar arms only.
+    /// Absent: no limits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub joint_limits: Option<Vec<Pair>>,
+    /// The arm's URDF document, as text (at most the service's documented
+    /// size, 1 MiB by default): its `<link>` and `<joint>` children of
+    /// `<robot>`; every other element is ignored and meshes are never
+    /// loaded. Spatial arms only (required there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// The command line only: a URDF file, relative to the scenario file, read
+    /// into `urdf`. Over HTTP (which reads no files) it is refused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(ignore)]
+    pub urdf_file: Option<String>,
+    /// The link the arm is mounted by: a link of the URDF. Spatial arms only.
+    /// Absent: the URDF's root link.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_length = 1)]
+    pub base_link: Option<String>,
+    /// The last link of the chain, below `base_link`: the chain is the path of
+    /// joints from `base_link` down to it. Spatial arms only (required there).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_length = 1)]
+    pub tip_link: Option<String>,
+    /// `world_from_base_link`: where `base_link` is in the world. Spatial
+    /// arms only. Absent: the identity.
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub base_pose: Option<WirePose>,
+    /// `tip_from_tool`: the tool frame, welded to the object while grasping,
+    /// in `tip_link`'s frame. Spatial arms only. Absent: the identity.
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub tool: Option<WirePose>,
+    /// Joints held at a value for the whole task; the chain's movable joints
+    /// that are not locked (its active joints) must be exactly six, so a
+    /// 7-DOF arm locks one. Spatial arms only. Absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub locked_joints: Option<WireLocked>,
+    /// Active joints whose sign (of the offset from their limits' midpoint at
+    /// `t0`) labels a solution's branch, in this order (`"+-"`): each once.
+    /// Spatial arms only. Absent or empty: every branch is `"all"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub branch_signs: Option<Vec<String>>,
+    /// The branch labels whose solutions are evaluated: each a string of `+`
+    /// and `-`, one per `branch_signs` entry (`"all"` when it is empty), each
+    /// once. Spatial arms only. Absent: every label that occurs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 1)]
+    pub branches: Option<Vec<String>>,
 }
 
 /// The rest-to-rest quintic of one axis.
@@ -276,8 +374,10 @@ impl TryFrom<AxisFields> for WireAxis {
     }
 }
 
-/// The trajectory `X(t) = (x, y, psi)` of the object's CoM in the world frame,
-/// sampled uniformly on `[t0, tf]`.
+/// The object's trajectory in the world frame, sampled uniformly on
+/// `[t0, tf]`: `(x, y, psi)` in a planar scenario; in a spatial one the CoM
+/// `(x, y, z)` and the orientation `(roll, pitch, yaw)`, with
+/// `world_from_object` rotation `R = Rz(yaw) Ry(pitch) Rx(roll)`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WireTrajectory {
@@ -297,12 +397,46 @@ pub struct WireTrajectory {
     /// The CoM's y coordinate, m.
     #[serde(deserialize_with = "map_only")]
     pub y: WireAxis,
-    /// The object's orientation, rad.
-    #[serde(deserialize_with = "map_only")]
-    pub psi: WireAxis,
+    /// The object's orientation, rad. Planar scenarios only (required there).
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub psi: Option<WireAxis>,
+    /// The CoM's z coordinate, m. Spatial scenarios only (required there).
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub z: Option<WireAxis>,
+    /// Roll, rad. Spatial scenarios only. Absent: `{"constant": 0}`.
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub roll: Option<WireAxis>,
+    /// Pitch, rad. Spatial scenarios only. Absent: `{"constant": 0}`.
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub pitch: Option<WireAxis>,
+    /// Yaw, rad. Spatial scenarios only. Absent: `{"constant": 0}`.
+    #[serde(
+        default,
+        deserialize_with = "option_map",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub yaw: Option<WireAxis>,
 }
 
-/// A candidate contact point.
+/// A candidate contact: a point in the plane, or in a spatial scenario a
+/// contact frame (`object_from_contact`) with which the arm's tool frame
+/// coincides while grasping.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WireCandidate {
@@ -311,10 +445,17 @@ pub struct WireCandidate {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_length = 1, max_length = 64)]
     pub id: Option<String>,
-    /// The contact point `[x, y]` in the object frame, m; each of magnitude at
-    /// most 1e6. Inside the outline or on its boundary (within 1e-9 m) and not
-    /// strictly inside a hole, when an outline is given.
-    pub point: Pair,
+    /// The contact point in the object frame, m; each number of magnitude at
+    /// most 1e6: `[x, y]` in a planar scenario (inside the outline or on its
+    /// boundary within 1e-9 m and not strictly inside a hole, when an outline
+    /// is given), `[x, y, z]` in a spatial one (on or inside `object.box`
+    /// within 1e-9 m, when a box is given).
+    pub point: WireVector,
+    /// The contact frame's orientation `[roll, pitch, yaw]` in the object
+    /// frame, rad (`R = Rz(yaw) Ry(pitch) Rx(roll)`); each of magnitude at
+    /// most 1e6. Spatial scenarios only. Absent: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<Triple>,
 }
 
 /// The weights `W1, W2, W3` of the MAG index (eq. 7).

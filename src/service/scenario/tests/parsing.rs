@@ -183,8 +183,10 @@ fn a_number_beyond_f64_is_a_data_error_at_its_field() {
 
 #[test]
 fn a_pair_of_the_wrong_length_is_a_data_error_at_the_pair() {
+    // A candidate's point has two numbers (planar) or three (spatial; in a
+    // planar scenario a 422 of the validation, tests/forms.rs).
     for (point, length) in [
-        (json!([0.1, 0.2, 0.3]), 3),
+        (json!([0.1, 0.2, 0.3, 0.4]), 4),
         (json!([0.1]), 1),
         (json!([]), 0),
     ] {
@@ -193,7 +195,10 @@ fn a_pair_of_the_wrong_length_is_a_data_error_at_the_pair() {
             parse_error(&bytes(&doc)),
             FieldError {
                 pointer: "/candidates/2/point".into(),
-                detail: format!("invalid length {length}, expected an array of two numbers"),
+                detail: format!(
+                    "invalid length {length}, expected an array of two numbers (planar) or \
+                     three (spatial)"
+                ),
             }
         );
     }
@@ -249,7 +254,7 @@ fn each_axis_form_parses() {
     assert_eq!(wire.trajectory.y, WireAxis::Constant(1.0));
     assert_eq!(
         wire.trajectory.psi,
-        WireAxis::Quintic(vec![0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
+        Some(WireAxis::Quintic(vec![0.1, 0.0, 0.0, 0.0, 0.0, 0.0]))
     );
 }
 

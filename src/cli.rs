@@ -77,10 +77,10 @@ enum Command {
         output: PathBuf,
         /// The term shown: mag, c, d or r.
         #[arg(long, default_value = "mag")]
-        term: crate::map::Term,
+        term: crate::service::scenario::Term,
         /// The branch shown per candidate: best, positive or negative.
         #[arg(long, default_value = "best")]
-        branch: crate::map::BranchChoice,
+        branch: crate::service::scenario::BranchChoice,
         /// The arm to evaluate (default: the request's, else the first).
         #[arg(long)]
         manipulator: Option<String>,
@@ -96,13 +96,13 @@ enum Command {
         #[arg(long, default_value_t = 5)]
         top: usize,
         /// The picture's width, px.
-        #[arg(long, default_value_t = crate::map::MapOptions::default().width)]
+        #[arg(long, default_value_t = crate::service::scenario::MapOptions::default().width)]
         width: u32,
         /// The picture's height, px.
-        #[arg(long, default_value_t = crate::map::MapOptions::default().height)]
+        #[arg(long, default_value_t = crate::service::scenario::MapOptions::default().height)]
         height: u32,
         /// Filled bands between the least and the greatest value.
-        #[arg(long, default_value_t = crate::map::MapOptions::default().bands)]
+        #[arg(long, default_value_t = crate::service::scenario::MapOptions::default().bands)]
         bands: usize,
         /// CPU threads (0: one per core).
         #[arg(long, default_value_t = 0)]
@@ -601,7 +601,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 req.manipulator = manipulator;
             }
             let w = req.validate(&limits).map_err(Failure::Input)?;
-            print(&work::evaluate(&pool(threads)?, &w.scenario, w.arm))
+            // The body of POST /v1/evaluate, `pareto` and `series` included.
+            let answer = w
+                .answer(&pool(threads)?, &AtomicBool::new(false))
+                .map_err(|e| Failure::Other(e.to_string()))?;
+            print(&answer)
         }
         Command::Pairs {
             file,
@@ -618,8 +622,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 req.arms = arms;
             }
             let w = req.validate(&limits, CLI_MAX_TOP).map_err(Failure::Input)?;
-            let stop = AtomicBool::new(false);
-            let answer = work::rank(&pool(threads)?, &w.scenario, &w.arms, w.top, &stop, &|_| {})
+            // The body of POST /v1/pairs, `pareto` included.
+            let answer = w
+                .answer(&pool(threads)?, &AtomicBool::new(false), &|_| {})
                 .map_err(|e| Failure::Other(e.to_string()))?;
             print(&answer)
         }
@@ -637,7 +642,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             bands,
             threads,
         } => {
-            use crate::map::{render_png, render_svg, MapInput, MapOptions};
+            use crate::map::{render_png, render_svg, MapInput};
+            use crate::service::scenario::MapOptions;
             let png = match output.extension().and_then(|e| e.to_str()) {
                 Some("svg") => false,
                 Some("png") => true,

@@ -21,7 +21,6 @@ use super::problem::Problem;
 use super::state::AppState;
 use crate::service::answer::{EvaluateResponse, RankingResponse};
 use crate::service::scenario::{parse_json, EvaluateRequest, PairsRequest, ParseError, Rejected};
-use crate::service::work;
 use graspmap_engine as engine;
 use graspmap_engine::compute::Pool;
 
@@ -157,12 +156,7 @@ fn evaluate_job(
         .map_err(rejected)?;
     let cost = limits.check(&valid.scenario, 1)?;
     limits.check_series(valid.series.len(), valid.scenario.trajectory().samples())?;
-    let extras = work::Extras {
-        pareto: valid.pareto,
-        series: valid.series,
-    };
-    let answer = work::evaluate_until(pool, &valid.scenario, valid.arm, &extras, stop)
-        .map_err(engine_problem)?;
+    let answer = valid.answer(pool, stop).map_err(engine_problem)?;
     Ok(Answer {
         body: to_json(&answer)?,
         configurations: cost.configurations,
@@ -180,16 +174,7 @@ fn pairs_job(
         .validate_until(&limits.scenario, limits.max_top, stop)
         .map_err(rejected)?;
     let cost = limits.check(&valid.scenario, valid.arms.len())?;
-    let answer = work::rank_with(
-        pool,
-        &valid.scenario,
-        &valid.arms,
-        valid.top,
-        valid.pareto,
-        stop,
-        &|_| {},
-    )
-    .map_err(engine_problem)?;
+    let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
     Ok(Answer {
         body: to_json(&answer)?,
         configurations: cost.configurations,

@@ -7,123 +7,33 @@
 //! `[0, 1]`.
 
 use std::collections::HashMap;
-use std::fmt;
-use std::str::FromStr;
 
 use nalgebra::Vector2;
-use serde::{Deserialize, Serialize};
 
 use super::MapError;
 use crate::service::answer::{
     CandidateOut, EvaluateResponse, FeasibleOut, Outcome, RankOut, RankingResponse,
 };
-use crate::service::scenario::WireBranch;
+use crate::service::scenario::{BranchChoice, Term, WireBranch};
 use graspmap_engine::model::Scenario;
 
-/// The term a map shows (docs/model.md §3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Term {
-    /// The MAG index.
-    #[default]
-    Mag,
-    /// The C-index (grasp isotropy).
-    C,
-    /// The D-index (dexterity).
-    D,
-    /// The R-index (power).
-    R,
-}
-
-impl Term {
-    /// The colour bar's caption.
-    pub fn label(self) -> &'static str {
-        match self {
-            Term::Mag => "MAG index",
-            Term::C => "C-index",
-            Term::D => "D-index",
-            Term::R => "R-index",
-        }
-    }
-
-    fn of(self, s: &FeasibleOut) -> f64 {
-        match self {
-            Term::Mag => s.mag,
-            Term::C => s.c,
-            Term::D => s.d,
-            Term::R => s.r,
-        }
-    }
-
-    fn of_row(self, row: &RankOut) -> f64 {
-        match self {
-            Term::Mag => row.mag,
-            Term::C => row.c,
-            Term::D => row.d,
-            Term::R => row.r,
-        }
+/// A feasible configuration's value of `term`.
+fn value(term: Term, s: &FeasibleOut) -> f64 {
+    match term {
+        Term::Mag => s.mag,
+        Term::C => s.c,
+        Term::D => s.d,
+        Term::R => s.r,
     }
 }
 
-/// Which branch's value a single-arm map shows per candidate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum BranchChoice {
-    /// Each candidate's `best_branch` (the feasible one with the higher `mag`).
-    #[default]
-    Best,
-    /// The positive branch.
-    Positive,
-    /// The negative branch.
-    Negative,
-}
-
-/// A word that names no [`Term`] or [`BranchChoice`].
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{given:?} is not one of {expected}")]
-pub struct UnknownChoice {
-    pub given: String,
-    pub expected: &'static str,
-}
-
-impl FromStr for Term {
-    type Err = UnknownChoice;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "mag" => Ok(Term::Mag),
-            "c" => Ok(Term::C),
-            "d" => Ok(Term::D),
-            "r" => Ok(Term::R),
-            _ => Err(UnknownChoice {
-                given: s.to_owned(),
-                expected: "mag, c, d, r",
-            }),
-        }
-    }
-}
-
-impl FromStr for BranchChoice {
-    type Err = UnknownChoice;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "best" => Ok(BranchChoice::Best),
-            "positive" => Ok(BranchChoice::Positive),
-            "negative" => Ok(BranchChoice::Negative),
-            _ => Err(UnknownChoice {
-                given: s.to_owned(),
-                expected: "best, positive, negative",
-            }),
-        }
-    }
-}
-
-impl fmt::Display for BranchChoice {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            BranchChoice::Best => "best",
-            BranchChoice::Positive => "positive",
-            BranchChoice::Negative => "negative",
-        })
+/// A ranking row's value of `term`.
+fn row_value(term: Term, row: &RankOut) -> f64 {
+    match term {
+        Term::Mag => row.mag,
+        Term::C => row.c,
+        Term::D => row.d,
+        Term::R => row.r,
     }
 }
 
@@ -219,7 +129,7 @@ impl MapInput {
                 MapPoint {
                     id: c.id.clone(),
                     point: Vector2::new(c.point.0[0], c.point.0[1]),
-                    value: feasible(outcome).map(|s| term.of(s)),
+                    value: feasible(outcome).map(|s| value(term, s)),
                 }
             })
             .collect();
@@ -283,7 +193,7 @@ impl MapInput {
                         .ok_or_else(|| MapError::UnknownCandidate { id: id.clone() })
                 })
                 .collect::<Result<Vec<usize>, MapError>>()?;
-            let value = term.of_row(row);
+            let value = row_value(term, row);
             for &m in &members {
                 let v = &mut points[m].value;
                 *v = Some(v.map_or(value, |old: f64| old.max(value)));

@@ -20,15 +20,11 @@ pub mod png;
 pub mod svg;
 pub mod triangulate;
 
-pub use input::{BranchChoice, MapInput, MapPoint, Term, UnknownChoice};
+pub use input::{MapInput, MapPoint};
 
+use crate::service::scenario::{MapOptions, MAX_BANDS, SIZE_RANGE};
 use field::{Field, Levels};
 use triangulate::{convex_hull, Region};
-
-/// The smallest and largest picture side, px.
-pub const SIZE_RANGE: std::ops::RangeInclusive<u32> = 200..=4096;
-/// The most bands a map may have.
-pub const MAX_BANDS: usize = 64;
 
 /// Why a map cannot be drawn.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -41,10 +37,14 @@ pub enum MapError {
     )]
     TooFewCandidates { feasible: usize },
     /// The picture's size is outside [`SIZE_RANGE`].
-    #[error("the picture must be 200 to 4096 px on each side (got {width} × {height})")]
+    #[error(
+        "the picture must be {} to {} px on each side (got {width} × {height})",
+        SIZE_RANGE.start(),
+        SIZE_RANGE.end()
+    )]
     BadSize { width: u32, height: u32 },
     /// The number of bands is outside `1..=MAX_BANDS`.
-    #[error("the map needs 1 to 64 bands (got {bands})")]
+    #[error("the map needs 1 to {MAX_BANDS} bands (got {bands})")]
     BadBands { bands: usize },
     /// A candidate's point or value is not a finite number.
     #[error("candidate {id:?} has a point or value that is not a finite number")]
@@ -58,27 +58,6 @@ pub enum MapError {
     /// The renderer failed (a broken invariant, not bad input).
     #[error("rendering failed: {0}")]
     Render(String),
-}
-
-/// The picture's size and the number of bands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct MapOptions {
-    /// Width, px.
-    pub width: u32,
-    /// Height, px.
-    pub height: u32,
-    /// Filled bands between the least and the greatest shown value.
-    pub bands: usize,
-}
-
-impl Default for MapOptions {
-    fn default() -> Self {
-        Self {
-            width: 800,
-            height: 560,
-            bands: 10,
-        }
-    }
 }
 
 fn check(input: &MapInput, options: &MapOptions) -> Result<(), MapError> {

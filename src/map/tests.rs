@@ -11,7 +11,9 @@ use super::colour::band_colour;
 use super::triangulate::tests::{paper, square_with_hole};
 use super::*;
 use crate::service::answer::{EvaluateResponse, Outcome, RankingResponse};
-use crate::service::scenario::{parse_json, EvaluateRequest, Limits, PairsRequest};
+use crate::service::scenario::{
+    parse_json, BranchChoice, EvaluateRequest, Limits, PairsRequest, Term,
+};
 use crate::service::work;
 use graspmap_engine::compute::Pool;
 use graspmap_engine::model::Scenario;

@@ -11,17 +11,8 @@ use super::scenario::{Pair, WireBranch, WireDexterity, WireNormalization, WirePo
 use graspmap_engine::cooperate::{Row, Sweep};
 use graspmap_engine::evaluate::Evaluation;
 use graspmap_engine::mag::Scores;
-use graspmap_engine::model::{Branch, Dexterity, Normalization, Power, Scenario, Settings};
+use graspmap_engine::model::{Branch, Scenario, Settings};
 use graspmap_engine::track::{Infeasible, Reason};
-
-impl From<Branch> for WireBranch {
-    fn from(b: Branch) -> Self {
-        match b {
-            Branch::Positive => WireBranch::Positive,
-            Branch::Negative => WireBranch::Negative,
-        }
-    }
-}
 
 /// Why a configuration is infeasible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
@@ -74,20 +65,11 @@ impl From<&Settings> for SettingsOut {
                 d: s.weights().d(),
                 r: s.weights().r(),
             },
-            normalization: match s.normalization() {
-                Normalization::Global => WireNormalization::Global,
-                Normalization::PerInstant => WireNormalization::PerInstant,
-            },
-            dexterity: match s.dexterity() {
-                Dexterity::Contact => WireDexterity::Contact,
-                Dexterity::Grasp => WireDexterity::Grasp,
-            },
-            power: match s.power() {
-                Power::Net => WirePower::Net,
-                Power::Absolute => WirePower::Absolute,
-            },
+            normalization: s.normalization().into(),
+            dexterity: s.dexterity().into(),
+            power: s.power().into(),
             length_scale: s.length_scale(),
-            gravity: Pair([s.gravity().x, s.gravity().y]),
+            gravity: Pair::from(s.gravity()),
             branches: s.branches().iter().map(|&b| b.into()).collect(),
         }
     }
@@ -127,8 +109,8 @@ pub struct InfeasibleOut {
     pub at: f64,
 }
 
-impl Outcome {
-    fn of(r: &Result<Scores, Infeasible>) -> Self {
+impl From<&Result<Scores, Infeasible>> for Outcome {
+    fn from(r: &Result<Scores, Infeasible>) -> Self {
         match r {
             Ok(s) => Outcome::Feasible(FeasibleOut {
                 feasible: true,
@@ -171,6 +153,8 @@ pub struct CandidateOut {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct BestOut {
     pub id: String,
+    /// The candidate's contact point `[x, y]` in the object frame, m.
+    pub point: Pair,
     pub branch: WireBranch,
     pub mag: f64,
 }
@@ -222,6 +206,8 @@ pub struct EvaluateResponse {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ParetoOut {
     pub id: String,
+    /// The candidate's contact point `[x, y]` in the object frame, m.
+    pub point: Pair,
     pub branch: WireBranch,
     /// The MAG index, in `[0, 1]`.
     pub mag: f64,
@@ -334,12 +320,11 @@ impl EvaluateResponse {
             .map(|(c, r)| {
                 let mut br = BranchesOut::default();
                 for (b, o) in &r.branches {
-                    *slot(&mut br.positive, &mut br.negative, *b) = Some(Outcome::of(o));
+                    *slot(&mut br.positive, &mut br.negative, *b) = Some(o.into());
                 }
-                let p = c.point_in_object();
                 CandidateOut {
                     id: c.id().to_owned(),
-                    point: Pair([p.x, p.y]),
+                    point: Pair::from(c.point_in_object()),
                     branches: br,
                     best_branch: r.best_branch.map(Into::into),
                 }
@@ -358,6 +343,7 @@ impl EvaluateResponse {
             results,
             best: ev.best.map(|b| BestOut {
                 id: cands[b.candidate].id().to_owned(),
+                point: Pair::from(cands[b.candidate].point_in_object()),
                 branch: b.branch.into(),
                 mag: b.scores.mag,
             }),
@@ -377,6 +363,9 @@ pub struct RankOut {
     pub rank: u64,
     /// Candidate ids, one per arm in the order of `arms`.
     pub ids: Vec<String>,
+    /// The candidates' contact points `[x, y]` in the object frame, m, one
+    /// per arm in the order of `arms` (the points of `ids`).
+    pub points: Vec<Pair>,
     /// Branches, one per arm in the order of `arms`.
     pub branches: Vec<WireBranch>,
     /// The MAG index, in `[0, 1]`.
@@ -472,6 +461,10 @@ fn rank_rows(sweep: &Sweep, rows: &[Row]) -> Vec<RankOut> {
             RankOut {
                 rank: i as u64 + 1,
                 ids: c.iter().map(|&j| cands[j].id().to_owned()).collect(),
+                points: c
+                    .iter()
+                    .map(|&j| Pair::from(cands[j].point_in_object()))
+                    .collect(),
                 branches: b.into_iter().map(Into::into).collect(),
                 mag: row.scores.mag,
                 c: row.scores.c,

@@ -4,6 +4,7 @@
 use std::sync::atomic::AtomicBool;
 
 use super::answer::{EvaluateResponse, ParetoOut, RankingResponse, SeriesOut};
+use super::scenario::{EvaluateWork, Pair, PairsWork};
 use graspmap_engine::compute::Pool;
 use graspmap_engine::cooperate::{Partial, Sweep};
 use graspmap_engine::evaluate::evaluation;
@@ -52,6 +53,7 @@ pub fn evaluate_until(
     if extras.pareto {
         let front = ev.pareto.iter().map(|b| ParetoOut {
             id: cands[b.candidate].id().to_owned(),
+            point: Pair::from(cands[b.candidate].point_in_object()),
             branch: b.branch.into(),
             mag: b.scores.mag,
             c: b.scores.c,
@@ -109,6 +111,41 @@ pub fn rank_with(
         Some(front) => answer.with_pareto(&sweep, &front),
         None => answer,
     })
+}
+
+impl EvaluateWork {
+    /// The answer to this validated request: the body of `POST /v1/evaluate`,
+    /// which `graspmap evaluate` prints too (with its Pareto front and time
+    /// series when asked for). Polls `stop` as [`evaluate_until`].
+    pub fn answer(&self, pool: &Pool, stop: &AtomicBool) -> Result<EvaluateResponse, Error> {
+        let extras = Extras {
+            pareto: self.pareto,
+            series: self.series.clone(),
+        };
+        evaluate_until(pool, &self.scenario, self.arm, &extras, stop)
+    }
+}
+
+impl PairsWork {
+    /// The answer to this validated request: the body of `POST /v1/pairs`,
+    /// which `graspmap pairs` prints too (with its Pareto front when asked
+    /// for). Polls `stop` and reports progress as [`rank_with`].
+    pub fn answer(
+        &self,
+        pool: &Pool,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<RankingResponse, Error> {
+        rank_with(
+            pool,
+            &self.scenario,
+            &self.arms,
+            self.top,
+            self.pareto,
+            stop,
+            progress,
+        )
+    }
 }
 
 /// The size of a request before it runs: arm configurations to follow

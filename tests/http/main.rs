@@ -6,6 +6,7 @@
 
 mod answers;
 mod auth;
+mod command_line;
 #[path = "../common/mod.rs"]
 #[expect(
     dead_code,
@@ -21,6 +22,7 @@ mod limits;
 mod map;
 mod operations;
 mod placement;
+mod points;
 mod robustness;
 mod socket;
 mod store;

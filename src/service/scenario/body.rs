@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::candidates::WireCandidates;
+use super::map_fields::{BranchChoice, Term};
 use super::parse::{map_only, option_map, option_vec_of_maps, vec_of_maps};
 use super::spatial::{WireAngularRates, WireLimits, WireVector};
 use super::wire::{
@@ -238,10 +239,10 @@ scenario_struct! {
         pub top: Option<u64>,
         /// The term shown. Absent: `mag`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        pub term: Option<crate::map::Term>,
+        pub term: Option<Term>,
         /// A one-arm map's branch per candidate. Absent: `best`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        pub branch: Option<crate::map::BranchChoice>,
+        pub branch: Option<BranchChoice>,
         /// Image width, px, 200 to 4096. Absent: 800.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         #[schema(minimum = 200, maximum = 4096)]

@@ -17,6 +17,7 @@ mod candidates;
 mod form;
 mod guard;
 mod inside;
+mod map_fields;
 mod parse;
 mod select;
 mod shape;
@@ -36,6 +37,7 @@ use graspmap_engine::model::Scenario;
 pub use body::{EvaluateRequest, MapRequest, PairsRequest, WireScenario, WireSeriesRequest};
 pub use candidates::{WireCandidates, WireGenerator, WireSpacing};
 pub use form::{Form, Place, FORM_FIELDS};
+pub use map_fields::{BranchChoice, MapOptions, Term, UnknownChoice, MAX_BANDS, SIZE_RANGE};
 pub use parse::{map_only, parse_json, ParseError};
 pub use select::{
     select_arms, select_manipulator, select_top, EvaluateWork, MapWork, PairsWork, DEFAULT_TOP,

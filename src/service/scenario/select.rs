@@ -13,6 +13,7 @@ use std::sync::atomic::AtomicBool;
 
 use super::body::WireSeriesRequest;
 use super::body::{EvaluateRequest, Fields, MapRequest, PairsRequest};
+use super::map_fields::{BranchChoice, MapOptions, Term, MAX_BANDS, SIZE_RANGE};
 use super::validate::validate_fields;
 use super::wire::WireArm;
 use super::{FieldError, Limits, Rejected};
@@ -299,10 +300,7 @@ pub fn select_series(
         .collect();
     let mut out = vec![];
     for (i, s) in wire.iter().enumerate() {
-        let branch = match s.branch {
-            super::WireBranch::Positive => Branch::Positive,
-            super::WireBranch::Negative => Branch::Negative,
-        };
+        let branch = Branch::from(s.branch);
         let cand = index.get(s.id.as_str()).copied();
         if cand.is_none() {
             errors.push(FieldError {
@@ -339,9 +337,9 @@ pub struct MapWork {
     pub arms: Vec<usize>,
     /// A cooperative map's pairs to draw.
     pub top: usize,
-    pub term: crate::map::Term,
-    pub branch: crate::map::BranchChoice,
-    pub options: crate::map::MapOptions,
+    pub term: Term,
+    pub branch: BranchChoice,
+    pub options: MapOptions,
 }
 
 /// The most pairs a cooperative map draws.
@@ -369,17 +367,17 @@ impl MapRequest {
             .map_err(|e| vec![e]),
         };
         let top = select_top(Some(self.top.unwrap_or(5)), MAX_MAP_PAIRS, "/top");
-        let defaults = crate::map::MapOptions::default();
+        let defaults = MapOptions::default();
         let mut size = |value: Option<u32>, default: u32, pointer: &str| match value {
             None => default,
-            Some(v) if crate::map::SIZE_RANGE.contains(&v) => v,
+            Some(v) if SIZE_RANGE.contains(&v) => v,
             Some(v) => {
                 errors.push(FieldError {
                     pointer: pointer.to_owned(),
                     detail: format!(
                         "must be from {} to {} pixels (got {v})",
-                        crate::map::SIZE_RANGE.start(),
-                        crate::map::SIZE_RANGE.end()
+                        SIZE_RANGE.start(),
+                        SIZE_RANGE.end()
                     ),
                 });
                 default
@@ -389,11 +387,11 @@ impl MapRequest {
         let height = size(self.height, defaults.height, "/height");
         let bands = match self.bands {
             None => defaults.bands,
-            Some(b) if (1..=crate::map::MAX_BANDS as u32).contains(&b) => b as usize,
+            Some(b) if (1..=MAX_BANDS as u32).contains(&b) => b as usize,
             Some(b) => {
                 errors.push(FieldError {
                     pointer: "/bands".to_owned(),
-                    detail: format!("must be from 1 to {} (got {b})", crate::map::MAX_BANDS),
+                    detail: format!("must be from 1 to {} (got {b})", MAX_BANDS),
                 });
                 defaults.bands
             }
@@ -405,7 +403,7 @@ impl MapRequest {
                 top,
                 term: self.term.unwrap_or_default(),
                 branch: self.branch.unwrap_or_default(),
-                options: crate::map::MapOptions {
+                options: MapOptions {
                     width,
                     height,
                     bands,

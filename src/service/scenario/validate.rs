@@ -37,9 +37,7 @@ use super::body::{Fields, WireScenario};
 use super::candidates::WireCandidates;
 use super::form::{self, Form};
 use super::shape::{self, Shape};
-use super::wire::{
-    Pair, WireBranch, WireCandidate, WireDexterity, WireNormalization, WirePower, WireWeights,
-};
+use super::wire::{Pair, WireBranch, WireCandidate, WireWeights};
 use super::{arms, guard, spatial, trajectory, FieldError, Limits, Rejected, Validated};
 #[cfg(doc)]
 use graspmap_engine::model::MIN_DURATION;
@@ -431,21 +429,11 @@ pub(super) fn common_settings(
         Some(wire) => weights(report, wire, &format!("{base}/weights")),
         None => Some(defaults.weights),
     };
-    let normalization = match fields.normalization {
-        None => defaults.normalization,
-        Some(WireNormalization::Global) => Normalization::Global,
-        Some(WireNormalization::PerInstant) => Normalization::PerInstant,
-    };
-    let dexterity = match fields.dexterity {
-        None => defaults.dexterity,
-        Some(WireDexterity::Contact) => Dexterity::Contact,
-        Some(WireDexterity::Grasp) => Dexterity::Grasp,
-    };
-    let power = match fields.power {
-        None => defaults.power,
-        Some(WirePower::Net) => Power::Net,
-        Some(WirePower::Absolute) => Power::Absolute,
-    };
+    let normalization = fields
+        .normalization
+        .map_or(defaults.normalization, Into::into);
+    let dexterity = fields.dexterity.map_or(defaults.dexterity, Into::into);
+    let power = fields.power.map_or(defaults.power, Into::into);
     let length_scale = match fields.length_scale {
         Some(scale) => report.positive(&format!("{base}/length_scale"), scale),
         None => Some(defaults.length_scale),
@@ -488,10 +476,7 @@ fn branches(report: &mut Report, listed: &[WireBranch], pointer: &str) -> Option
     let mut ok = true;
     let mut seen: Vec<Branch> = Vec::with_capacity(2);
     for (i, wire) in listed.iter().enumerate() {
-        let branch = match wire {
-            WireBranch::Positive => Branch::Positive,
-            WireBranch::Negative => Branch::Negative,
-        };
+        let branch = Branch::from(*wire);
         if seen.contains(&branch) {
             report.push(
                 &format!("{pointer}/{i}"),

@@ -23,11 +23,19 @@ use utoipa::openapi::RefOr;
 use super::parse::{map_only, option_map, option_vec_of_maps};
 use super::spatial::{Triple, WireBox, WireLocked, WirePose, WireVector};
 use super::validate::MAX_MAGNITUDE;
+use graspmap_engine::model::{Branch, Dexterity, Normalization, Power};
+use nalgebra::Vector2;
 
 /// Two numbers `[a, b]`, each of magnitude at most 1e6; the field that holds
 /// it says what they mean and in which unit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Pair(pub [f64; 2]);
+
+impl From<Vector2<f64>> for Pair {
+    fn from(v: Vector2<f64>) -> Self {
+        Self([v.x, v.y])
+    }
+}
 
 impl utoipa::PartialSchema for Pair {
     fn schema() -> RefOr<Schema> {
@@ -512,3 +520,30 @@ pub enum WireBranch {
     /// The `-` sign.
     Negative,
 }
+
+/// `From` both ways between a wire enum and the engine's enum of the same
+/// variants (a new engine variant breaks the build here, not a request).
+macro_rules! mirrored {
+    ($wire:ident <=> $engine:ident { $($variant:ident),+ $(,)? }) => {
+        impl From<$engine> for $wire {
+            fn from(value: $engine) -> Self {
+                match value {
+                    $($engine::$variant => $wire::$variant,)+
+                }
+            }
+        }
+
+        impl From<$wire> for $engine {
+            fn from(value: $wire) -> Self {
+                match value {
+                    $($wire::$variant => $engine::$variant,)+
+                }
+            }
+        }
+    };
+}
+
+mirrored!(WireNormalization <=> Normalization { Global, PerInstant });
+mirrored!(WireDexterity <=> Dexterity { Contact, Grasp });
+mirrored!(WirePower <=> Power { Net, Absolute });
+mirrored!(WireBranch <=> Branch { Positive, Negative });

@@ -668,7 +668,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 let answer =
                     work::rank(&pool(threads)?, &w.scenario, &w.arms, w.top, &stop, &|_| {})
                         .map_err(|e| Failure::Other(e.to_string()))?;
-                MapInput::from_ranking(&w.scenario, &answer, term, top)
+                MapInput::from_ranking(&w.scenario, &answer, term, branch, top)
                     .map_err(|e| Failure::Other(e.to_string()))?
             } else {
                 let mut req: EvaluateRequest = read(&file)?;

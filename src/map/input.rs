@@ -157,13 +157,15 @@ impl MapInput {
     /// any ranked configuration that uses it (in any arm's place; no value
     /// when none does), the best `top_pairs` distinct candidate sets of the
     /// ranking drawn as segments (consecutive arms' candidates joined), and
-    /// the best row's candidates marked. The field reads only the rows the
-    /// answer holds: rank every configuration (`top` = the set's size) for a
-    /// field over all of them.
+    /// the best row's candidates marked. `branch` other than `best` keeps
+    /// only the rows with every arm on that branch. The field reads only the
+    /// rows the answer holds: rank every configuration (`top` = the set's
+    /// size) for a field over all of them.
     pub fn from_ranking(
         scenario: &Scenario,
         answer: &RankingResponse,
         term: Term,
+        branch: BranchChoice,
         top_pairs: usize,
     ) -> Result<Self, MapError> {
         let index: HashMap<&str, usize> = scenario
@@ -182,7 +184,15 @@ impl MapInput {
             })
             .collect();
         let mut rows: Vec<Vec<usize>> = Vec::with_capacity(answer.ranking.len());
-        for row in &answer.ranking {
+        let kept = |row: &&RankOut| {
+            let on = |wanted: WireBranch| row.branches.iter().all(|&b| b == wanted);
+            match branch {
+                BranchChoice::Best => true,
+                BranchChoice::Positive => on(WireBranch::Positive),
+                BranchChoice::Negative => on(WireBranch::Negative),
+            }
+        };
+        for row in answer.ranking.iter().filter(kept) {
             let members = row
                 .ids
                 .iter()
@@ -215,6 +225,10 @@ impl MapInput {
             segments.extend(members.windows(2).map(|w| (w[0], w[1])));
         }
         let (outline, holes) = shape(scenario);
+        let which = match branch {
+            BranchChoice::Best => String::new(),
+            other => format!(", every arm on the {other} branch"),
+        };
         Ok(Self {
             outline,
             holes,
@@ -222,7 +236,7 @@ impl MapInput {
             points,
             segments,
             title: format!(
-                "Object Grasping Map: {} of arms {}, each candidate's best configuration",
+                "Object Grasping Map: {} of arms {}, each candidate's best configuration{which}",
                 term.label(),
                 answer.arms.join(" + "),
             ),

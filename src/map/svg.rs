@@ -14,7 +14,7 @@ use nalgebra::Vector2;
 use super::colour::{band_colour, viridis};
 use super::field::{Band, Field, Levels};
 use super::triangulate::Region;
-use super::{MapInput, MapOptions};
+use super::{MapInput, MapOptions, MapPoint};
 
 /// The font every text is set in; the PNG renderer embeds it.
 pub const FONT_FAMILY: &str = "DejaVu Sans";
@@ -35,6 +35,101 @@ const LABEL_ROOM: f64 = 18.0;
 const LABEL_PROBE: f64 = 8.0;
 /// The candidates' marker radius, px.
 const MARKER: f64 = 4.5;
+/// The most ids a map writes: beyond it a picture of any size is a mess of
+/// digits, and the colours say more.
+pub const MAX_LABELS: usize = 60;
+/// A label's box for the overlap test, px: about 0.6 em per character of the
+/// 12 px sans-serif face, and the line from above the digits to below them.
+const LABEL_CHAR: f64 = 7.2;
+const LABEL_ASCENT: f64 = 10.0;
+const LABEL_DESCENT: f64 = 3.0;
+
+/// A candidate's id where it is written, and the box it covers
+/// (`[left, top, right, bottom]`, px).
+struct Label {
+    x: f64,
+    y: f64,
+    anchor: &'static str,
+    area: [f64; 4],
+}
+
+impl Label {
+    /// The label of `p` in the first corner (above right, below right, above
+    /// left, below left) that falls outside the object, else above right.
+    fn of(p: &MapPoint, region: &Region, frame: &Frame) -> Self {
+        let (x, y) = frame.px(p.point);
+        let probe = LABEL_PROBE / frame.scale;
+        let (right, up) = [(true, true), (true, false), (false, true), (false, false)]
+            .into_iter()
+            .find(|&(r, u)| {
+                let sign = |b: bool| if b { 1.0 } else { -1.0 };
+                !region.contains(p.point + Vector2::new(sign(r), sign(u)) * probe)
+            })
+            .unwrap_or((true, true));
+        let (dx, anchor) = if right { (6.0, "start") } else { (-6.0, "end") };
+        let dy = if up { -6.0 } else { 15.0 };
+        let (x, y) = (x + dx, y + dy);
+        let width = LABEL_CHAR * p.id.chars().count() as f64;
+        let (left, right) = if right {
+            (x, x + width)
+        } else {
+            (x - width, x)
+        };
+        Self {
+            x,
+            y,
+            anchor,
+            area: [left, y - LABEL_ASCENT, right, y + LABEL_DESCENT],
+        }
+    }
+
+    fn overlaps(&self, other: &Label) -> bool {
+        let (a, b) = (&self.area, &other.area);
+        a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+    }
+}
+
+/// Which candidates get their id written: the marked ones always, then the
+/// others from the greatest shown value down (the infeasible last, each
+/// group in the input's order), each only if its label overlaps none written
+/// before it, and at most [`MAX_LABELS`] in all. A sparse map keeps every
+/// id; a dense one keeps the best few legible.
+fn place_labels(input: &MapInput, region: &Region, frame: &Frame) -> Vec<Option<Label>> {
+    let mut rest: Vec<usize> = (0..input.points.len())
+        .filter(|i| !input.best.contains(i))
+        .collect();
+    // Stable: ties keep the input's order.
+    rest.sort_by(
+        |&a, &b| match (input.points[a].value, input.points[b].value) {
+            (Some(x), Some(y)) => y.total_cmp(&x),
+            (Some(_), None) => std::cmp::Ordering::Less,
+            (None, Some(_)) => std::cmp::Ordering::Greater,
+            (None, None) => std::cmp::Ordering::Equal,
+        },
+    );
+    let mut labels: Vec<Option<Label>> = input.points.iter().map(|_| None).collect();
+    let mut written: Vec<usize> = Vec::new();
+    for &i in &input.best {
+        if labels[i].is_none() {
+            labels[i] = Some(Label::of(&input.points[i], region, frame));
+            written.push(i);
+        }
+    }
+    for i in rest {
+        if written.len() >= MAX_LABELS {
+            break;
+        }
+        let label = Label::of(&input.points[i], region, frame);
+        if !written
+            .iter()
+            .any(|&j| labels[j].as_ref().is_some_and(|l| l.overlaps(&label)))
+        {
+            labels[i] = Some(label);
+            written.push(i);
+        }
+    }
+    labels
+}
 
 /// The object frame to the picture.
 struct Frame {
@@ -253,6 +348,7 @@ pub fn draw(
 
     // The candidates: filled with their colour, or open when infeasible.
     let span = levels.hi - levels.lo;
+    let labels = place_labels(input, region, &frame);
     writeln!(s, r#"<g id="candidates">"#)?;
     for (i, p) in input.points.iter().enumerate() {
         let (x, y) = frame.px(p.point);
@@ -273,25 +369,16 @@ pub fn draw(
             s,
             r#"<circle class="candidate" cx="{x:.2}" cy="{y:.2}" r="{MARKER}" fill="{fill}" stroke="{stroke}" stroke-width="1.3"/>"#
         )?;
-        // The label in the first corner (above right, below right, above
-        // left, below left) that falls outside the object, else above right.
-        let probe = LABEL_PROBE / frame.scale;
-        let (right, up) = [(true, true), (true, false), (false, true), (false, false)]
-            .into_iter()
-            .find(|&(r, u)| {
-                let sign = |b: bool| if b { 1.0 } else { -1.0 };
-                !region.contains(p.point + Vector2::new(sign(r), sign(u)) * probe)
-            })
-            .unwrap_or((true, true));
-        let (dx, anchor) = if right { (6.0, "start") } else { (-6.0, "end") };
-        let dy = if up { -6.0 } else { 15.0 };
-        writeln!(
-            s,
-            r##"<text class="label" x="{:.2}" y="{:.2}" text-anchor="{anchor}" font-size="12" fill="#111" stroke="white" stroke-width="3" paint-order="stroke" stroke-linejoin="round">{}</text>"##,
-            x + dx,
-            y + dy,
-            escape(&p.id)
-        )?;
+        if let Some(label) = &labels[i] {
+            writeln!(
+                s,
+                r##"<text class="label" x="{:.2}" y="{:.2}" text-anchor="{}" font-size="12" fill="#111" stroke="white" stroke-width="3" paint-order="stroke" stroke-linejoin="round">{}</text>"##,
+                label.x,
+                label.y,
+                label.anchor,
+                escape(&p.id)
+            )?;
+        }
     }
     writeln!(s, "</g>")?;
 
@@ -312,6 +399,14 @@ pub fn draw(
     }
     if input.points.iter().any(|p| p.value.is_none()) {
         write!(note, "; open circles: infeasible")?;
+    }
+    let labelled = labels.iter().flatten().count();
+    if labelled < input.points.len() {
+        write!(
+            note,
+            "; ids: {labelled} of {}, the best first",
+            input.points.len()
+        )?;
     }
     writeln!(
         s,

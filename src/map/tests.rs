@@ -340,7 +340,8 @@ fn paper_ranking() -> (Scenario, RankingResponse) {
 #[test]
 fn the_ranking_map_takes_each_candidates_best_pair_and_draws_distinct_best_pairs() {
     let (scenario, answer) = paper_ranking();
-    let map = MapInput::from_ranking(&scenario, &answer, Term::Mag, 3).expect("a map");
+    let map = MapInput::from_ranking(&scenario, &answer, Term::Mag, BranchChoice::Best, 3)
+        .expect("a map");
     // Brute force: per id, the greatest mag of the rows that name it.
     let mut best: HashMap<&str, f64> = HashMap::new();
     for row in &answer.ranking {
@@ -386,7 +387,7 @@ fn a_ranking_naming_an_unknown_candidate_is_refused() {
     let (scenario, mut answer) = paper_ranking();
     answer.ranking[0].ids[0] = "no such".to_owned();
     assert_eq!(
-        MapInput::from_ranking(&scenario, &answer, Term::Mag, 3),
+        MapInput::from_ranking(&scenario, &answer, Term::Mag, BranchChoice::Best, 3),
         Err(MapError::UnknownCandidate {
             id: "no such".to_owned()
         })

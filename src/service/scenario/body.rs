@@ -240,7 +240,8 @@ scenario_struct! {
         /// The term shown. Absent: `mag`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub term: Option<Term>,
-        /// A one-arm map's branch per candidate. Absent: `best`.
+        /// The branch shown per candidate: a one-arm map's, or with `arms` the
+        /// configurations with every arm on it (`best`: any). Absent: `best`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub branch: Option<BranchChoice>,
         /// Image width, px, 200 to 4096. Absent: 800.

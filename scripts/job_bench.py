@@ -43,18 +43,23 @@ def inside(poly, x, y):
     return c
 
 
+def points(k):
+    # k points drawn with SplitMix64 seed 1 inside the paper's outline.
+    seed, pts = 1, []
+    while len(pts) < k:
+        seed, u = splitmix(seed)
+        seed, v = splitmix(seed)
+        x, y = -0.44 + 0.75 * u, -0.18 + 0.40 * v
+        if inside(PAPER["object"]["outline"], x, y):
+            pts.append([x, y])
+    return pts
+
+
 def scenario(k, t, third_arm=False):
     s = json.loads(json.dumps(PAPER))
     s["trajectory"]["samples"] = t
     if k != 16:
-        seed, pts = 1, []
-        while len(pts) < k:
-            seed, u = splitmix(seed)
-            seed, v = splitmix(seed)
-            x, y = -0.44 + 0.75 * u, -0.18 + 0.40 * v
-            if inside(s["object"]["outline"], x, y):
-                pts.append({"point": [x, y]})
-        s["candidates"] = pts
+        s["candidates"] = [{"point": p} for p in points(k)]
     if third_arm:
         c = json.loads(json.dumps(s["manipulators"][0]))
         c.update(name="C", base=[0.3, -0.2], grasp_angle=1.5707963267948966)
@@ -126,4 +131,5 @@ def main():
         server.wait(timeout=30)
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -15,6 +15,7 @@ use sqlx::{
 use tokio::sync::broadcast;
 use uuid::Uuid;
 
+use super::answer::{Answer, Page, Ranking};
 use super::sql;
 use super::store::{
     Claim, Completed, Failure, JobRecord, Kind, Lease, NewJob, Outcome, Reaped, Reaping, Signal,
@@ -110,21 +111,29 @@ fn status(name: &str) -> Result<Status, StoreError> {
     Status::parse(name).ok_or_else(|| StoreError::Corrupt(format!("job status {name:?}")))
 }
 
-/// A job's row as stored (the columns of [`sql::JOB`]).
+/// A job's summary row (the columns of [`sql::JOB`]).
 #[derive(FromRow)]
 struct JobRow {
     id: String,
     kind: String,
     status: String,
-    request: String,
     total: i64,
     done: i64,
     chunk_count: i64,
-    result: Option<String>,
     error: Option<String>,
     created_at: i64,
     started_at: Option<i64>,
     finished_at: Option<i64>,
+}
+
+/// A succeeded job's answer row (the columns of [`sql::ANSWER`]).
+#[derive(FromRow)]
+struct AnswerRow {
+    kind: String,
+    result: Option<String>,
+    result_head: Option<String>,
+    result_tail: Option<String>,
+    result_rows: Option<i64>,
 }
 
 impl TryFrom<JobRow> for JobRecord {
@@ -136,11 +145,9 @@ impl TryFrom<JobRow> for JobRecord {
             kind: Kind::parse(&row.kind)
                 .ok_or_else(|| StoreError::Corrupt(format!("job kind {:?}", row.kind)))?,
             status: status(&row.status)?,
-            request: row.request,
             total: count("total", row.total)?,
             done: count("done", row.done)?,
             chunk_count: count("chunk_count", row.chunk_count)?,
-            result: row.result,
             error: row.error,
             created_at: row.created_at,
             started_at: row.started_at,
@@ -155,8 +162,11 @@ where
     for<'c> &'c mut <D::Db as Database>::Connection: Executor<'c, Database = D::Db>,
     <D::Db as Database>::Arguments: IntoArguments<D::Db>,
     for<'r> JobRow: FromRow<'r, <D::Db as Database>::Row>,
+    for<'r> AnswerRow: FromRow<'r, <D::Db as Database>::Row>,
     for<'r> String: Encode<'r, D::Db> + Decode<'r, D::Db> + Type<D::Db>,
     for<'r> Option<String>: Encode<'r, D::Db>,
+    for<'r> Option<&'r str>: Encode<'r, D::Db>,
+    for<'r> Option<i64>: Encode<'r, D::Db>,
     for<'r> &'r str: Encode<'r, D::Db> + Type<D::Db>,
     for<'r> i64: Encode<'r, D::Db> + Decode<'r, D::Db> + Type<D::Db>,
     usize: ColumnIndex<<D::Db as Database>::Row>,
@@ -166,17 +176,19 @@ where
             let mut tx = D::begin_write(&self.pool).await?;
             D::serialise(&mut tx, Serialised::Submission).await?;
             if let Some(key) = &job.idempotency_key {
-                let row: Option<JobRow> = sqlx::query_as(sql::JOB_BY_KEY)
+                let keyed: Option<(String, String)> = sqlx::query_as(sql::REQUEST_BY_KEY)
                     .bind(key)
                     .fetch_optional(&mut *tx)
                     .await?;
-                if let Some(row) = row {
-                    let existing = JobRecord::try_from(row)?;
-                    return Ok(if existing.request == job.request {
-                        Submitted::Existing(existing)
-                    } else {
-                        Submitted::KeyReused
-                    });
+                if let Some((id, request)) = keyed {
+                    if request != job.request {
+                        return Ok(Submitted::KeyReused);
+                    }
+                    let row: JobRow = sqlx::query_as(sql::JOB)
+                        .bind(id)
+                        .fetch_one(&mut *tx)
+                        .await?;
+                    return Ok(Submitted::Existing(JobRecord::try_from(row)?));
                 }
             }
             let active: i64 = sqlx::query_scalar(sql::ACTIVE).fetch_one(&mut *tx).await?;
@@ -230,6 +242,52 @@ where
                 .fetch_optional(&self.pool)
                 .await?;
             row.map(JobRecord::try_from).transpose()
+        })
+    }
+
+    fn request(&self, id: Uuid) -> StoreFuture<'_, Option<String>> {
+        Box::pin(async move {
+            let request: Option<String> = sqlx::query_scalar(sql::REQUEST)
+                .bind(id.to_string())
+                .fetch_optional(&self.pool)
+                .await?;
+            Ok(request)
+        })
+    }
+
+    fn answer(&self, id: Uuid, window: Window) -> StoreFuture<'_, Option<Page>> {
+        Box::pin(async move {
+            let text = id.to_string();
+            let row: Option<AnswerRow> = sqlx::query_as(sql::ANSWER)
+                .bind(&text)
+                .fetch_optional(&self.pool)
+                .await?;
+            let Some(row) = row else {
+                return Ok(None);
+            };
+            let missing = || StoreError::Corrupt(format!("job {id} succeeded without an answer"));
+            let (Some(head), Some(tail), Some(total)) =
+                (row.result_head, row.result_tail, row.result_rows)
+            else {
+                let whole = row.result.ok_or_else(missing)?;
+                return Ok(Some(match Kind::parse(&row.kind) {
+                    Some(Kind::Evaluate) => Page::Whole(whole),
+                    _ => Page::Unsplit(whole),
+                }));
+            };
+            let total = count("result_rows", total)?;
+            let rows: Vec<String> = sqlx::query_scalar(sql::ANSWER_ROWS)
+                .bind(&text)
+                .bind(to_i64(window.offset))
+                .bind(to_i64(window.limit))
+                .fetch_all(&self.pool)
+                .await?;
+            // Fewer rows than the count says: the job was removed meanwhile.
+            if rows.len() as u64 != total.saturating_sub(window.offset).min(window.limit) {
+                return Ok(None);
+            }
+            let ranking = Ranking { head, rows, tail };
+            Ok(Some(Page::Rows { ranking, total }))
         })
     }
 
@@ -296,10 +354,9 @@ where
         Box::pin(async move {
             let text = id.to_string();
             let mut tx = D::begin_write(&self.pool).await?;
-            sqlx::query(sql::REMOVE_CHUNKS)
-                .bind(&text)
-                .execute(&mut *tx)
-                .await?;
+            for statement in [sql::REMOVE_ANSWER_ROWS, sql::REMOVE_CHUNKS] {
+                sqlx::query(statement).bind(&text).execute(&mut *tx).await?;
+            }
             let removed = sqlx::query(sql::REMOVE_JOB)
                 .bind(&text)
                 .execute(&mut *tx)
@@ -473,22 +530,39 @@ where
 
     fn finish(&self, job: Uuid, outcome: Outcome, now: i64) -> StoreFuture<'_, bool> {
         Box::pin(async move {
-            let (status, result, error) = match outcome {
-                Outcome::Succeeded(result) => (Status::Succeeded, Some(result), None),
-                Outcome::Failed(error) => (Status::Failed, None, Some(error)),
+            let (status, whole, ranking, error) = match outcome {
+                Outcome::Succeeded(Answer::Whole(text)) => {
+                    (Status::Succeeded, Some(text), None, None)
+                }
+                Outcome::Succeeded(Answer::Ranking(r)) => (Status::Succeeded, None, Some(r), None),
+                Outcome::Failed(error) => (Status::Failed, None, None, Some(error)),
             };
             let id = job.to_string();
             let mut tx = D::begin_write(&self.pool).await?;
             let done = sqlx::query(sql::FINISH)
                 .bind(&id)
                 .bind(status.as_str())
-                .bind(result)
+                .bind(whole)
                 .bind(error)
                 .bind(now)
+                .bind(ranking.as_ref().map(|r| r.head.as_str()))
+                .bind(ranking.as_ref().map(|r| r.tail.as_str()))
+                .bind(ranking.as_ref().map(|r| to_i64(r.rows.len() as u64)))
                 .execute(&mut *tx)
                 .await?;
             let ended = D::rows_affected(&done) == 1;
             if ended {
+                let rows = ranking.map(|r| r.rows).unwrap_or_default();
+                let numbered: Vec<(i64, String)> = (0..).zip(rows).collect();
+                for batch in numbered.chunks(sql::ANSWER_ROWS_PER_INSERT) {
+                    let mut insert = sqlx::QueryBuilder::new(sql::INSERT_ANSWER_ROWS);
+                    insert.push_values(batch, |mut row, (seq, body)| {
+                        row.push_bind(id.clone())
+                            .push_bind(*seq)
+                            .push_bind(body.clone());
+                    });
+                    insert.build().execute(&mut *tx).await?;
+                }
                 self.dialect.announce(&mut tx, Signal::Change, &id).await?;
             }
             tx.commit().await?;
@@ -520,11 +594,13 @@ where
             for id in &failed {
                 self.dialect.announce(&mut tx, Signal::Change, id).await?;
             }
-            sqlx::query(sql::PURGE_CHUNKS)
-                .bind(pass.purge_before)
-                .bind(to_i64(pass.retained))
-                .execute(&mut *tx)
-                .await?;
+            for statement in [sql::PURGE_ANSWER_ROWS, sql::PURGE_CHUNKS] {
+                sqlx::query(statement)
+                    .bind(pass.purge_before)
+                    .bind(to_i64(pass.retained))
+                    .execute(&mut *tx)
+                    .await?;
+            }
             let purged = sqlx::query(sql::PURGE_JOBS)
                 .bind(pass.purge_before)
                 .bind(to_i64(pass.retained))

@@ -6,11 +6,13 @@
 //! statements, shared by the backends), [`backend`] (the store written once
 //! over a SQL [`Dialect`](backend::Dialect)), [`sqlite`] (the embedded
 //! backend), [`postgres`] (the backend that several replicas share),
-//! [`codec`] (a chunk's [`Partial`](graspmap_engine::cooperate::Partial) as
-//! stored), [`plan`] (a valid request into its chunks), [`worker`] (the
+//! [`answer`] (a job's answer as stored: a ranking row by row, so that a
+//! page of it is served without parsing the rest), [`codec`] (a chunk's
+//! [`Partial`](graspmap_engine::cooperate::Partial) as stored), [`plan`] (a valid request into its chunks), [`worker`] (the
 //! workers and the reaper). This layer knows the engine and the wire
 //! request, not axum.
 
+pub mod answer;
 pub mod backend;
 pub mod codec;
 pub mod plan;

@@ -5,42 +5,49 @@
 //! LOCKED` to its sub-select (SQLite has one writer at a time and no row
 //! locks), through [`claim`].
 
-/// The columns of a job, in the order the backends decode them.
+/// The summary columns of a job: neither its request nor its answer, which
+/// are read on their own ([`REQUEST`], [`ANSWER`]).
 macro_rules! job_columns {
     () => {
-        "id, kind, status, request, total, done, chunk_count, result, error, created_at, \
-         started_at, finished_at"
-    };
-}
-
-/// The same without the result (for lists).
-macro_rules! job_summary_columns {
-    () => {
-        "id, kind, status, request, total, done, chunk_count, NULL AS result, error, \
-         created_at, started_at, finished_at"
+        "id, kind, status, total, done, chunk_count, error, created_at, started_at, finished_at"
     };
 }
 
 pub const JOB: &str = concat!("SELECT ", job_columns!(), " FROM jobs WHERE id = $1");
 
-pub const JOB_BY_KEY: &str = concat!(
-    "SELECT ",
-    job_columns!(),
-    " FROM jobs WHERE idempotency_key = $1"
-);
-
-/// The request stored for a job's idempotency key.
+/// The job and the request stored for an idempotency key.
 pub const REQUEST_BY_KEY: &str = "SELECT id, request FROM jobs WHERE idempotency_key = $1";
 
+/// The request stored for a job.
+pub const REQUEST: &str = "SELECT request FROM jobs WHERE id = $1";
+
+/// A succeeded job's answer: whole (`result`), or a ranking's text around
+/// its rows and how many rows it has (the rows in [`ANSWER_ROWS`]).
+pub const ANSWER: &str = "SELECT kind, result, result_head, result_tail, result_rows \
+     FROM jobs WHERE id = $1 AND status = 'succeeded'";
+
+/// The rows of a ranking answer from `$2` on, at most `$3` of them.
+pub const ANSWER_ROWS: &str =
+    "SELECT body FROM result_rows WHERE job_id = $1 AND seq >= $2 ORDER BY seq LIMIT $3";
+
+/// The head of a multi-row insert of a ranking's rows; the backend's query
+/// builder appends `VALUES (job_id, seq, body), …`.
+pub const INSERT_ANSWER_ROWS: &str = "INSERT INTO result_rows (job_id, seq, body) ";
+
+/// A ranking's rows inserted by one statement (3 parameters each).
+pub const ANSWER_ROWS_PER_INSERT: usize = 1_000;
+
+/// Newest first, from the index on `(created_at, id)`: no job's request or
+/// answer is read.
 pub const LIST_ALL: &str = concat!(
     "SELECT ",
-    job_summary_columns!(),
+    job_columns!(),
     " FROM jobs ORDER BY created_at DESC, id DESC LIMIT $1 OFFSET $2"
 );
 
 pub const LIST_WITH_STATUS: &str = concat!(
     "SELECT ",
-    job_summary_columns!(),
+    job_columns!(),
     " FROM jobs WHERE status = $3 ORDER BY created_at DESC, id DESC LIMIT $1 OFFSET $2"
 );
 
@@ -69,7 +76,8 @@ pub const COUNT_WITH_STATUS: &str = "SELECT COUNT(*) FROM jobs WHERE status = $1
 pub const CANCEL: &str = "UPDATE jobs SET status = 'cancelled', finished_at = $2 \
      WHERE id = $1 AND status IN ('queued', 'running')";
 
-/// One job's chunks and the job itself (`DELETE /v1/jobs/{id}`).
+/// One job's answer rows, chunks and the job itself (`DELETE /v1/jobs/{id}`).
+pub const REMOVE_ANSWER_ROWS: &str = "DELETE FROM result_rows WHERE job_id = $1";
 pub const REMOVE_CHUNKS: &str = "DELETE FROM chunks WHERE job_id = $1";
 pub const REMOVE_JOB: &str = "DELETE FROM jobs WHERE id = $1";
 
@@ -123,7 +131,10 @@ pub const FAIL_CHUNK: &str = "UPDATE chunks SET status = 'failed', lease = NULL,
 pub const RESULTS: &str = "SELECT result FROM chunks WHERE job_id = $1 AND status = 'done' \
      ORDER BY seq";
 
-pub const FINISH: &str = "UPDATE jobs SET status = $2, result = $3, error = $4, finished_at = $5 \
+/// Ends a live job: its status, its answer (whole in `result`, or a
+/// ranking's head, tail and row count, its rows inserted apart) or reason.
+pub const FINISH: &str = "UPDATE jobs SET status = $2, result = $3, error = $4, finished_at = $5, \
+     result_head = $6, result_tail = $7, result_rows = $8 \
      WHERE id = $1 AND status IN ('queued', 'running')";
 
 /// Expired leases with attempts left go back to the queue.
@@ -167,6 +178,12 @@ macro_rules! purged_jobs {
            ORDER BY finished_at DESC, id DESC LIMIT $2))"
     };
 }
+
+pub const PURGE_ANSWER_ROWS: &str = concat!(
+    "DELETE FROM result_rows WHERE job_id IN (",
+    purged_jobs!(),
+    ")"
+);
 
 pub const PURGE_CHUNKS: &str = concat!("DELETE FROM chunks WHERE job_id IN (", purged_jobs!(), ")");
 

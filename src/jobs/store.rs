@@ -19,6 +19,8 @@ use std::pin::Pin;
 
 use uuid::Uuid;
 
+use super::answer::{Answer, Page};
+
 /// A job's state. `queued` until a worker claims its first chunk, `running`
 /// until it ends: `succeeded`, `failed` or `cancelled`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -106,19 +108,17 @@ pub struct NewJob {
     pub created_at: i64,
 }
 
-/// A job as stored.
+/// A job as stored, without its request and its answer (read on their
+/// own: [`Store::request`], [`Store::answer`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobRecord {
     pub id: Uuid,
     pub kind: Kind,
     pub status: Status,
-    pub request: String,
     /// Configurations to score, and those scored by completed chunks.
     pub total: u64,
     pub done: u64,
     pub chunk_count: u64,
-    /// The answer (JSON text) when succeeded.
-    pub result: Option<String>,
     /// The reason when failed.
     pub error: Option<String>,
     pub created_at: i64,
@@ -201,7 +201,7 @@ pub enum Completed {
 /// How a job ends.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
-    Succeeded(String),
+    Succeeded(Answer),
     Failed(String),
 }
 
@@ -255,6 +255,14 @@ pub trait Store: Send + Sync + Debug {
 
     /// The job `id`.
     fn job(&self, id: Uuid) -> StoreFuture<'_, Option<JobRecord>>;
+
+    /// The request stored for the job `id` (JSON text).
+    fn request(&self, id: Uuid) -> StoreFuture<'_, Option<String>>;
+
+    /// The rows in `window` of the succeeded job `id`'s answer (all of an
+    /// answer that is not a ranking); `None` when it has not succeeded or
+    /// is gone.
+    fn answer(&self, id: Uuid, window: Window) -> StoreFuture<'_, Option<Page>>;
 
     /// The job `id`'s status only (a cheap poll for running workers).
     fn status(&self, id: Uuid) -> StoreFuture<'_, Option<Status>>;

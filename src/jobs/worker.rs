@@ -29,6 +29,7 @@ use tokio::runtime::Handle;
 use tokio::sync::broadcast::error::RecvError;
 use uuid::Uuid;
 
+use super::answer::Answer;
 use super::store::{
     Claim, Completed, Failure, JobRecord, Lease, Outcome, Reaping, Signal, Store, StoreError,
     StoreFuture,
@@ -302,8 +303,12 @@ impl Worker {
     }
 
     fn run_job(&self, job: &JobRecord) -> Result<(), Stop> {
+        let Some(request) = self.handle.block_on(self.jobs.store().request(job.id))? else {
+            // Removed meanwhile.
+            return Ok(());
+        };
         let max_top = self.jobs.settings().max_top;
-        let work = parse_json::<JobRequest>(job.request.as_bytes())
+        let work = parse_json::<JobRequest>(request.as_bytes())
             .map_err(|e| format!("{e:?}"))
             .and_then(|r| {
                 r.validate(&self.limits, max_top)
@@ -348,7 +353,7 @@ impl Worker {
                     if let Completed::Accepted { remaining: 0 } =
                         self.complete(lease, job.total, text.clone())?
                     {
-                        self.finish(job.id, Outcome::Succeeded(text))?;
+                        self.finish(job.id, Outcome::Succeeded(Answer::Whole(text)))?;
                     }
                 }
                 Ok(Some(Err(error))) => self.release(lease, Some(error.to_string()))?,
@@ -358,7 +363,7 @@ impl Worker {
         // Every chunk done, the answer not stored (its worker died between).
         if let Some(texts) = self.settled(job)? {
             if let Some(text) = texts.into_iter().next() {
-                self.finish(job.id, Outcome::Succeeded(text))?;
+                self.finish(job.id, Outcome::Succeeded(Answer::Whole(text)))?;
             }
         }
         Ok(())
@@ -545,7 +550,8 @@ impl Worker {
             None => answer,
         };
         let outcome = match serde_json::to_string(&answer) {
-            Ok(text) => Outcome::Succeeded(text),
+            // Cut around its rows here, once, off the runtime.
+            Ok(text) => Outcome::Succeeded(Answer::ranking(text)),
             Err(error) => Outcome::Failed(format!("cannot serialise the answer: {error}")),
         };
         Ok(self.finish(job.id, outcome)?)

@@ -551,3 +551,86 @@ async fn a_job_is_found_by_its_id_in_the_one_form_given_out_and_no_other() {
     assert_ne!(kept.json()["status"], "cancelled");
     served.stop().await;
 }
+
+/// The job `id`'s view once it has ended, polled over the socket (bounded).
+async fn ended_over_socket(served: &Served, id: &str) -> Value {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    loop {
+        let view = served
+            .send(Method::GET, &format!("/v1/jobs/{id}?limit=1"), "")
+            .await
+            .json();
+        if view["status"] != "queued" && view["status"] != "running" {
+            return view;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the job did not end: {view}"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_ranking_stored_whole_by_the_first_version_is_served_paged_with_the_same_bytes() {
+    let answer = TestApp::new().pairs(&paper()).await;
+    assert_eq!(answer.status, 200);
+    let answer = String::from_utf8(answer.body.to_vec()).expect("UTF-8");
+    // A store the first version of the schema wrote: the answer whole.
+    let db = std::env::temp_dir().join(format!("graspmap-first-{}.db", uuid::Uuid::new_v4()));
+    let (old, queued) = (uuid::Uuid::new_v4(), uuid::Uuid::new_v4());
+    let now = graspmap::jobs::now_ms();
+    let options = sqlx::sqlite::SqliteConnectOptions::new()
+        .filename(&db)
+        .create_if_missing(true);
+    let pool = sqlx::SqlitePool::connect_with(options)
+        .await
+        .expect("creates");
+    crate::store::first_schema()
+        .await
+        .run(&pool)
+        .await
+        .expect("the first schema");
+    for statement in crate::store::written_by_the_first_version((old, queued), &answer, now) {
+        sqlx::query(sqlx::AssertSqlSafe(statement))
+            .execute(&pool)
+            .await
+            .expect("writes as the first version did");
+    }
+    pool.close().await;
+    let served = Served::start(|config| config.db = db.to_string_lossy().into_owned()).await;
+    let reply = served.post("/v1/jobs", &job("pairs", paper())).await;
+    assert_eq!(reply.status, 202, "{:?}", reply.body);
+    let new = reply.json()["id"].as_str().expect("an id").to_owned();
+    assert_eq!(
+        ended_over_socket(&served, &new).await["status"],
+        "succeeded"
+    );
+    for (offset, limit) in [(0, 1_000), (1, 2), (19, 5), (25, 3)] {
+        let page = |id: String| {
+            let served = &served;
+            async move {
+                let path = format!("/v1/jobs/{id}?offset={offset}&limit={limit}");
+                let reply = served.send(Method::GET, &path, "").await;
+                assert_eq!(reply.status, 200, "{path}");
+                (raw_result(&reply.body), reply.json()["page"].clone())
+            }
+        };
+        let (stored_whole, stored_by_rows) = (page(old.to_string()).await, page(new.clone()).await);
+        assert_eq!(
+            stored_whole, stored_by_rows,
+            "offset {offset}, limit {limit}"
+        );
+        assert_eq!(
+            stored_whole.1,
+            json!({ "offset": offset, "limit": limit, "rows": 20 })
+        );
+        if offset == 0 {
+            assert_eq!(stored_whole.0, answer, "the synchronous bytes");
+        }
+    }
+    served.stop().await;
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{suffix}", db.to_string_lossy()));
+    }
+}

@@ -11,7 +11,7 @@ use std::convert::Infallible;
 use std::time::Duration;
 
 use axum::extract::{Path, Query, State};
-use axum::http::header::{HeaderMap, HeaderValue, LOCATION};
+use axum::http::header::{HeaderMap, HeaderValue, CONTENT_TYPE, LOCATION};
 use axum::http::StatusCode;
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
@@ -24,13 +24,14 @@ use uuid::Uuid;
 use super::handlers::{rejected, JsonBody};
 use super::problem::Problem;
 use super::state::AppState;
+use crate::jobs::answer::{Page as AnswerPage, Ranking};
 use crate::jobs::store::{JobRecord, Status, StoreError, Window};
 use crate::jobs::{now_ms, JobSettings, Jobs, Submission};
 use crate::service::job::{JobRequest, JobWork};
 use crate::service::scenario::{parse_json, FieldError, ParseError};
 use crate::service::work::Cost;
 use graspmap_engine::compute::Prepared;
-use view::{JobList, JobStatus, JobView};
+use view::{JobList, JobStatus, JobView, Page};
 
 /// The header that makes a submission idempotent.
 pub const IDEMPOTENCY_KEY: &str = "idempotency-key";
@@ -396,16 +397,56 @@ pub async fn get(
     State(state): State<AppState>,
     Path(id): Path<JobId>,
     query: Result<Query<PageQuery>, axum::extract::rejection::QueryRejection>,
-) -> Result<Json<JobView>, Problem> {
+) -> Result<Response, Problem> {
     let Query(query) = query.map_err(|e| bad_query(e.body_text()))?;
     let jobs = jobs(&state)?;
     let limit = limit(query.limit, DEFAULT_PAGE, MAX_PAGE)?;
-    let offset = offset(query.offset)?;
+    let window = Window {
+        offset: offset(query.offset)?,
+        limit,
+    };
     let job = record(jobs, &id).await?;
     let view = JobView::new(&job, now_ms(), retention_ms(jobs.settings()))
-        .with_preparation(jobs.preparation(job.id))
-        .with_result(&job, offset, limit);
-    Ok(Json(view))
+        .with_preparation(jobs.preparation(job.id));
+    if job.status != Status::Succeeded {
+        return Ok(Json(view).into_response());
+    }
+    let answer = jobs
+        .store()
+        .answer(job.id, window)
+        .await
+        .map_err(|e| store_problem(&e))?
+        // Removed since it was read.
+        .ok_or_else(|| not_found(&id.id))?;
+    let (text, page) = match answer {
+        AnswerPage::Whole(text) => (text, None),
+        AnswerPage::Rows { ranking, total } => (ranking.join(), Some(total)),
+        // Stored whole by an earlier version: cut off the runtime.
+        AnswerPage::Unsplit(text) => {
+            tokio::task::spawn_blocking(move || match Ranking::split(&text) {
+                Ok(ranking) => {
+                    let (shown, total) = ranking.window(window);
+                    (shown.join(), Some(total))
+                }
+                Err(_) => (text, None),
+            })
+            .await
+            .map_err(|e| Problem::internal(&format!("cutting a stored answer: {e}")))?
+        }
+    };
+    let page = page.map(|rows| Page {
+        offset: window.offset,
+        limit: window.limit,
+        rows,
+    });
+    let body = view
+        .to_body(&text, page.as_ref())
+        .map_err(|e| Problem::internal(&format!("writing a job's view: {e}")))?;
+    Ok((
+        [(CONTENT_TYPE, HeaderValue::from_static("application/json"))],
+        body,
+    )
+        .into_response())
 }
 
 /// Cancels a job: a queued one never runs, a running sweep stops within a

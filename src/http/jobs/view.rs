@@ -1,13 +1,13 @@
 //! A job as the API shows it: status, progress, timestamps (RFC 3339, UTC),
 //! the answer when done, large rankings paged; and the list of jobs.
 //!
-//! The stored answer is the synchronous answer's exact JSON text; it is
-//! embedded as raw JSON, and a page of a ranking is cut from that text row
-//! by row (each row's text kept as it is), so a job's answer equals the
-//! synchronous one bit for bit.
+//! The stored answer is the synchronous answer's exact JSON text (a
+//! ranking's page joined from its stored rows, each row's text kept as it
+//! is), so a job's answer equals the synchronous one bit for bit. It is
+//! written into the view's JSON as it is: never parsed again on the way
+//! out.
 
-use serde::de::{MapAccess, Visitor};
-use serde::{Deserialize, Deserializer, Serialize};
+use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use utoipa::ToSchema;
 
@@ -118,6 +118,7 @@ pub struct JobView {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
     /// The answer, once succeeded (a ranking paged by `offset` and `limit`).
+    // Never set: `JobView::to_body` writes the stored text in its place.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<JobResult>)]
     pub result: Option<Box<RawValue>>,
@@ -179,87 +180,23 @@ impl JobView {
         self
     }
 
-    /// Adds the stored answer, a ranking cut to `offset` and `limit`.
-    pub fn with_result(mut self, job: &JobRecord, offset: u64, limit: u64) -> Self {
-        let Some(text) = &job.result else {
-            return self;
-        };
-        let (text, page) = match job.kind {
-            crate::jobs::store::Kind::Evaluate => (text.clone(), None),
-            _ => match cut(text, offset, limit) {
-                Ok((text, page)) => (text, Some(page)),
-                Err(_) => (text.clone(), None),
-            },
-        };
-        self.result = RawValue::from_string(text).ok();
-        self.page = page;
-        self
-    }
-}
-
-/// An object's fields in their order, each value's text kept as it is.
-struct Fields(Vec<(String, Box<RawValue>)>);
-
-impl<'de> Deserialize<'de> for Fields {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Ordered;
-        impl<'de> Visitor<'de> for Ordered {
-            type Value = Fields;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a JSON object")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Fields, A::Error> {
-                let mut out = Vec::new();
-                while let Some(entry) = map.next_entry::<String, Box<RawValue>>()? {
-                    out.push(entry);
-                }
-                Ok(Fields(out))
-            }
+    /// The view's JSON with `answer` (JSON text, this service's own,
+    /// written as it is) as its `result`, and `page` when it is a page of
+    /// a ranking: the bytes serde would write for a view holding them.
+    pub fn to_body(&self, answer: &str, page: Option<&Page>) -> Result<Vec<u8>, serde_json::Error> {
+        debug_assert!(self.result.is_none() && self.page.is_none());
+        let mut body = serde_json::to_vec(self)?;
+        // The view's last fields, `result` and `page`, go before its `}`.
+        body.pop();
+        body.extend_from_slice(b",\"result\":");
+        body.extend_from_slice(answer.as_bytes());
+        if let Some(page) = page {
+            body.extend_from_slice(b",\"page\":");
+            serde_json::to_writer(&mut body, page)?;
         }
-        deserializer.deserialize_map(Ordered)
+        body.push(b'}');
+        Ok(body)
     }
-}
-
-/// The ranking answer `text` with only rows `offset..offset + limit` of
-/// its `ranking`, every other byte unchanged.
-fn cut(text: &str, offset: u64, limit: u64) -> Result<(String, Page), serde_json::Error> {
-    let Fields(fields) = serde_json::from_str(text)?;
-    let mut out = String::with_capacity(text.len());
-    let mut page = Page {
-        offset,
-        limit,
-        rows: 0,
-    };
-    out.push('{');
-    for (i, (key, value)) in fields.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        out.push_str(&serde_json::to_string(key)?);
-        out.push(':');
-        if key == "ranking" {
-            let rows: Vec<&RawValue> = serde_json::from_str(value.get())?;
-            page.rows = rows.len() as u64;
-            let start = usize::try_from(offset)
-                .unwrap_or(usize::MAX)
-                .min(rows.len());
-            let end = start
-                .saturating_add(usize::try_from(limit).unwrap_or(usize::MAX))
-                .min(rows.len());
-            out.push('[');
-            for (j, row) in rows[start..end].iter().enumerate() {
-                if j > 0 {
-                    out.push(',');
-                }
-                out.push_str(row.get());
-            }
-            out.push(']');
-        } else {
-            out.push_str(value.get());
-        }
-    }
-    out.push('}');
-    Ok((out, page))
 }
 
 /// `ms` since the Unix epoch as RFC 3339 in UTC, to the millisecond.
@@ -297,17 +234,33 @@ mod tests {
     }
 
     #[test]
-    fn a_page_of_a_ranking_keeps_every_other_byte() {
-        let text = r#"{"arms":["A","B"],"ranking":[{"rank":1,"mag":0.1},{"rank":2,"mag":0.30000000000000004},{"rank":3}],"settings":{"x":1e-7}}"#;
-        let (whole, page) = cut(text, 0, 10).expect("cuts");
-        assert_eq!(whole, text);
-        assert_eq!(page.rows, 3);
-        let (middle, _) = cut(text, 1, 1).expect("cuts");
-        assert_eq!(
-            middle,
-            r#"{"arms":["A","B"],"ranking":[{"rank":2,"mag":0.30000000000000004}],"settings":{"x":1e-7}}"#
-        );
-        let (past, _) = cut(text, 7, 2).expect("cuts");
-        assert!(past.contains(r#""ranking":[]"#));
+    fn a_body_is_what_serde_writes_for_the_view_holding_the_answer() {
+        let job = JobRecord {
+            id: uuid::Uuid::nil(),
+            kind: crate::jobs::store::Kind::Pairs,
+            status: Status::Succeeded,
+            total: 10,
+            done: 10,
+            chunk_count: 1,
+            error: None,
+            created_at: 0,
+            started_at: Some(1_000),
+            finished_at: Some(2_000),
+        };
+        let answer = r#"{"ranking":[{"rank":2,"mag":0.30000000000000004}],"x":"\u00e9"}"#;
+        let page = Page {
+            offset: 1,
+            limit: 1,
+            rows: 7,
+        };
+        let view = JobView::new(&job, 5_000, 60_000);
+        let body = view.to_body(answer, Some(&page)).expect("writes");
+        let mut holding = JobView::new(&job, 5_000, 60_000);
+        holding.result = Some(RawValue::from_string(answer.to_owned()).expect("JSON"));
+        holding.page = Some(page);
+        assert_eq!(body, serde_json::to_vec(&holding).expect("serialises"));
+        let whole = view.to_body(answer, None).expect("writes");
+        holding.page = None;
+        assert_eq!(whole, serde_json::to_vec(&holding).expect("serialises"));
     }
 }

@@ -6,19 +6,27 @@
 use std::sync::Arc;
 use std::time::Duration;
 
+use graspmap::jobs::answer::{Answer, Page, Ranking};
 use graspmap::jobs::postgres::PgStore;
 use graspmap::jobs::sqlite::SqliteStore;
-use graspmap::jobs::store::{Completed, Signal, Store, StoreError, Window};
+use graspmap::jobs::store::{
+    Completed, Outcome, Reaping, Signal, Status, Store, StoreError, Submitted, Window,
+};
+use sqlx::postgres::PgPool;
+use sqlx::sqlite::{SqliteConnectOptions, SqlitePool};
+use uuid::Uuid;
 
-use super::{claim, created, new_job, on_postgres, pass, say, POSTGRES_URL};
+use super::{
+    claim, created, first_schema, in_postgres_schema, new_job, on_postgres, pass, say,
+    written_by_the_first_version, POSTGRES_URL,
+};
 
 mod sqlite {
     use super::*;
 
     #[tokio::test]
     async fn opening_the_file_again_returns_a_dead_process_s_leases() {
-        let path =
-            std::env::temp_dir().join(format!("graspmap-leases-{}.db", uuid::Uuid::new_v4()));
+        let path = std::env::temp_dir().join(format!("graspmap-leases-{}.db", Uuid::new_v4()));
         let path = path.to_string_lossy().into_owned();
         let store = SqliteStore::open(&path, 2).await.expect("a store");
         let job = created(&store, new_job(None, "{}", 2)).await;
@@ -39,8 +47,7 @@ mod sqlite {
 
     #[tokio::test]
     async fn a_corrupt_file_fails_at_opening() {
-        let path =
-            std::env::temp_dir().join(format!("graspmap-corrupt-{}.db", uuid::Uuid::new_v4()));
+        let path = std::env::temp_dir().join(format!("graspmap-corrupt-{}.db", Uuid::new_v4()));
         std::fs::write(&path, vec![0x5a; 8192]).expect("writes");
         let opened = SqliteStore::open(&path.to_string_lossy(), 1).await;
         let _ = std::fs::remove_file(&path);
@@ -195,4 +202,146 @@ async fn the_postgres_suite_ran_or_says_it_did_not() {
             ));
         }
     }
+}
+
+/// A store the first version of the schema wrote, opened (and so migrated)
+/// by this version: its finished ranking is read back whole (to be cut when
+/// served), listed, and its queued job keeps its request, its key and its
+/// chunks.
+async fn reads_and_runs_what_the_first_version_wrote(
+    store: &dyn Store,
+    (finished, queued): (Uuid, Uuid),
+    answer: &str,
+) {
+    let job = store.job(finished).await.expect("reads").expect("kept");
+    assert_eq!(
+        (job.status, job.done, job.finished_at),
+        (Status::Succeeded, 10, Some(1_200))
+    );
+    let all = Window {
+        offset: 0,
+        limit: 10,
+    };
+    let read = store.answer(finished, all).await.expect("reads");
+    assert_eq!(read, Some(Page::Unsplit(answer.to_owned())));
+    let (listed, total) = store.list(None, all).await.expect("lists");
+    assert_eq!(total, 2);
+    assert_eq!(
+        listed.iter().map(|j| j.id).collect::<Vec<_>>(),
+        [finished, queued]
+    );
+    let request = store.request(queued).await.expect("reads");
+    assert_eq!(request.as_deref(), Some("{\"q\":1}"));
+    let again = store
+        .submit(new_job(Some("key-1"), "{\"q\":1}", 2), 10)
+        .await;
+    match again.expect("submits") {
+        Submitted::Existing(job) => assert_eq!((job.id, job.chunk_count), (queued, 2)),
+        other => panic!("the key's job was not kept: {other:?}"),
+    }
+    let next = store.next_job(vec![]).await.expect("reads").expect("work");
+    assert_eq!(next.id, queued);
+    let lease = claim(store, queued, 2_000).await.expect("a chunk");
+    assert_eq!((lease.seq, lease.range), (0, 0..5));
+}
+
+/// An answer with a quote, as a candidate id may hold one.
+const FIRST_ANSWER: &str =
+    r#"{"arms":["A","B"],"ranking":[{"rank":1,"ids":["it's"]}],"evaluated":10}"#;
+
+#[tokio::test]
+async fn sqlite_reads_and_runs_what_the_first_version_wrote() {
+    let path = std::env::temp_dir().join(format!("graspmap-first-{}.db", Uuid::new_v4()));
+    let ids = (Uuid::new_v4(), Uuid::new_v4());
+    let options = SqliteConnectOptions::new()
+        .filename(&path)
+        .create_if_missing(true);
+    let pool = SqlitePool::connect_with(options).await.expect("creates");
+    first_schema()
+        .await
+        .run(&pool)
+        .await
+        .expect("the first schema");
+    for statement in written_by_the_first_version(ids, FIRST_ANSWER, 1_000) {
+        sqlx::query(sqlx::AssertSqlSafe(statement))
+            .execute(&pool)
+            .await
+            .expect("writes as the first version did");
+    }
+    pool.close().await;
+    let store = SqliteStore::open(&path.to_string_lossy(), 2)
+        .await
+        .expect("opens and migrates");
+    reads_and_runs_what_the_first_version_wrote(&store, ids, FIRST_ANSWER).await;
+    store.pool().close().await;
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{suffix}", path.to_string_lossy()));
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn postgres_reads_and_runs_what_the_first_version_wrote() {
+    in_postgres_schema(
+        "reads_and_runs_what_the_first_version_wrote",
+        |options| async move {
+            let ids = (Uuid::new_v4(), Uuid::new_v4());
+            let pool = PgPool::connect_with(options.clone())
+                .await
+                .expect("connects");
+            first_schema()
+                .await
+                .run(&pool)
+                .await
+                .expect("the first schema");
+            for statement in written_by_the_first_version(ids, FIRST_ANSWER, 1_000) {
+                sqlx::query(sqlx::AssertSqlSafe(statement))
+                    .execute(&pool)
+                    .await
+                    .expect("writes as the first version did");
+            }
+            pool.close().await;
+            let store = PgStore::open_with(options, 2)
+                .await
+                .expect("opens and migrates");
+            reads_and_runs_what_the_first_version_wrote(&store, ids, FIRST_ANSWER).await;
+        },
+    )
+    .await;
+}
+
+#[tokio::test]
+async fn removed_and_purged_jobs_leave_no_answer_rows() {
+    let store = SqliteStore::memory().await.expect("a store");
+    let rows = || async {
+        sqlx::query_scalar::<_, i64>("SELECT COUNT(*) FROM result_rows")
+            .fetch_one(store.pool())
+            .await
+            .expect("counts")
+    };
+    let mut ids = Vec::new();
+    for _ in 0..2 {
+        let job = created(&store, new_job(None, "{}", 1)).await;
+        let lease = claim(&store, job.id, 0).await.expect("a chunk");
+        store
+            .complete(lease, 10, "r".to_owned())
+            .await
+            .expect("completes");
+        let ranking = Ranking {
+            head: "{\"ranking\":[".to_owned(),
+            rows: vec!["1".to_owned(), "2".to_owned(), "3".to_owned()],
+            tail: "]}".to_owned(),
+        };
+        let outcome = Outcome::Succeeded(Answer::Ranking(ranking));
+        assert!(store.finish(job.id, outcome, 10).await.expect("ends"));
+        ids.push(job.id);
+    }
+    assert_eq!(rows().await, 6);
+    assert!(store.remove(ids[0]).await.expect("removes"));
+    assert_eq!(rows().await, 3);
+    let purge = Reaping {
+        purge_before: 11,
+        ..pass(20)
+    };
+    assert_eq!(store.reap(purge).await.expect("reaps").purged, 1);
+    assert_eq!(rows().await, 0);
 }

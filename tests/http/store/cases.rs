@@ -4,6 +4,7 @@
 use std::collections::HashSet;
 use std::sync::Arc;
 
+use graspmap::jobs::answer::{Answer, Page, Ranking};
 use graspmap::jobs::store::{
     Claim, Completed, NewJob, Outcome, Reaping, Status, Store, Submitted, Window,
 };
@@ -42,7 +43,7 @@ pub async fn chunks_are_claimed_in_order_completed_once_and_the_job_ends(store: 
         Completed::Accepted { remaining: 0 }
     );
     assert_eq!(store.results(job.id).await.expect("reads"), ["a", "c"]);
-    let outcome = Outcome::Succeeded("answer".to_owned());
+    let outcome = Outcome::Succeeded(Answer::Whole("answer".to_owned()));
     assert!(store
         .finish(job.id, outcome.clone(), 3_000)
         .await
@@ -50,8 +51,64 @@ pub async fn chunks_are_claimed_in_order_completed_once_and_the_job_ends(store: 
     assert!(!store.finish(job.id, outcome, 3_000).await.expect("answers"));
     let ended = store.job(job.id).await.expect("reads").expect("a job");
     assert_eq!(ended.status, Status::Succeeded);
-    assert_eq!((ended.done, ended.result.as_deref()), (20, Some("answer")));
-    assert_eq!(ended.finished_at, Some(3_000));
+    assert_eq!((ended.done, ended.finished_at), (20, Some(3_000)));
+    let all = Window {
+        offset: 0,
+        limit: 10,
+    };
+    let answer = store.answer(job.id, all).await.expect("reads");
+    // A ranking's kind stored whole: cut when it is read.
+    assert_eq!(answer, Some(Page::Unsplit("answer".to_owned())));
+}
+
+pub async fn a_ranking_answer_is_read_a_window_of_rows_at_a_time(store: Arc<dyn Store>) {
+    let store = store.as_ref();
+    let job = created(store, new_job(None, "{}", 1)).await;
+    let window = |offset, limit| Window { offset, limit };
+    assert_eq!(
+        store.answer(job.id, window(0, 9)).await.expect("reads"),
+        None,
+        "not yet"
+    );
+    let lease = claim(store, job.id, 0).await.expect("a chunk");
+    store
+        .complete(lease, 10, "r".to_owned())
+        .await
+        .expect("completes");
+    let rows: Vec<String> = (1..=2_345)
+        .map(|rank| format!("{{\"rank\":{rank}}}"))
+        .collect();
+    let ranking = Ranking {
+        head: "{\"arms\":[\"A\",\"B\"],\"ranking\":[".to_owned(),
+        rows: rows.clone(),
+        tail: "],\"evaluated\":10}".to_owned(),
+    };
+    let outcome = Outcome::Succeeded(Answer::Ranking(ranking.clone()));
+    assert!(store.finish(job.id, outcome, 50).await.expect("ends"));
+    let read = |offset, limit| async move {
+        match store
+            .answer(job.id, window(offset, limit))
+            .await
+            .expect("reads")
+        {
+            Some(Page::Rows { ranking, total }) => (ranking, total),
+            other => panic!("not a page of rows: {other:?}"),
+        }
+    };
+    let (whole, total) = read(0, 10_000).await;
+    assert_eq!((whole.join(), total), (ranking.join(), 2_345));
+    let (one, _) = read(1_000, 1).await;
+    assert_eq!(one.rows, [rows[1_000].clone()]);
+    assert_eq!((one.head, one.tail), (ranking.head, ranking.tail));
+    let (last, _) = read(2_340, 100).await;
+    assert_eq!(last.rows, rows[2_340..]);
+    let (past, total) = read(2_345, 5).await;
+    assert_eq!((past.rows.len(), total), (0, 2_345));
+    assert!(store.remove(job.id).await.expect("removes"));
+    assert_eq!(
+        store.answer(job.id, window(0, 9)).await.expect("reads"),
+        None
+    );
 }
 
 pub async fn an_expired_lease_is_reclaimed_and_the_late_result_changes_nothing(
@@ -155,7 +212,11 @@ pub async fn cancelling_stops_claims_while_queued_and_while_running(store: Arc<d
         Some(Status::Cancelled)
     );
     assert!(!store
-        .finish(running.id, Outcome::Succeeded("x".to_owned()), 7)
+        .finish(
+            running.id,
+            Outcome::Succeeded(Answer::Whole("x".to_owned())),
+            7
+        )
         .await
         .expect("answers"));
     store.release(lease, None, 7).await.expect("releases");
@@ -191,7 +252,11 @@ pub async fn removing_a_running_job_deletes_it_and_a_late_lease_changes_nothing(
     );
     store.release(lease, None, 7).await.expect("releases");
     assert!(!store
-        .finish(running.id, Outcome::Succeeded("x".to_owned()), 7)
+        .finish(
+            running.id,
+            Outcome::Succeeded(Answer::Whole("x".to_owned())),
+            7
+        )
         .await
         .expect("answers"));
     assert_eq!(store.next_job(vec![]).await.expect("reads"), None);
@@ -219,6 +284,9 @@ pub async fn submission_is_idempotent_by_key_and_bounded(store: Arc<dyn Store>) 
     assert_eq!(same.expect("answers"), Submitted::Existing(first.clone()));
     let other = store.submit(new_job(Some("k"), "{\"a\":2}", 1), 10).await;
     assert_eq!(other.expect("answers"), Submitted::KeyReused);
+    let request = store.request(first.id).await.expect("reads");
+    assert_eq!(request.as_deref(), Some("{\"a\":1}"));
+    assert_eq!(store.request(Uuid::new_v4()).await.expect("reads"), None);
     let full = store.submit(new_job(None, "{}", 1), 1).await;
     assert_eq!(full.expect("answers"), Submitted::Full { active: 1 });
     assert_eq!(store.active().await.expect("counts"), 1);
@@ -266,7 +334,7 @@ pub async fn finished_jobs_beyond_the_count_retained_are_removed_oldest_first(
             .complete(lease, 10, "r".to_owned())
             .await
             .expect("completes");
-        let outcome = Outcome::Succeeded("answer".to_owned());
+        let outcome = Outcome::Succeeded(Answer::Whole("answer".to_owned()));
         store.finish(job.id, outcome, at).await.expect("ends");
         finished.push((at, job.id));
     }

@@ -117,7 +117,24 @@ async fn admin(options: &PgConnectOptions, statement: String) -> sqlx::Result<()
 /// says that it did not run.
 pub async fn on_postgres<F, Fut>(name: &str, case: F)
 where
-    F: FnOnce(Arc<dyn Store>, PgConnectOptions) -> Fut,
+    F: FnOnce(Arc<dyn Store>, PgConnectOptions) -> Fut + Send + 'static,
+    Fut: std::future::Future<Output = ()> + Send + 'static,
+{
+    in_postgres_schema(name, |scoped| async move {
+        let store = PgStore::open_with(scoped.clone(), 16)
+            .await
+            .expect("opens the store");
+        case(Arc::new(store), scoped).await;
+    })
+    .await;
+}
+
+/// Runs `case` with the options that reach a fresh, empty schema of its
+/// own (dropped afterwards, also when the case fails); or says that it did
+/// not run.
+pub async fn in_postgres_schema<F, Fut>(name: &str, case: F)
+where
+    F: FnOnce(PgConnectOptions) -> Fut,
     Fut: std::future::Future<Output = ()> + Send + 'static,
 {
     let Some(options) = postgres_options(name) else {
@@ -128,15 +145,61 @@ where
         .await
         .expect("connects to the test database and creates a schema");
     let scoped = options.clone().options([("search_path", schema.as_str())]);
-    let store = PgStore::open_with(scoped.clone(), 16)
-        .await
-        .expect("opens the store");
-    let ran = tokio::spawn(case(Arc::new(store), scoped)).await;
+    let ran = tokio::spawn(case(scoped)).await;
     let dropped = admin(&options, format!("DROP SCHEMA IF EXISTS {schema} CASCADE")).await;
     if let Err(failure) = ran {
         std::panic::resume_unwind(failure.into_panic());
     }
     dropped.expect("drops the test schema");
+}
+
+/// The schema's first migration, as the first version shipped it.
+const FIRST_MIGRATION: &str = "20260101000000_jobs.sql";
+
+/// The migrations as the first version shipped them: the first one only.
+pub async fn first_schema() -> sqlx::migrate::Migrator {
+    let dir = std::env::temp_dir().join(format!("graspmap-first-schema-{}", Uuid::new_v4()));
+    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("migrations");
+    std::fs::copy(shipped.join(FIRST_MIGRATION), dir.join(FIRST_MIGRATION)).expect("copies");
+    let migrator = sqlx::migrate::Migrator::new(dir.as_path())
+        .await
+        .expect("reads the migration");
+    let _ = std::fs::remove_dir_all(&dir);
+    migrator
+}
+
+/// What the first version's store held for a succeeded pairs job `id`
+/// created at `at` (ms) with its `answer` whole, and for a queued job
+/// `queued` of two chunks with an idempotency key, created 100 ms before:
+/// its statements (the first version's columns).
+pub fn written_by_the_first_version(
+    (id, queued): (Uuid, Uuid),
+    answer: &str,
+    at: i64,
+) -> Vec<String> {
+    let (before, started, finished) = (at - 100, at + 100, at + 200);
+    let quoted = answer.replace('\'', "''");
+    vec![
+        format!(
+            "INSERT INTO jobs (id, kind, request, idempotency_key, status, total, done, \
+             chunk_count, result, created_at, started_at, finished_at) VALUES ('{id}', \
+             'pairs', '{{}}', NULL, 'succeeded', 10, 10, 1, '{quoted}', {at}, {started}, {finished})"
+        ),
+        format!(
+            "INSERT INTO chunks (job_id, seq, range_start, range_end, status, attempts, \
+             evaluated, result) VALUES ('{id}', 0, 0, 5, 'done', 1, 10, 'r')"
+        ),
+        format!(
+            "INSERT INTO jobs (id, kind, request, idempotency_key, status, total, done, \
+             chunk_count, created_at) VALUES ('{queued}', 'pairs', '{{\"q\":1}}', 'key-1', \
+             'queued', 20, 0, 2, {before})"
+        ),
+        format!(
+            "INSERT INTO chunks (job_id, seq, range_start, range_end, status) VALUES \
+             ('{queued}', 0, 0, 5, 'pending'), ('{queued}', 1, 5, 10, 'pending')"
+        ),
+    ]
 }
 
 /// One test per case and backend: `sqlite::case` and `postgres::case`.
@@ -167,6 +230,7 @@ macro_rules! suite {
 
 suite!(
     chunks_are_claimed_in_order_completed_once_and_the_job_ends,
+    a_ranking_answer_is_read_a_window_of_rows_at_a_time,
     an_expired_lease_is_reclaimed_and_the_late_result_changes_nothing,
     a_chunk_that_fails_on_every_attempt_fails_its_job,
     a_release_with_the_last_attempt_s_error_fails_the_job_with_it,

@@ -38,7 +38,7 @@ pub async fn healthz() -> Json<Status> {
 #[utoipa::path(get, path = "/readyz", tag = "operations", operation_id = "readyz",
     responses(
         (status = 200, description = "The service takes work.", body = Status),
-        (status = 503, description = "Shutting down, every request slot is taken, the job queue is full (saturated), or the job store is unreachable.", body = Problem,
+        (status = 503, description = "Shutting down, every request slot is taken, the job queue is full (saturated), or the job store is unreachable, damaged or unusable (its last check or call found a damaged page or value, or a missing table).", body = Problem,
             content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
     ))]
@@ -62,6 +62,9 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
         return not_ready(format!("Every one of the {limit} request slots is taken."));
     }
     if let Some(jobs) = &state.jobs {
+        if let Some(damage) = jobs.damage() {
+            return not_ready(format!("The job store cannot serve: {damage}"));
+        }
         let checked = tokio::time::timeout(READY_TIMEOUT, async {
             jobs.store().ping().await?;
             jobs.is_saturated().await
@@ -79,6 +82,7 @@ pub async fn readyz(State(state): State<AppState>) -> Response {
                 ));
             }
             Err(error) => {
+                jobs.note(&error);
                 tracing::warn!(%error, "readiness: the job store");
                 return not_ready("The job store cannot be reached.".to_owned());
             }

@@ -66,6 +66,11 @@ pub trait Dialect: Debug + Send + Sync + 'static {
 
     /// The rows a statement changed.
     fn rows_affected(result: &<Self::Db as Database>::QueryResult) -> u64;
+
+    /// The database's own check of its pages, where it has one that reads
+    /// them from the disk (SQLite); the shared statements of
+    /// [`Store::check`] read the tables besides.
+    fn integrity(pool: &Pool<Self::Db>) -> impl Future<Output = Result<(), StoreError>> + Send;
 }
 
 /// The job store over a database of dialect `D`.
@@ -623,6 +628,43 @@ where
         Box::pin(async move {
             sqlx::query(sql::PING).execute(&self.pool).await?;
             Ok(())
+        })
+    }
+
+    fn check(&self) -> StoreFuture<'_, ()> {
+        Box::pin(async move {
+            // Every table and column the service reads, for a job that is
+            // not there (the nil id) and the list's first row.
+            let none = Uuid::nil().to_string();
+            for statement in [
+                sql::JOB,
+                sql::REQUEST,
+                sql::ANSWER,
+                sql::RESULTS,
+                sql::STATUS,
+            ] {
+                sqlx::query(statement)
+                    .bind(&none)
+                    .fetch_optional(&self.pool)
+                    .await?;
+            }
+            sqlx::query(sql::ANSWER_ROWS)
+                .bind(&none)
+                .bind(0_i64)
+                .bind(1_i64)
+                .fetch_optional(&self.pool)
+                .await?;
+            let first: Option<JobRow> = sqlx::query_as(sql::LIST_ALL)
+                .bind(1_i64)
+                .bind(0_i64)
+                .fetch_optional(&self.pool)
+                .await?;
+            first.map(JobRecord::try_from).transpose()?;
+            let active: i64 = sqlx::query_scalar(sql::ACTIVE)
+                .fetch_one(&self.pool)
+                .await?;
+            count("a count of active jobs", active)?;
+            D::integrity(&self.pool).await
         })
     }
 

@@ -149,6 +149,10 @@ pub struct Jobs {
     stats: JobStats,
     /// The jobs this process is preparing, with their progress.
     preparing: Mutex<HashMap<Uuid, Prepared>>,
+    /// Why the store cannot serve, as the last check or store call found
+    /// (a damaged page or value, a missing table); cleared by a check that
+    /// passes. While it is set the service is not ready and takes no job.
+    damage: Mutex<Option<String>>,
 }
 
 /// The outcome of [`Jobs::submit`].
@@ -183,7 +187,45 @@ impl Jobs {
             stopping: AtomicBool::new(false),
             stats: JobStats::default(),
             preparing: Mutex::default(),
+            damage: Mutex::default(),
         }
+    }
+
+    /// Why the store cannot serve, when a check or a store call found it
+    /// damaged or unusable.
+    pub fn damage(&self) -> Option<String> {
+        self.damage.lock().ok()?.clone()
+    }
+
+    /// Notes a store call's failure: one that says the store is damaged or
+    /// unusable ([`StoreError::is_unusable`]) makes the service unready
+    /// until a check passes.
+    pub fn note(&self, error: &StoreError) {
+        if error.is_unusable() {
+            if let Ok(mut damage) = self.damage.lock() {
+                if damage.is_none() {
+                    tracing::error!(%error, "the job store is damaged or unusable: not ready");
+                }
+                *damage = Some(error.to_string());
+            }
+        }
+    }
+
+    /// Runs the store's [`check`](Store::check): a pass clears the damage
+    /// noted before, a failure that says the store is unusable notes it.
+    pub async fn check(&self) -> Result<(), StoreError> {
+        let checked = self.store.check().await;
+        match &checked {
+            Ok(()) => {
+                if let Ok(mut damage) = self.damage.lock() {
+                    if damage.take().is_some() {
+                        tracing::info!("the job store passes its check again: ready");
+                    }
+                }
+            }
+            Err(error) => self.note(error),
+        }
+        checked
     }
 
     /// The store.

@@ -169,6 +169,13 @@ impl Dialect for PgDialect {
     fn rows_affected(result: &PgQueryResult) -> u64 {
         result.rows_affected()
     }
+
+    /// Nothing more than the shared statements: PostgreSQL checks each page
+    /// as it reads it (with data checksums on), and reading every page of a
+    /// database that replicas share on each check would cost them all.
+    async fn integrity(_pool: &PgPool) -> Result<(), StoreError> {
+        Ok(())
+    }
 }
 
 /// Turns the [`CHANNEL`]'s notifications into [`Signal`]s, reconnecting

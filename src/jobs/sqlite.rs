@@ -18,7 +18,7 @@ use sqlx::sqlite::{
     SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteQueryResult,
     SqliteSynchronous,
 };
-use sqlx::{Sqlite, Transaction};
+use sqlx::{ConnectOptions, Connection, Sqlite, Transaction};
 use tokio::sync::broadcast;
 
 use super::backend::{Dialect, Serialised, SqlStore};
@@ -128,6 +128,25 @@ impl Dialect for SqliteDialect {
 
     fn rows_affected(result: &SqliteQueryResult) -> u64 {
         result.rows_affected()
+    }
+
+    /// `PRAGMA quick_check` on a connection of its own: the pool's
+    /// connections keep pages in their caches while the file does not
+    /// change through SQLite, so a page damaged under them would go unseen.
+    async fn integrity(pool: &SqlitePool) -> Result<(), StoreError> {
+        let options = (*pool.connect_options()).clone().create_if_missing(false);
+        let mut connection = options.connect().await?;
+        let found: Result<Vec<String>, _> = sqlx::query_scalar("PRAGMA quick_check")
+            .fetch_all(&mut connection)
+            .await;
+        let _ = connection.close().await;
+        match found?.as_slice() {
+            [ok] if ok == "ok" => Ok(()),
+            problems => Err(StoreError::Corrupt(format!(
+                "integrity check: {}",
+                one_line(&problems.join("\n"))
+            ))),
+        }
     }
 }
 

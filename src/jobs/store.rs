@@ -243,6 +243,41 @@ pub enum StoreError {
     Unusable(String),
 }
 
+impl StoreError {
+    /// Whether the store cannot serve until it is repaired, rather than
+    /// being away for a while: a damaged page or value, a table or column
+    /// missing, a schema that cannot be brought up to date.
+    pub fn is_unusable(&self) -> bool {
+        match self {
+            StoreError::Corrupt(_) | StoreError::Unusable(_) | StoreError::Migrate(_) => true,
+            StoreError::Database(sqlx::Error::Database(e)) => {
+                e.code().is_some_and(|code| unusable_code(&code))
+                    // SQLite says a missing table or column with its
+                    // generic code (1), in these words.
+                    || ["no such table", "no such column"]
+                        .iter()
+                        .any(|words| e.message().starts_with(words))
+            }
+            StoreError::Database(
+                sqlx::Error::ColumnNotFound(_) | sqlx::Error::ColumnDecode { .. },
+            ) => true,
+            StoreError::Database(_) => false,
+        }
+    }
+}
+
+/// Whether a database's error code says that it is damaged or lacks the
+/// schema: SQLite's `SQLITE_CORRUPT` (11) and `SQLITE_NOTADB` (26), also as
+/// extended codes (their low byte); PostgreSQL's SQLSTATEs for damaged data
+/// or indexes (`XX001`, `XX002`) and for a table or column that does not
+/// exist (`42P01`, `42703`).
+fn unusable_code(code: &str) -> bool {
+    match code.parse::<u32>() {
+        Ok(sqlite) => matches!(sqlite & 0xff, 11 | 26),
+        Err(_) => matches!(code, "XX001" | "XX002" | "42P01" | "42703"),
+    }
+}
+
 /// A store's answer, boxed so that the trait serves as `dyn Store`.
 pub type StoreFuture<'a, T> = Pin<Box<dyn Future<Output = Result<T, StoreError>> + Send + 'a>>;
 
@@ -318,6 +353,14 @@ pub trait Store: Send + Sync + Debug {
 
     /// A cheap round trip to the database: fails while it is unreachable.
     fn ping(&self) -> StoreFuture<'_, ()>;
+
+    /// Reads the store as it serves: every statement that reads a job, its
+    /// request, its answer, its chunks and the list, and the database's own
+    /// check of its pages where it has one (SQLite's `quick_check`, which
+    /// reads the whole file). Fails with an error that
+    /// [`StoreError::is_unusable`] when a page, a value or a table is
+    /// damaged or missing.
+    fn check(&self) -> StoreFuture<'_, ()>;
 
     /// The changes other processes make, as they are announced; `None` for
     /// a store that only this process writes (SQLite).

@@ -140,12 +140,25 @@ async fn forward(jobs: Arc<Jobs>, mut signals: tokio::sync::broadcast::Receiver<
     }
 }
 
-/// Returns expired leases and removes old jobs, every half lease.
+/// Reaper passes between two checks of the store ([`Jobs::check`]) while
+/// it passes them: every four leases (a minute by default), as SQLite's
+/// check reads the whole file; while it fails, every pass.
+const CHECK_EVERY: u32 = 8;
+
+/// Returns expired leases and removes old jobs, every half lease; checks
+/// the store at start and every [`CHECK_EVERY`] passes.
 async fn reap(jobs: Arc<Jobs>) {
     let every = (jobs.settings().lease / 2).max(Duration::from_millis(100));
     let mut tick = tokio::time::interval(every);
+    let mut passes: u32 = 0;
     loop {
         tick.tick().await;
+        if passes.is_multiple_of(CHECK_EVERY) || jobs.damage().is_some() {
+            if let Err(error) = jobs.check().await {
+                tracing::warn!(%error, "the job store's check failed");
+            }
+        }
+        passes = passes.wrapping_add(1);
         let now = now_ms();
         let keep = i64::try_from(jobs.settings().retention.as_millis()).unwrap_or(i64::MAX);
         let pass = Reaping {
@@ -160,7 +173,10 @@ async fn reap(jobs: Arc<Jobs>) {
                 jobs.touch();
             }
             Ok(_) => {}
-            Err(error) => tracing::warn!(%error, "the reaper could not reach the job store"),
+            Err(error) => {
+                jobs.note(&error);
+                tracing::warn!(%error, "the reaper could not reach the job store");
+            }
         }
     }
 }
@@ -214,6 +230,7 @@ impl Worker {
                     match ran {
                         Ok(()) => wait = RETRY_FIRST,
                         Err(Stop::Store(error)) => {
+                            self.jobs.note(&error);
                             tracing::warn!(job = %id, %error, "the job store failed; the job waits");
                             wait = self.back_off(wait);
                         }
@@ -224,6 +241,7 @@ impl Worker {
                     self.idle();
                 }
                 Err(error) => {
+                    self.jobs.note(&error);
                     tracing::warn!(%error, "the job store failed; retrying");
                     wait = self.back_off(wait);
                 }
@@ -251,6 +269,7 @@ impl Worker {
                 Ok(answer) => return Ok(answer),
                 Err(error) if self.jobs.is_stopping() => return Err(error),
                 Err(error) => {
+                    self.jobs.note(&error);
                     tracing::warn!(%error, ?wait, "the job store failed; retrying");
                     wait = self.back_off(wait);
                 }

@@ -3,7 +3,9 @@
 //! sweep stops intake, answers the request in flight and leaves the job to
 //! resume on the next start with the uninterrupted answer; a three-arm job
 //! neither blocks the queue while it prepares nor runs on once cancelled; a
-//! client that disconnects frees its pool thread.
+//! client that disconnects frees its pool thread; a store damaged or made
+//! unusable while serving (a SQLite file's pages overwritten, a PostgreSQL
+//! table gone) makes `/readyz` 503 and submissions 503.
 
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -14,7 +16,7 @@ use std::time::{Duration, Instant};
 use serde_json::value::RawValue;
 use serde_json::{json, Value};
 
-use crate::common::{exit_within, http, poll, send, Scratch, Server, BIN};
+use crate::common::{exit_within, http, poll, send, Reply, Scratch, Server, BIN};
 
 const PAPER: &str = include_str!("../../examples/paper.json");
 
@@ -111,20 +113,25 @@ fn a_real_database(path: &Path) {
     sql(path, "PRAGMA wal_checkpoint(TRUNCATE)");
 }
 
-#[test]
-fn a_database_that_cannot_be_used_stops_start_up_with_one_clear_line() {
-    let scratch = Scratch::new("startup");
-    // Random bytes (a fixed xorshift stream) where a database should be.
-    let random = scratch.path("random.db");
-    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
-    let bytes: Vec<u8> = (0..16_384)
+/// `len` bytes of a fixed xorshift stream from `seed`.
+fn noise(seed: u64, len: usize) -> Vec<u8> {
+    let mut x = seed;
+    (0..len)
         .map(|_| {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
             x.to_le_bytes()[0]
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn a_database_that_cannot_be_used_stops_start_up_with_one_clear_line() {
+    let scratch = Scratch::new("startup");
+    // Random bytes (a fixed xorshift stream) where a database should be.
+    let random = scratch.path("random.db");
+    let bytes = noise(0x9e37_79b9_7f4a_7c15, 16_384);
     std::fs::write(&random, &bytes).expect("writes");
     refuses(&random, "is not a SQLite database");
     // The magic string and then nothing: a header cut short.
@@ -612,4 +619,132 @@ fn sigterm_with_slow_connections_open_exits_within_the_grace_and_the_cap_is_logg
     let status = exit_within(&mut server.child, Duration::from_secs(30));
     assert_eq!(status.code(), Some(0), "{status}");
     drop(slow);
+}
+
+// --- a store that cannot serve ---
+
+/// Polls `path` until it answers `status`, for at most `limit`.
+fn answers_within(server: &Server, path: &str, status: u16, limit: Duration) -> Reply {
+    poll(limit, &format!("{path} answering {status}"), || {
+        let reply = server.call("GET", path, None);
+        (reply.status == status).then_some(reply)
+    })
+}
+
+/// A store found unusable: `/readyz` answers 503 saying so, a submission
+/// 503 `store-unavailable`, and the process stays alive.
+fn refuses_work(server: &Server) {
+    let ready = answers_within(server, "/readyz", 503, Duration::from_secs(60));
+    assert!(
+        ready.text().contains("The job store cannot serve"),
+        "{}",
+        ready.text()
+    );
+    let paper = serde_json::from_str::<Value>(PAPER).expect("JSON");
+    let job = json!({ "kind": "pairs", "scenario": paper }).to_string();
+    let submitted = server.call("POST", "/v1/jobs", Some(&job));
+    assert_eq!(submitted.status, 503, "{}", submitted.text());
+    assert_eq!(
+        submitted.json()["type"],
+        "urn:graspmap:problem:store-unavailable"
+    );
+    assert_eq!(server.call("GET", "/healthz", None).status, 200);
+}
+
+#[test]
+fn a_database_file_damaged_while_serving_makes_the_service_unready_and_refuse_jobs() {
+    let scratch = Scratch::new("damaged-live");
+    let db = scratch.path("jobs.db");
+    a_real_database(&db);
+    let pages = std::fs::metadata(&db).expect("meta").len() / 4096;
+    assert!(pages > 210, "a database of more than 210 pages: {pages}");
+    // A lease of 1 s: the reaper passes every 0.5 s, the store is checked
+    // every 4 s.
+    let server = Server::start(&db, scratch.path("server.log"), &["--job-lease", "1"]);
+    answers_within(&server, "/readyz", 200, Duration::from_secs(30));
+    // 200 pages of the live file overwritten (a fixed xorshift stream),
+    // past its first ten (the schema's): the case.
+    let garbage = noise(0x2545_f491_4f6c_dd1d, 200 * 4096);
+    {
+        use std::io::{Seek, SeekFrom};
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&db)
+            .expect("opens the file");
+        file.seek(SeekFrom::Start(10 * 4096)).expect("seeks");
+        file.write_all(&garbage).expect("overwrites");
+        file.sync_all().expect("syncs");
+    }
+    refuses_work(&server);
+}
+
+#[test]
+fn a_postgres_store_missing_a_table_makes_the_service_unready_until_it_is_back() {
+    const URL: &str = "GRASPMAP_TEST_POSTGRES_URL";
+    let url = match std::env::var(URL) {
+        Ok(url) if !url.is_empty() => url,
+        _ if std::env::var("CI").is_ok_and(|ci| ci == "true") => {
+            panic!("{URL} is not set, and CI=true requires this test to run")
+        }
+        _ => {
+            eprintln!("a_postgres_store_missing_a_table…: NOT RUN ({URL} is not set)");
+            return;
+        }
+    };
+    let schema = format!("graspmap_unusable_{}", std::process::id());
+    let admin = |statement: String| {
+        use sqlx::{ConnectOptions, Connection};
+        use std::str::FromStr;
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()
+            .expect("a runtime");
+        runtime.block_on(async {
+            let mut conn = sqlx::postgres::PgConnectOptions::from_str(&url)
+                .expect("a PostgreSQL URL")
+                .connect()
+                .await
+                .expect("connects to the test database");
+            sqlx::query(sqlx::AssertSqlSafe(statement.clone()))
+                .execute(&mut conn)
+                .await
+                .unwrap_or_else(|e| panic!("{statement}: {e}"));
+            conn.close().await.expect("closes");
+        });
+    };
+    admin(format!("DROP SCHEMA IF EXISTS {schema} CASCADE"));
+    admin(format!("CREATE SCHEMA {schema}"));
+    let separator = if url.contains('?') { '&' } else { '?' };
+    let scoped = format!("{url}{separator}options=-csearch_path%3D{schema}");
+    let scratch = Scratch::new("unusable-postgres");
+    let ran = std::panic::catch_unwind(|| {
+        let server = Server::start(
+            Path::new(&scoped),
+            scratch.path("server.log"),
+            &["--job-lease", "1"],
+        );
+        answers_within(&server, "/readyz", 200, Duration::from_secs(30));
+        let small = json!({ "kind": "pairs", "scenario": serde_json::from_str::<Value>(PAPER)
+            .expect("JSON") })
+        .to_string();
+        let id = server.submit(&small);
+        server.job_until(&id, |v| v["status"] == "succeeded");
+        // The table of rankings' rows goes away under the running service.
+        admin(format!(
+            "ALTER TABLE {schema}.result_rows RENAME TO result_rows_away"
+        ));
+        refuses_work(&server);
+        // Back: the next check passes and the service is ready again.
+        admin(format!(
+            "ALTER TABLE {schema}.result_rows_away RENAME TO result_rows"
+        ));
+        answers_within(&server, "/readyz", 200, Duration::from_secs(60));
+        let (view, _) = server.job(&id);
+        assert_eq!(view["status"], "succeeded", "{view}");
+        server.submit(&small);
+    });
+    admin(format!("DROP SCHEMA IF EXISTS {schema} CASCADE"));
+    if let Err(failure) = ran {
+        std::panic::resume_unwind(failure);
+    }
 }

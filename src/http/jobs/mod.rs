@@ -62,13 +62,20 @@ fn jobs(state: &AppState) -> Result<&std::sync::Arc<Jobs>, Problem> {
     })
 }
 
-fn store_problem(error: &StoreError) -> Problem {
+/// The 503 for a store call that failed (noted: a damaged or unusable
+/// store makes the service unready).
+fn store_problem(jobs: &Jobs, error: &StoreError) -> Problem {
     tracing::error!(%error, "job store");
+    jobs.note(error);
+    unavailable("The job store cannot be reached now; retry later.")
+}
+
+fn unavailable(detail: &str) -> Problem {
     let mut p = Problem::new(
         StatusCode::SERVICE_UNAVAILABLE,
         "store-unavailable",
         "Job store unavailable",
-        "The job store cannot be reached now; retry later.",
+        detail,
     );
     p.retry_after = Some(1);
     p
@@ -205,6 +212,12 @@ pub async fn submit(
     JsonBody(body): JsonBody,
 ) -> Result<Response, Problem> {
     let jobs = jobs(&state)?.clone();
+    if jobs.damage().is_some() {
+        return Err(unavailable(
+            "The job store is damaged or unusable: no job is taken until it passes its check \
+             again.",
+        ));
+    }
     let key = match headers.get(IDEMPOTENCY_KEY) {
         None => None,
         Some(value) => {
@@ -265,7 +278,7 @@ pub async fn submit(
             p.retry_after = Some(retry);
             Err(p)
         }
-        Err(error) => Err(store_problem(&error)),
+        Err(error) => Err(store_problem(&jobs, &error)),
     }
 }
 
@@ -361,7 +374,7 @@ pub async fn list(
         .store()
         .list(status, Window { offset, limit })
         .await
-        .map_err(|e| store_problem(&e))?;
+        .map_err(|e| store_problem(jobs, &e))?;
     let (now, keep) = (now_ms(), retention_ms(jobs.settings()));
     Ok(Json(JobList {
         jobs: records.iter().map(|j| JobView::new(j, now, keep)).collect(),
@@ -375,7 +388,7 @@ async fn record(jobs: &Jobs, id: &JobId) -> Result<JobRecord, Problem> {
     jobs.store()
         .job(id.parse()?)
         .await
-        .map_err(|e| store_problem(&e))?
+        .map_err(|e| store_problem(jobs, &e))?
         .ok_or_else(|| not_found(&id.id))
 }
 
@@ -415,7 +428,7 @@ pub async fn get(
         .store()
         .answer(job.id, window)
         .await
-        .map_err(|e| store_problem(&e))?
+        .map_err(|e| store_problem(jobs, &e))?
         // Removed since it was read.
         .ok_or_else(|| not_found(&id.id))?;
     let (text, page) = match answer {
@@ -473,7 +486,7 @@ pub async fn cancel(
     let job = jobs
         .cancel(uuid)
         .await
-        .map_err(|e| store_problem(&e))?
+        .map_err(|e| store_problem(jobs, &e))?
         .ok_or_else(|| not_found(&id.id))?;
     if job.status != Status::Cancelled {
         return Err(Problem::new(
@@ -511,7 +524,11 @@ pub async fn delete(
 ) -> Result<StatusCode, Problem> {
     let jobs = jobs(&state)?;
     let uuid = id.parse()?;
-    if jobs.remove(uuid).await.map_err(|e| store_problem(&e))? {
+    if jobs
+        .remove(uuid)
+        .await
+        .map_err(|e| store_problem(jobs, &e))?
+    {
         Ok(StatusCode::NO_CONTENT)
     } else {
         Err(not_found(&id.id))
@@ -593,6 +610,7 @@ pub async fn events(
                             Ok(None) => return None,
                             // The store is busy or away: look again later.
                             Err(error) => {
+                                jobs.note(&error);
                                 tracing::warn!(%error, "event stream: the job store");
                                 continue;
                             }

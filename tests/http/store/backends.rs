@@ -129,15 +129,20 @@ mod postgres {
 }
 
 /// A job whose `done` reads back negative (no version writes one) is a
-/// store error, not a job with nothing done.
-async fn a_negative_count_is_a_store_error<Fut>(
-    store: &dyn Store,
-    damage: impl FnOnce(String) -> Fut,
-) where
+/// store error, not a job with nothing done, and fails the store's check;
+/// so does a table gone from under the store.
+async fn a_negative_count_is_a_store_error<Fut>(store: &dyn Store, damage: impl Fn(String) -> Fut)
+where
     Fut: std::future::Future<Output = ()>,
 {
     let job = created(store, new_job(None, "{}", 1)).await;
+    store.check().await.expect("a sound store passes its check");
     damage(format!("UPDATE jobs SET done = -1 WHERE id = '{}'", job.id)).await;
+    let checked = store.check().await;
+    assert!(
+        checked.as_ref().is_err_and(StoreError::is_unusable),
+        "{checked:?}"
+    );
     let read = store.job(job.id).await;
     assert!(
         matches!(&read, Err(StoreError::Corrupt(detail)) if detail.contains("done -1")),
@@ -153,6 +158,17 @@ async fn a_negative_count_is_a_store_error<Fut>(
         )
         .await;
     assert!(matches!(listed, Err(StoreError::Corrupt(_))), "{listed:?}");
+    damage(format!("UPDATE jobs SET done = 0 WHERE id = '{}'", job.id)).await;
+    store.check().await.expect("passes again");
+    // A table gone from under the store: unusable until it is back.
+    damage("ALTER TABLE result_rows RENAME TO result_rows_away".to_owned()).await;
+    let checked = store.check().await;
+    assert!(
+        checked.as_ref().is_err_and(StoreError::is_unusable),
+        "{checked:?}"
+    );
+    damage("ALTER TABLE result_rows_away RENAME TO result_rows".to_owned()).await;
+    store.check().await.expect("passes again");
 }
 
 #[tokio::test]
@@ -162,7 +178,7 @@ async fn sqlite_reports_a_negative_count_as_a_store_error() {
         sqlx::query(sqlx::AssertSqlSafe(statement))
             .execute(store.pool())
             .await
-            .expect("damages the row");
+            .expect("damages the store");
     })
     .await;
 }
@@ -177,7 +193,7 @@ async fn postgres_reports_a_negative_count_as_a_store_error() {
             sqlx::query(sqlx::AssertSqlSafe(statement))
                 .execute(raw.pool())
                 .await
-                .expect("damages the row");
+                .expect("damages the store");
         })
         .await;
     })
@@ -344,4 +360,34 @@ async fn removed_and_purged_jobs_leave_no_answer_rows() {
     };
     assert_eq!(store.reap(purge).await.expect("reaps").purged, 1);
     assert_eq!(rows().await, 0);
+}
+
+#[tokio::test]
+async fn a_sqlite_file_with_damaged_pages_fails_its_check() {
+    let path = std::env::temp_dir().join(format!("graspmap-pages-{}.db", Uuid::new_v4()));
+    let name = path.to_string_lossy().into_owned();
+    let store = SqliteStore::open(&name, 2).await.expect("a store");
+    for _ in 0..64 {
+        let job = new_job(None, &format!("{{\"pad\":\"{}\"}}", "x".repeat(4_000)), 1);
+        store.submit(job, 1_000).await.expect("submits");
+    }
+    sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+        .execute(store.pool())
+        .await
+        .expect("checkpoints");
+    store.check().await.expect("a sound file passes its check");
+    // Pages 10 to 40 overwritten under the open store.
+    let mut bytes = std::fs::read(&path).expect("reads");
+    assert!(bytes.len() > 41 * 4096, "{} bytes", bytes.len());
+    bytes[10 * 4096..40 * 4096].fill(0x5a);
+    std::fs::write(&path, &bytes).expect("overwrites");
+    let checked = store.check().await;
+    store.pool().close().await;
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{name}{suffix}"));
+    }
+    assert!(
+        checked.as_ref().is_err_and(StoreError::is_unusable),
+        "{checked:?}"
+    );
 }

@@ -16,7 +16,9 @@ use std::sync::OnceLock;
 use graspmap_engine::compute::Pool;
 use graspmap_engine::cooperate::{Partial, Sweep};
 use graspmap_engine::evaluate::{evaluation, Evaluation};
+use graspmap_engine::mag::Plan;
 use graspmap_engine::model::{Dexterity, Scenario};
+use graspmap_engine::track::{follow, follow_reference};
 
 fn main() {
     for (k, t) in [(16, 101), (1000, 101), (1000, 1001)] {
@@ -71,6 +73,42 @@ fn one_arm(bencher: divan::Bencher, (k, t): (usize, usize)) {
 fn pairs(bencher: divan::Bencher, (k, t): (usize, usize)) {
     let sc = scenario(k, t);
     bencher.bench(|| ranking(&sc, &[0, 1], Partial::new(20)).into_ranking());
+}
+
+/// The planar track of one arm-sample per thread (IK, `J`, `Jdot`, rates,
+/// accelerations, Newton–Euler, power): the paper's 16 candidates on both
+/// branches of arm A, each followed along T = 1,001 samples on this thread,
+/// by the fast path (`follow`) and by the straightforward one
+/// (`follow_reference`). The counter is arm-samples: divan prints the time
+/// per arm-sample beside the median.
+#[divan::bench(args = [Track::Fast, Track::Reference], sample_count = 20, sample_size = 1)]
+fn track(bencher: divan::Bencher, path: Track) {
+    let sc = scenario(16, 1001);
+    let plan = Plan::new(&sc, &[0]);
+    let weights = sc.trajectory().trapezoid_weights();
+    let samples = plan.samples();
+    let configs: Vec<_> = (0..plan.len()).map(|i| plan.config(i)).collect();
+    let follow = match path {
+        Track::Fast => follow,
+        Track::Reference => follow_reference,
+    };
+    bencher
+        .counter(divan::counter::ItemsCount::new(
+            configs.len() * samples.len(),
+        ))
+        .bench(|| {
+            configs
+                .iter()
+                .map(|cfg| follow(cfg, samples, &weights, false).is_ok() as usize)
+                .sum::<usize>()
+        });
+}
+
+/// Which path [`track`] measures.
+#[derive(Debug, Clone, Copy)]
+enum Track {
+    Fast,
+    Reference,
 }
 
 /// The pair sweep keeping the Pareto front of every feasible configuration

@@ -358,8 +358,23 @@ impl TrackSums {
 }
 
 /// Follows the configuration along every sample; stops at the first
-/// failing one. `weights` are the trapezoid weights of the samples.
+/// failing one. `weights` are the trapezoid weights of the samples. The
+/// fast path (the module `rrr`: the link directions from the IK's own
+/// algebra instead of `sin`/`cos` of its angles); the same answers as
+/// [`follow_reference`] to about `1e-15` relative.
 pub fn follow(
+    cfg: &ArmConfig,
+    samples: &[Sample],
+    weights: &[f64],
+    keep_series: bool,
+) -> Result<Track, Infeasible> {
+    rrr::follow(cfg, samples, weights, keep_series)
+}
+
+/// [`follow`] written straightforwardly: [`ArmConfig::state`] at every
+/// sample. The reference the fast path is checked against, and the
+/// benchmarks' baseline.
+pub fn follow_reference(
     cfg: &ArmConfig,
     samples: &[Sample],
     weights: &[f64],
@@ -376,8 +391,13 @@ pub fn follow(
     Ok(sums.finish())
 }
 
+mod rrr;
+
 #[cfg(test)]
 mod actuators;
+
+#[cfg(test)]
+mod fast;
 
 #[cfg(test)]
 mod tests {
@@ -430,6 +450,7 @@ mod tests {
             let [x, y, p] = [&traj.x, &traj.y, &traj.psi].map(st);
             s.t = t;
             s.pos = Vector3::new(x.pos, y.pos, p.pos);
+            s.sin_cos_psi = p.pos.sin_cos();
             s.vel = Vector3::new(x.vel, y.vel, p.vel);
             s.acc = Vector3::new(x.acc, y.acc, p.acc);
             s

@@ -30,6 +30,10 @@ pub struct Sample {
     pub vel: Vector3<f64>,
     /// `(xddot, yddot, psiddot)`: m/s², m/s², rad/s².
     pub acc: Vector3<f64>,
+    /// `(sin psi, cos psi)` of `pos.z`, taken once here for every arm
+    /// configuration that follows the sample (set it anew when changing
+    /// `pos.z`).
+    pub sin_cos_psi: (f64, f64),
 }
 
 /// The coefficients `a0..a5` (in `s = t - t0`) of the rest-to-rest quintic
@@ -98,6 +102,7 @@ impl Trajectory {
             pos: Vector3::new(x.pos, y.pos, psi.pos),
             vel: Vector3::new(x.vel, y.vel, psi.vel),
             acc: Vector3::new(x.acc, y.acc, psi.acc),
+            sin_cos_psi: psi.pos.sin_cos(),
         }
     }
 

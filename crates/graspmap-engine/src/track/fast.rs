@@ -1,0 +1,178 @@
+//! The fast path ([`follow`], module `rrr`) against the straightforward one
+//! ([`follow_reference`]: `sin`/`cos` of the IK's angles, the general
+//! Newton–Euler recursion) on random arms, grasps and tasks: the same
+//! verdicts (reason and time exactly) and the same terms to `1e-12`
+//! relative.
+
+use nalgebra::Vector2;
+use proptest::prelude::*;
+
+use super::*;
+use crate::model::{Axis, JointLimit, Link, LinkSpec, ObjectSpec};
+use crate::testing::{limit, trajectory};
+
+/// The agreement promised: both paths round differently (a few units in
+/// the last place of each direction), nothing more.
+const RELATIVE: f64 = 1e-12;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= RELATIVE * a.abs().max(b.abs())
+}
+
+fn close_option(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => close(a, b),
+        (a, b) => a == b,
+    }
+}
+
+/// The means and maxima to [`RELATIVE`]; the series' samples to
+/// [`RELATIVE`] of the series' largest: the net power `|qdot · tau|` passes
+/// through zero, where a sum of terms of either sign keeps only its terms'
+/// absolute rounding (and per-instant normalisation divides each sample by
+/// the largest at that instant, so that is the error that reaches an
+/// answer).
+fn same_profile(a: &Profile, b: &Profile) -> bool {
+    close(a.mean, b.mean)
+        && close(a.max, b.max)
+        && match (&a.series, &b.series) {
+            (Some(a), Some(b)) => {
+                let scale = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
+                a.len() == b.len()
+                    && a.iter()
+                        .zip(b)
+                        .all(|(x, y)| (x - y).abs() <= RELATIVE * scale)
+            }
+            (a, b) => a.is_none() && b.is_none(),
+        }
+}
+
+/// A link: length, mass, CoM as a fraction of the length, inertia, and
+/// optional velocity and torque limits.
+fn any_link(length: std::ops::Range<f64>) -> impl Strategy<Value = Link> {
+    (
+        length,
+        0.3f64..4.0,
+        0.1f64..0.9,
+        0.005f64..0.3,
+        prop::option::of(0.5f64..20.0),
+        prop::option::of(5.0f64..200.0),
+    )
+        .prop_map(
+            |(length, mass, com, inertia, velocity_limit, torque_limit)| {
+                Link::new(LinkSpec {
+                    length,
+                    mass,
+                    com: com * length,
+                    inertia,
+                    velocity_limit,
+                    torque_limit,
+                })
+                .expect("a valid link")
+            },
+        )
+}
+
+fn any_limits() -> impl Strategy<Value = Option<Vec<JointLimit>>> {
+    prop::option::of(prop::collection::vec(
+        (-3.2f64..0.0, 0.0f64..3.2).prop_map(|(lo, hi)| limit(lo, hi)),
+        3,
+    ))
+}
+
+fn any_arm() -> impl Strategy<Value = Arm> {
+    (
+        prop::array::uniform2(-0.3f64..0.3),
+        -3.2f64..3.2,
+        any_link(0.5..1.0),
+        any_link(0.5..1.0),
+        any_link(0.1..0.5),
+        any_limits(),
+    )
+        .prop_map(|(base, grasp, l1, l2, l3, limits)| {
+            crate::testing::arm(Vector2::from(base), grasp, vec![l1, l2, l3], limits)
+        })
+}
+
+/// A quintic axis about `around` with moderate rates.
+fn any_axis(around: std::ops::Range<f64>) -> impl Strategy<Value = Axis> {
+    (around, prop::array::uniform5(-0.4f64..0.4))
+        .prop_map(|(a0, a)| Axis::Quintic([a0, a[0], a[1], a[2] * 0.5, a[3] * 0.2, a[4] * 0.1]))
+}
+
+fn any_trajectory() -> impl Strategy<Value = crate::model::Trajectory> {
+    (
+        1.0f64..3.0,
+        2usize..60,
+        any_axis(0.1..1.0),
+        any_axis(-0.4..0.8),
+        any_axis(-1.5..1.5),
+    )
+        .prop_map(|(tf, samples, x, y, psi)| trajectory(0.0, tf, samples, [x, y, psi]))
+}
+
+fn any_object() -> impl Strategy<Value = Object> {
+    (0.2f64..8.0, 0.02f64..0.5).prop_map(|(mass, izz)| {
+        Object::new(ObjectSpec {
+            mass,
+            ixx: izz / 2.0,
+            iyy: izz / 2.0,
+            izz,
+            outline: None,
+            holes: vec![],
+        })
+        .expect("a valid object")
+    })
+}
+
+fn any_checks() -> impl Strategy<Value = LimitChecks> {
+    (any::<bool>(), any::<bool>(), any::<bool>()).prop_map(|(position, velocity, torque)| {
+        LimitChecks {
+            position,
+            velocity,
+            torque,
+        }
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn the_fast_path_gives_the_straightforward_paths_answers(
+        arm in any_arm(),
+        object in any_object(),
+        traj in any_trajectory(),
+        p in prop::array::uniform2(-0.4f64..0.4),
+        positive in any::<bool>(),
+        arms_sharing in 1usize..4,
+        gravity in (-3.0f64..3.0, -12.0f64..0.0),
+        absolute in any::<bool>(),
+        limits in any_checks(),
+        keep_series in any::<bool>(),
+    ) {
+        let cfg = ArmConfig::new(ArmConfigSpec {
+            arm: &arm,
+            p_contact_obj: Vector2::from(p),
+            branch: if positive { Branch::Positive } else { Branch::Negative },
+            object: &object,
+            arms_sharing,
+            gravity: Vector2::new(gravity.0, gravity.1),
+            power: if absolute { Power::Absolute } else { Power::Net },
+            limits,
+        });
+        let samples = traj.all_samples();
+        let w = traj.trapezoid_weights();
+        let fast = follow(&cfg, &samples, &w, keep_series);
+        let direct = follow_reference(&cfg, &samples, &w, keep_series);
+        match (fast, direct) {
+            (Ok(a), Ok(b)) => {
+                prop_assert!(same_profile(&a.dexterity, &b.dexterity), "D: {:?} vs {:?}", a.dexterity, b.dexterity);
+                prop_assert!(same_profile(&a.power, &b.power), "P: {:?} vs {:?}", a.power, b.power);
+                prop_assert!(close_option(a.peaks.velocity, b.peaks.velocity), "{:?} vs {:?}", a.peaks, b.peaks);
+                prop_assert!(close_option(a.peaks.torque, b.peaks.torque), "{:?} vs {:?}", a.peaks, b.peaks);
+            }
+            (a, b) => prop_assert_eq!(a, b),
+        }
+    }
+}

@@ -141,8 +141,16 @@ impl<'a> ArmConfig<'a> {
     /// The configuration's state at one sample, or why it fails there
     /// (unreachable before singular before joint_limit before
     /// velocity_limit before torque_limit; a check switched off never
-    /// fails).
+    /// fails). The fast path (the module `rrr`), as [`follow`] takes it.
     pub fn state(&self, s: &Sample) -> Result<SampleState, Reason> {
+        rrr::state(self, s)
+    }
+
+    /// [`ArmConfig::state`] written straightforwardly from SPEC's formulas
+    /// (the IK's angles, `sin`/`cos` of them in the Jacobian, its rate and
+    /// the general Newton–Euler recursion, the rates by `J`'s inverse): the
+    /// reference of [`follow_reference`].
+    pub fn state_reference(&self, s: &Sample) -> Result<SampleState, Reason> {
         let psi = s.pos.z;
         let (sin, cos) = psi.sin_cos();
         let p = self.p_contact_obj;
@@ -371,8 +379,8 @@ pub fn follow(
     rrr::follow(cfg, samples, weights, keep_series)
 }
 
-/// [`follow`] written straightforwardly: [`ArmConfig::state`] at every
-/// sample. The reference the fast path is checked against, and the
+/// [`follow`] written straightforwardly: [`ArmConfig::state_reference`] at
+/// every sample. The reference the fast path is checked against, and the
 /// benchmarks' baseline.
 pub fn follow_reference(
     cfg: &ArmConfig,
@@ -383,7 +391,7 @@ pub fn follow_reference(
     let mut sums = TrackSums::new(samples.len(), keep_series);
     for (s, w) in samples.iter().zip(weights) {
         let st = cfg
-            .state(s)
+            .state_reference(s)
             .map_err(|reason| Infeasible { reason, at: s.t })?;
         let d = st.det_jacobian * st.det_jacobian;
         sums.add(*w, d, st.power, cfg.ratios(&st));

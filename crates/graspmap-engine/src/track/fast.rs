@@ -1,8 +1,10 @@
-//! The fast path ([`follow`], module `rrr`) against the straightforward one
-//! ([`follow_reference`]: `sin`/`cos` of the IK's angles, the general
-//! Newton–Euler recursion) on random arms, grasps and tasks: the same
-//! verdicts (reason and time exactly) and the same terms to `1e-12`
-//! relative.
+//! The fast path ([`follow`] and [`ArmConfig::state`], module `rrr`)
+//! against the straightforward one ([`follow_reference`],
+//! [`ArmConfig::state_reference`]: `sin`/`cos` of the IK's angles, `J`'s
+//! inverse, the general Newton–Euler recursion) on random arms, grasps and
+//! tasks: the same verdicts (reason and time exactly), the same angles, and
+//! the same rates, torques and terms to `1e-12` relative away from the
+//! elbow's singularity (`WELL_CONDITIONED`).
 
 use nalgebra::Vector2;
 use proptest::prelude::*;
@@ -15,13 +17,28 @@ use crate::testing::{limit, trajectory};
 /// the last place of each direction), nothing more.
 const RELATIVE: f64 = 1e-12;
 
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= RELATIVE * a.abs().max(b.abs())
+/// Where the elbow is this close to straight (`|sin q2|` below it), both
+/// paths' rounding grows as `1 / sin² q2` (the accelerations pass through
+/// `J⁻¹` twice, `det J = L1 L2 sin q2`, and the rates' squares cancel in
+/// `Jdot qdot`), and the tolerance with it: the promise is `RELATIVE` for
+/// `|sin q2| >= 0.1` (the elbow 5.7° or more from straight),
+/// `RELATIVE (0.1 / sin q2)²` closer to the singularity. (A random task
+/// drove an arm at 150 rad/s with `sin q2 = 0.024`: its accelerations of
+/// 1e6 rad/s² differed by 2.6e-12 relative.)
+const WELL_CONDITIONED: f64 = 0.1;
+
+/// The tolerance for a track whose least `|sin q2|` is `sin_q2`.
+fn tolerance(sin_q2: f64) -> f64 {
+    RELATIVE * (WELL_CONDITIONED / sin_q2).powi(2).max(1.0)
 }
 
-fn close_option(a: Option<f64>, b: Option<f64>) -> bool {
+fn close_to(tol: f64, a: f64, b: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs())
+}
+
+fn close_option(tol: f64, a: Option<f64>, b: Option<f64>) -> bool {
     match (a, b) {
-        (Some(a), Some(b)) => close(a, b),
+        (Some(a), Some(b)) => close_to(tol, a, b),
         (a, b) => a == b,
     }
 }
@@ -32,16 +49,13 @@ fn close_option(a: Option<f64>, b: Option<f64>) -> bool {
 /// absolute rounding (and per-instant normalisation divides each sample by
 /// the largest at that instant, so that is the error that reaches an
 /// answer).
-fn same_profile(a: &Profile, b: &Profile) -> bool {
-    close(a.mean, b.mean)
-        && close(a.max, b.max)
+fn same_profile(tol: f64, a: &Profile, b: &Profile) -> bool {
+    close_to(tol, a.mean, b.mean)
+        && close_to(tol, a.max, b.max)
         && match (&a.series, &b.series) {
             (Some(a), Some(b)) => {
                 let scale = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
-                a.len() == b.len()
-                    && a.iter()
-                        .zip(b)
-                        .all(|(x, y)| (x - y).abs() <= RELATIVE * scale)
+                a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * scale)
             }
             (a, b) => a.is_none() && b.is_none(),
         }
@@ -165,12 +179,35 @@ proptest! {
         let w = traj.trapezoid_weights();
         let fast = follow(&cfg, &samples, &w, keep_series);
         let direct = follow_reference(&cfg, &samples, &w, keep_series);
+        let links = arm.links();
+        let sin_q2 = |det: f64| (det / (links[0].length * links[1].length)).abs();
+        let mut least = 1.0f64;
+        for s in &samples {
+            match (cfg.state(s), cfg.state_reference(s)) {
+                (Ok(a), Ok(b)) => {
+                    least = least.min(sin_q2(b.det_jacobian));
+                    let tol = tolerance(sin_q2(b.det_jacobian));
+                    prop_assert_eq!(a.q, b.q);
+                    prop_assert!(close_to(tol, a.det_jacobian, b.det_jacobian));
+                    for (x, y) in [(a.qdot, b.qdot), (a.qddot, b.qddot), (a.tau, b.tau)] {
+                        // Each vector to RELATIVE of its largest component.
+                        let scale = x.amax().max(y.amax());
+                        prop_assert!((x - y).amax() <= tol * scale, "{x} vs {y} sin_q2 {} det {} qdot {}", sin_q2(b.det_jacobian), b.det_jacobian, b.qdot);
+                    }
+                }
+                (a, b) => {
+                    prop_assert_eq!(a.err(), b.err());
+                    break;
+                }
+            }
+        }
+        let tol = tolerance(least);
         match (fast, direct) {
             (Ok(a), Ok(b)) => {
-                prop_assert!(same_profile(&a.dexterity, &b.dexterity), "D: {:?} vs {:?}", a.dexterity, b.dexterity);
-                prop_assert!(same_profile(&a.power, &b.power), "P: {:?} vs {:?}", a.power, b.power);
-                prop_assert!(close_option(a.peaks.velocity, b.peaks.velocity), "{:?} vs {:?}", a.peaks, b.peaks);
-                prop_assert!(close_option(a.peaks.torque, b.peaks.torque), "{:?} vs {:?}", a.peaks, b.peaks);
+                prop_assert!(same_profile(tol, &a.dexterity, &b.dexterity), "D: {:?} vs {:?}", a.dexterity, b.dexterity);
+                prop_assert!(same_profile(tol, &a.power, &b.power), "P: {:?} vs {:?}", a.power, b.power);
+                prop_assert!(close_option(tol, a.peaks.velocity, b.peaks.velocity), "{:?} vs {:?}", a.peaks, b.peaks);
+                prop_assert!(close_option(tol, a.peaks.torque, b.peaks.torque), "{:?} vs {:?}", a.peaks, b.peaks);
             }
             (a, b) => prop_assert_eq!(a, b),
         }

@@ -1,5 +1,6 @@
-//! The fast path of [`super::follow`] for the three-link (RRR) arm: the
-//! same maths as [`ArmConfig::state`] (SPEC §2), with the transcendental
+//! The fast path of [`super::follow`] and [`ArmConfig::state`] for the
+//! three-link (RRR) arm: the same maths as [`ArmConfig::state_reference`]
+//! (SPEC §2), with the transcendental
 //! functions the straightforward path calls at every sample replaced by
 //! the algebra they share.
 //!
@@ -46,24 +47,43 @@
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 use super::{
-    exceeds, is_singular, peak_ratio, wrap_angle, ArmConfig, Infeasible, Peaks, Reason, Track,
-    TrackSums,
+    exceeds, is_singular, peak_ratio, wrap_angle, ArmConfig, Infeasible, Peaks, Reason,
+    SampleState, Track, TrackSums,
 };
 use crate::dynamics::Body;
 use crate::kinematics::inverse;
 use crate::model::{Power, RRR_LINKS};
 use crate::trajectory::Sample;
 
-/// One arm-sample's rates and torques, enough for the sums and the ratios.
+/// One arm-sample's state; the joint angles only when asked for.
 struct Fast {
+    q: Option<Vector3<f64>>,
     det: f64,
     qdot: Vector3<f64>,
+    qddot: Vector3<f64>,
     tau: Vector3<f64>,
     power: f64,
 }
 
+/// [`ArmConfig::state`] by the fast path (the wrapped angles by the IK's
+/// `atan2`).
+pub(super) fn state(cfg: &ArmConfig, s: &Sample) -> Result<SampleState, Reason> {
+    match Constants::new(cfg).state(cfg, s, true) {
+        Some(st) => st.map(|st| SampleState {
+            q: st.q.unwrap_or_default().map(wrap_angle),
+            qdot: st.qdot,
+            qddot: st.qddot,
+            tau: st.tau,
+            det_jacobian: st.det,
+            power: st.power,
+        }),
+        None => cfg.state_reference(s),
+    }
+}
+
 /// Follows `cfg` along `samples` (trapezoid `weights`) like
-/// [`super::follow_reference`], without its repeated transcendentals.
+/// [`super::follow_reference`], without its repeated transcendentals (and
+/// without the joint angles, unless joint limits are checked).
 pub(super) fn follow(
     cfg: &ArmConfig,
     samples: &[Sample],
@@ -74,7 +94,7 @@ pub(super) fn follow(
     let mut sums = TrackSums::new(samples.len(), keep_series);
     for (s, w) in samples.iter().zip(weights) {
         let fail = |reason| Infeasible { reason, at: s.t };
-        let (det, power, ratios) = match per.state(cfg, s) {
+        let (det, power, ratios) = match per.state(cfg, s, false) {
             Some(st) => {
                 let st = st.map_err(fail)?;
                 let ratios = Peaks {
@@ -84,7 +104,7 @@ pub(super) fn follow(
                 (st.det, st.power, ratios)
             }
             None => {
-                let st = cfg.state(s).map_err(fail)?;
+                let st = cfg.state_reference(s).map_err(fail)?;
                 (st.det_jacobian, st.power, cfg.ratios(&st))
             }
         };
@@ -120,10 +140,11 @@ impl Constants {
         }
     }
 
-    /// The sample's state, or why it fails there; `None` where the fast
-    /// path does not apply (a wrist exactly on the shoulder).
+    /// The sample's state, or why it fails there, with the joint angles
+    /// when `angles` is set; `None` where the fast path does not apply (a
+    /// wrist exactly on the shoulder).
     #[inline]
-    fn state(&self, cfg: &ArmConfig, s: &Sample) -> Option<Result<Fast, Reason>> {
+    fn state(&self, cfg: &ArmConfig, s: &Sample, angles: bool) -> Option<Result<Fast, Reason>> {
         let [l1, l2, l3] = self.lengths;
         let (sin, cos) = s.sin_cos_psi;
         let p = cfg.p_contact_obj;
@@ -172,20 +193,23 @@ impl Constants {
         if det == 0.0 || is_singular(&j, det) {
             return Some(Err(Reason::Singular));
         }
-        if self.angles {
-            let limits = cfg.arm.joint_limits.as_deref().unwrap_or_default();
+        let mut q = None;
+        if self.angles || angles {
             let orientation = s.pos.z + cfg.arm.grasp_angle;
             let contact = Vector2::new(contact.0, contact.1);
-            let Some(q) = inverse(cfg.arm, contact, orientation, cfg.branch) else {
+            let Some(angles) = inverse(cfg.arm, contact, orientation, cfg.branch) else {
                 return Some(Err(Reason::Unreachable));
             };
-            if limits
-                .iter()
-                .zip(q.iter())
-                .any(|(l, a)| !l.contains(wrap_angle(*a)))
+            let limits = cfg.arm.joint_limits.as_deref().unwrap_or_default();
+            if self.angles
+                && limits
+                    .iter()
+                    .zip(angles.iter())
+                    .any(|(l, a)| !l.contains(wrap_angle(*a)))
             {
                 return Some(Err(Reason::JointLimit));
             }
+            q = Some(angles);
         }
         // The rates by J's structure: with the absolute rates
         // phidot_i = qdot_1 + ... + qdot_i and n_i = (-sin phi_i, cos phi_i),
@@ -226,8 +250,10 @@ impl Constants {
             Power::Absolute => qdot.component_mul(&tau).abs().sum(),
         };
         Some(Ok(Fast {
+            q,
             det,
             qdot,
+            qddot: Vector3::new(a1, a2 - a1, dw - a2),
             tau,
             power,
         }))

@@ -166,6 +166,19 @@ struct ServeArgs {
     #[arg(long = limit::BODY_BYTES.flag, env = limit::BODY_BYTES.variable,
           default_value_t = limit::BODY_BYTES.default_as::<usize>(), value_parser = limit::BODY_BYTES.parser::<usize>())]
     body_limit: usize,
+    /// Bytes of request bodies held at once (each its Content-Length, or
+    /// the body limit when sent in chunks); the next body is shed with 503
+    /// and Retry-After before it is read. At least the body limit.
+    #[arg(long = limit::BODY_BYTES_IN_FLIGHT.flag, env = limit::BODY_BYTES_IN_FLIGHT.variable,
+          default_value_t = limit::BODY_BYTES_IN_FLIGHT.default_as::<u64>(),
+          value_parser = limit::BODY_BYTES_IN_FLIGHT.parser::<u64>())]
+    max_body_bytes_in_flight: u64,
+    /// Characters of a client's X-Request-Id (visible ASCII); a longer one
+    /// is answered 400.
+    #[arg(long = limit::REQUEST_ID_LENGTH.flag, env = limit::REQUEST_ID_LENGTH.variable,
+          default_value_t = limit::REQUEST_ID_LENGTH.default_as::<usize>(),
+          value_parser = limit::REQUEST_ID_LENGTH.parser::<usize>())]
+    max_request_id_length: usize,
     /// Candidates a scenario may list or generate.
     #[arg(long = limit::CANDIDATES.flag, env = limit::CANDIDATES.variable,
           default_value_t = limit::CANDIDATES.default_as::<usize>(), value_parser = limit::CANDIDATES.parser::<usize>())]
@@ -385,6 +398,18 @@ impl ServeArgs {
     }
 
     fn config(&self) -> Result<Config, Failure> {
+        if self.max_body_bytes_in_flight < self.body_limit as u64 {
+            return Err(Failure::Other(format!(
+                "--{} ({}) is {} bytes, less than --{} ({}), {} bytes: a body of the largest \
+                 size could never be read",
+                limit::BODY_BYTES_IN_FLIGHT.flag,
+                limit::BODY_BYTES_IN_FLIGHT.variable,
+                self.max_body_bytes_in_flight,
+                limit::BODY_BYTES.flag,
+                limit::BODY_BYTES.variable,
+                self.body_limit
+            )));
+        }
         let limits = ServiceLimits {
             scenario: Limits {
                 max_candidates: self.max_candidates,
@@ -403,6 +428,8 @@ impl ServeArgs {
             max_body_bytes: self.body_limit,
             max_map_configurations: self.max_map_configurations,
             max_series_samples: self.max_series_samples,
+            max_body_bytes_in_flight: self.max_body_bytes_in_flight,
+            max_request_id_length: self.max_request_id_length,
         };
         Ok(Config {
             addr: self.addr,

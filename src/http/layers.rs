@@ -1,12 +1,16 @@
 //! The middleware stack, outermost first: request id (accepted or made,
-//! echoed as `x-request-id`), a tracing span per request with its latency
+//! echoed as `x-request-id`; a client's id that is not 1 to
+//! `--max-request-id-length` visible ASCII characters is replaced by a made
+//! one and the request answered 400), a tracing span per request with its latency
 //! and status, CORS (closed unless origins are configured; it answers the
 //! preflights), metrics, the API key check (when keys are configured), gzip
 //! (on blocking threads, [`compress`]),
 //! problem+json for every bare error a layer answers, catch-panic as the
-//! last resort, the request timeout and the body limit. The evaluate/pairs
-//! routes add admission: a concurrency limit that sheds with 503 and
-//! `Retry-After` when full.
+//! last resort, the request timeout, the body budget and the body limit
+//! (every request with a body holds its size from before it is read until
+//! it is answered; one that does not fit is shed with 503). The
+//! evaluate/pairs routes add admission: a concurrency limit that sheds with
+//! 503 and `Retry-After` when full.
 
 use std::any::Any;
 use std::pin::Pin;
@@ -19,12 +23,14 @@ use axum::body::HttpBody;
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::{DefaultBodyLimit, Request, State};
 use axum::http::header::{
-    HeaderName, HeaderValue, AUTHORIZATION, CONNECTION, CONTENT_TYPE, RETRY_AFTER, WWW_AUTHENTICATE,
+    HeaderName, HeaderValue, AUTHORIZATION, CONNECTION, CONTENT_LENGTH, CONTENT_TYPE, RETRY_AFTER,
+    WWW_AUTHENTICATE,
 };
 use axum::http::{Method, StatusCode};
 use axum::middleware::{from_fn_with_state, map_response_with_state, Next};
 use axum::response::{IntoResponse, Response};
 use axum::{BoxError, Router};
+use tokio::sync::{Semaphore, SemaphorePermit};
 use tower::limit::GlobalConcurrencyLimitLayer;
 use tower::load_shed::error::Overloaded;
 use tower::load_shed::LoadShedLayer;
@@ -73,11 +79,13 @@ pub fn apply(router: Router<AppState>, state: &AppState) -> Router<AppState> {
         );
     let stack = ServiceBuilder::new()
         .layer(axum::middleware::from_fn(close_if_unread))
+        .layer(from_fn_with_state(state.clone(), screen_request_id))
         .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
         .layer(trace)
         .layer(PropagateRequestIdLayer::new(REQUEST_ID))
         .layer(cors(&settings.cors_origins))
         .layer(from_fn_with_state(state.clone(), track))
+        .layer(axum::middleware::from_fn(refuse_bad_request_id))
         .layer(from_fn_with_state(state.clone(), auth::require_key))
         .layer(from_fn_with_state(state.clone(), compress::gzip))
         .layer(map_response_with_state(state.clone(), problemify))
@@ -86,6 +94,7 @@ pub fn apply(router: Router<AppState>, state: &AppState) -> Router<AppState> {
             StatusCode::SERVICE_UNAVAILABLE,
             settings.request_timeout,
         ))
+        .layer(from_fn_with_state(state.clone(), admit_body))
         .layer(RequestBodyLimitLayer::new(settings.limits.max_body_bytes))
         .layer(DefaultBodyLimit::disable());
     router.layer(stack)
@@ -110,6 +119,120 @@ pub fn admission(router: Router<AppState>, state: &AppState) -> Router<AppState>
                 state.admission.clone(),
             )),
     )
+}
+
+/// The mark of a request whose client sent a bad `X-Request-Id`: its
+/// length in bytes and the limit.
+#[derive(Debug, Clone, Copy)]
+struct BadRequestId {
+    length: usize,
+    limit: usize,
+}
+
+/// Outside the request id layer: a client's `X-Request-Id` that is not 1
+/// to `max_request_id_length` visible ASCII characters (or is sent twice)
+/// is taken off the request, so the id made in its place is the one
+/// logged and echoed, and the request is marked for
+/// [`refuse_bad_request_id`].
+async fn screen_request_id(
+    State(state): State<AppState>,
+    mut request: Request,
+    next: Next,
+) -> Response {
+    let limit = state.settings.limits.max_request_id_length;
+    let ids = request.headers().get_all(&REQUEST_ID);
+    let length = ids.iter().map(|v| v.len()).max();
+    let fits = |v: &HeaderValue| {
+        (1..=limit).contains(&v.len()) && v.as_bytes().iter().all(u8::is_ascii_graphic)
+    };
+    let bad = ids.iter().count() > 1 || !ids.iter().all(fits);
+    if let (true, Some(length)) = (bad, length) {
+        request.headers_mut().remove(&REQUEST_ID);
+        request
+            .extensions_mut()
+            .insert(BadRequestId { length, limit });
+    }
+    next.run(request).await
+}
+
+/// Inside the span and the metrics: 400 `bad-request-id` for a request
+/// [`screen_request_id`] marked.
+async fn refuse_bad_request_id(request: Request, next: Next) -> Response {
+    match request.extensions().get::<BadRequestId>() {
+        Some(bad) => Problem::new(
+            StatusCode::BAD_REQUEST,
+            "bad-request-id",
+            "Bad request id",
+            format!(
+                "X-Request-Id must be sent once, as 1 to {} visible ASCII characters; this one \
+                 has {} bytes. The answer's X-Request-Id is the one made for it instead.",
+                bad.limit, bad.length
+            ),
+        )
+        .into_response(),
+        None => next.run(request).await,
+    }
+}
+
+/// The bytes of request bodies the service holds at once, counted in
+/// KiB (a semaphore's permits); see [`admit_body`].
+#[derive(Debug)]
+pub struct BodyBudget {
+    kib: Semaphore,
+    bytes: u64,
+}
+
+/// The budget's unit: a body of `n` bytes takes `⌈n / KIB⌉` permits.
+const KIB: u64 = 1024;
+
+impl BodyBudget {
+    /// A budget of `bytes` (rounded down to whole KiB, at least one).
+    pub fn new(bytes: u64) -> Self {
+        let kib = usize::try_from(bytes / KIB)
+            .unwrap_or(usize::MAX)
+            .clamp(1, Semaphore::MAX_PERMITS);
+        Self {
+            kib: Semaphore::new(kib),
+            bytes,
+        }
+    }
+
+    /// Room for a body of `bytes`, held until the permit is dropped, or
+    /// `None` when the budget has not that much left now.
+    fn try_take(&self, bytes: u64) -> Option<SemaphorePermit<'_>> {
+        let kib = u32::try_from(bytes.div_ceil(KIB).max(1)).ok()?;
+        self.kib.try_acquire_many(kib).ok()
+    }
+}
+
+/// Admission of request bodies, on every route: a request with a body
+/// takes its size from [`BodyBudget`] (its `Content-Length`, or the body
+/// limit when it is sent in chunks) before any of it is read, and gives it
+/// back when it is answered, so the bodies held at once — being read,
+/// parsed or queued for the pool — are bounded whatever the route. One
+/// that does not fit is shed at once, unread, with 503 and `Retry-After`
+/// (the connection is then closed: see [`close_if_unread`]).
+async fn admit_body(State(state): State<AppState>, request: Request, next: Next) -> Response {
+    if request.body().is_end_stream() {
+        return next.run(request).await;
+    }
+    let limit = state.settings.limits.max_body_bytes as u64;
+    let declared = request
+        .headers()
+        .get(CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    // A longer declared length is refused with 413 by the body limit, unread.
+    if declared.is_some_and(|n| n > limit) {
+        return next.run(request).await;
+    }
+    let bytes = declared.unwrap_or(limit);
+    let Some(_held) = state.bodies.try_take(bytes) else {
+        tracing::debug!(bytes, "request body shed: the body budget is spent");
+        return Problem::bodies_overloaded(state.bodies.bytes, state.settings.retry_after_secs)
+            .into_response();
+    };
+    next.run(request).await
 }
 
 /// CORS: the configured origins (`*`: any), GET, POST and DELETE, the

@@ -138,6 +138,22 @@ impl Problem {
         p
     }
 
+    /// 503: the request bodies held at once already fill `budget` bytes;
+    /// retry after `seconds`.
+    pub fn bodies_overloaded(budget: u64, seconds: u64) -> Self {
+        let mut p = Self::new(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "overloaded",
+            "Overloaded",
+            format!(
+                "The service holds as many request bodies as it takes at once ({budget} bytes \
+                 together); retry in {seconds} s."
+            ),
+        );
+        p.retry_after = Some(seconds);
+        p
+    }
+
     /// 500: a broken invariant. Logged here, once; the answer says no more.
     pub fn internal(cause: &str) -> Self {
         tracing::error!(cause, "internal error");

@@ -11,6 +11,7 @@ use tokio::sync::Semaphore;
 use super::auth::{ApiKeys, OpenRoutes};
 use super::compress::Compressor;
 use super::connection::ConnectionStats;
+use super::layers::BodyBudget;
 use super::limits::{table, ServiceLimits};
 use super::metrics::Metrics;
 use super::offload::Compute;
@@ -91,12 +92,15 @@ pub struct AppState {
     pub connections: Arc<ConnectionStats>,
     /// gzip, on blocking threads.
     pub compressor: Arc<Compressor>,
+    /// The bytes of request bodies that may be held at once.
+    pub bodies: Arc<BodyBudget>,
 }
 
 impl AppState {
     /// The state for `pool` and `settings`.
     pub fn new(pool: Pool, settings: HttpSettings) -> Self {
         let admission = Arc::new(Semaphore::new(settings.max_in_flight.max(1)));
+        let bodies = Arc::new(BodyBudget::new(settings.limits.max_body_bytes_in_flight));
         Self {
             compute: Arc::new(Compute::new(pool)),
             settings: Arc::new(settings),
@@ -107,6 +111,7 @@ impl AppState {
             jobs: None,
             connections: Arc::default(),
             compressor: Arc::default(),
+            bodies,
         }
     }
 

@@ -378,3 +378,127 @@ async fn shutdown_closes_waiting_connections_at_once_and_drops_busy_ones_after_t
     }
     assert!(until_closed(&mut busy, DEADLINE).await.is_some());
 }
+
+/// Sends the head of `POST path` with a JSON body of `length` bytes, and
+/// all of the body but its last byte: a body held until the request times out.
+async fn body_stopping_short(server: &Served, path: &str, length: usize) -> TcpStream {
+    let mut stream = connect(server).await;
+    let head = format!(
+        "POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\
+         Content-Length: {length}\r\n\r\n"
+    );
+    stream.write_all(head.as_bytes()).await.expect("sends");
+    stream
+        .write_all(&vec![b' '; length - 1])
+        .await
+        .expect("sends the body but its last byte");
+    stream
+}
+
+#[tokio::test]
+async fn bodies_beyond_the_body_budget_are_shed_unread_on_every_route_that_reads_one() {
+    const LIMIT: usize = 64 * 1024;
+    let server = served(|c| {
+        c.http.limits.max_body_bytes = LIMIT;
+        c.http.limits.max_body_bytes_in_flight = 2 * LIMIT as u64;
+    })
+    .await;
+    let job = json!({ "kind": "pairs", "scenario": paper() }).to_string();
+    let submit = || server.send(axum::http::Method::POST, "/v1/jobs", &job);
+    assert_eq!(submit().await.status, 202, "room for a job at first");
+    // Two bodies of the largest size that stop one byte short (the attack
+    // on POST /v1/jobs, scaled down) take the whole budget.
+    let held = vec![
+        body_stopping_short(&server, "/v1/jobs", LIMIT).await,
+        body_stopping_short(&server, "/jobs", LIMIT).await,
+    ];
+    let end = tokio::time::Instant::now() + DEADLINE;
+    while submit().await.status != 503 {
+        assert!(
+            tokio::time::Instant::now() < end,
+            "the held bodies never filled the budget"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // Now every route that reads a body sheds before reading it.
+    let scenario = paper().to_string();
+    for (path, body) in [
+        ("/v1/jobs", &job),
+        ("/jobs", &job),
+        ("/v1/evaluate", &scenario),
+        ("/evaluate", &scenario),
+        ("/v1/pairs", &scenario),
+        ("/pairs", &scenario),
+        ("/v1/map", &scenario),
+        ("/map", &scenario),
+    ] {
+        let reply = server.send(axum::http::Method::POST, path, body).await;
+        assert_eq!(reply.status, 503, "{path}");
+        let problem = reply.problem();
+        assert_eq!(problem["type"], "urn:graspmap:problem:overloaded", "{path}");
+        assert!(
+            problem["detail"]
+                .as_str()
+                .is_some_and(|d| d.contains(&(2 * LIMIT).to_string())),
+            "{problem}"
+        );
+        assert_eq!(reply.headers["retry-after"], "1", "{path}");
+        assert_eq!(reply.headers["connection"], "close", "{path}");
+    }
+    // A request without a body is not held back.
+    let health = server.send(axum::http::Method::GET, "/healthz", "").await;
+    assert_eq!(health.status, 200);
+    // When the held bodies' clients go away, their room is given back.
+    drop(held);
+    let end = tokio::time::Instant::now() + DEADLINE;
+    while submit().await.status != 202 {
+        assert!(
+            tokio::time::Instant::now() < end,
+            "the budget was not given back"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    server.stop().await;
+}
+
+/// `GET /healthz` with `X-Request-Id: id`.
+async fn health_with_id(server: &Served, id: &str) -> crate::support::Reply {
+    let (status, headers, body) = crate::support::over_socket_with(
+        server.addr,
+        axum::http::Method::GET,
+        "/healthz",
+        &[("x-request-id", id)],
+        "",
+    )
+    .await;
+    crate::support::Reply {
+        status,
+        headers,
+        body,
+    }
+}
+
+#[tokio::test]
+async fn a_request_id_beyond_its_limit_is_refused_and_neither_echoed_nor_kept() {
+    let server = served(|c| c.http.limits.max_request_id_length = 40).await;
+    let at_limit = "a".repeat(40);
+    let ok = health_with_id(&server, &at_limit).await;
+    assert_eq!(ok.status, 200);
+    assert_eq!(ok.headers["x-request-id"], at_limit.as_str(), "echoed");
+    for bad in ["a".repeat(41), "a b".to_owned(), "a".repeat(60_000)] {
+        let reply = health_with_id(&server, &bad).await;
+        assert_eq!(reply.status, 400, "{} bytes", bad.len());
+        let problem = reply.problem();
+        assert_eq!(problem["type"], "urn:graspmap:problem:bad-request-id");
+        let detail = problem["detail"].as_str().unwrap_or("");
+        assert!(
+            detail.contains("1 to 40") && detail.contains(&format!("{} bytes", bad.len())),
+            "{detail}"
+        );
+        // The answer carries an id made here, a UUID, not the client's.
+        let made = reply.headers["x-request-id"].to_str().expect("ASCII");
+        assert!(uuid::Uuid::try_parse(made).is_ok(), "{made}");
+        assert!(!String::from_utf8_lossy(&reply.body).contains(&bad));
+    }
+    server.stop().await;
+}

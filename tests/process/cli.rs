@@ -167,3 +167,15 @@ fn urdf_file_is_read_relative_to_the_scenario_file() {
         "{err}"
     );
 }
+
+#[test]
+fn serve_refuses_a_body_budget_smaller_than_the_body_limit() {
+    let args = ["--body-limit", "4096", "--max-body-bytes-in-flight", "4095"].map(String::from);
+    let (code, err) = serve(&args, &[]).expect("refused");
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("--max-body-bytes-in-flight") && err.contains("--body-limit"),
+        "{err}"
+    );
+    assert!(serve(&args[..2], &[]).is_none(), "4096 alone starts");
+}

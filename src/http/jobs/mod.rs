@@ -202,7 +202,7 @@ fn accepted(job: &JobRecord, settings: &JobSettings, replayed: bool) -> Response
         (status = 413, description = "The body is larger than the body limit.", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "The body is not declared as application/json.", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "The request breaks a documented rule, exceeds the job limits, or reuses an idempotency key with another body.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "The job queue is full, or the job store is unavailable; retry after Retry-After seconds.", body = Problem, content_type = "application/problem+json",
+        (status = 503, description = "The job queue is full, the service holds as many request bodies as it takes at once, or the job store is unavailable; retry after Retry-After seconds.", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
     )
 )]

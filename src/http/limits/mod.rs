@@ -36,6 +36,12 @@ pub struct ServiceLimits {
     /// together, `series` × trajectory samples ([`table::SERIES_SAMPLES`]):
     /// they are most of the answer's bytes.
     pub max_series_samples: u64,
+    /// At most this many bytes of request bodies held at once, each from
+    /// before it is read until it is answered ([`table::BODY_BYTES_IN_FLIGHT`]).
+    pub max_body_bytes_in_flight: u64,
+    /// At most this many characters in a client's `X-Request-Id`
+    /// ([`table::REQUEST_ID_LENGTH`]).
+    pub max_request_id_length: usize,
 }
 
 impl Default for ServiceLimits {
@@ -48,6 +54,8 @@ impl Default for ServiceLimits {
             max_body_bytes: table::BODY_BYTES.default_as(),
             max_map_configurations: table::MAP_CONFIGURATIONS.default,
             max_series_samples: table::SERIES_SAMPLES.default,
+            max_body_bytes_in_flight: table::BODY_BYTES_IN_FLIGHT.default,
+            max_request_id_length: table::REQUEST_ID_LENGTH.default_as(),
         }
     }
 }

@@ -254,6 +254,35 @@ pub const IN_FLIGHT: Limit = Limit {
     past: "503 `overloaded` with `Retry-After`; `/readyz` 503",
 };
 
+/// Request bodies held at once.
+pub const BODY_BYTES_IN_FLIGHT: Limit = Limit {
+    what: "request bodies held at once, on every route (each counts its `Content-Length`, or the \
+           body limit when sent in chunks, from before it is read until it is answered)",
+    flag: "max-body-bytes-in-flight",
+    variable: "GRASPMAP_MAX_BODY_BYTES_IN_FLIGHT",
+    default: 64 * MIB,
+    min: 1_024,
+    max: 1 << 40,
+    unit: Unit::Bytes,
+    note: "32 bodies of the largest size; at least the body limit",
+    past: "503 `overloaded` with `Retry-After`, before the body is read, and the connection is \
+           closed",
+};
+
+/// A client's request id.
+pub const REQUEST_ID_LENGTH: Limit = Limit {
+    what: "characters of a client's `X-Request-Id` (visible ASCII)",
+    flag: "max-request-id-length",
+    variable: "GRASPMAP_MAX_REQUEST_ID_LENGTH",
+    default: 200,
+    min: 36,
+    max: 8_192,
+    unit: Unit::Count,
+    note: "",
+    past: "400 `bad-request-id`, with an id made here in the answer and the log (the client's \
+           is neither echoed nor logged)",
+};
+
 /// The time a request may take.
 pub const REQUEST_TIMEOUT: Limit = Limit {
     what: "request time",
@@ -443,6 +472,8 @@ pub const LIMITS: &[Limit] = &[
     TOP,
     MAP_CONFIGURATIONS,
     IN_FLIGHT,
+    BODY_BYTES_IN_FLIGHT,
+    REQUEST_ID_LENGTH,
     REQUEST_TIMEOUT,
     MAX_CONNECTIONS,
     HEAD_BYTES,

@@ -68,6 +68,10 @@ try {
   await page.waitForSelector('#ranking tbody tr');
   const ranking = await page.$$eval('#ranking tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
   check(ranking.length === 20, `the ranking shows 20 rows (${ranking.length})`);
+  const aligned = await page.$$eval('#ranking', ([t]) => [...t.tHead.rows[0].cells]
+    .map((th, i) => [th.textContent, getComputedStyle(th).textAlign, getComputedStyle(t.tBodies[0].rows[0].cells[i]).textAlign]));
+  check(aligned.every(([, head, cell]) => head === cell), `the ranking's headers line up with their columns (${aligned.map((a) => a.join(' ')).join(', ')})`);
+  check(await page.$eval('link[rel="icon"]', (l) => l.href.endsWith('/favicon.svg')), 'the page names its favicon');
   check(ranking[0][0] === '1' && /^\d+ \+ \d+$/.test(ranking[0][1]), `the ranking's first row is rank 1 of a pair (${ranking[0].join(' | ')})`);
   await page.waitForSelector('#evaluation tbody tr');
   check(await page.$$eval('#evaluation tbody tr', (r) => r.length) === 16, 'the evaluation shows the 16 candidates');
@@ -137,6 +141,13 @@ try {
   await page.waitForFunction(() => /: (cancelled|succeeded|failed),/.test(document.getElementById('job-status').textContent));
   const cancelled = await page.textContent('#job-status');
   check(/: cancelled,/.test(cancelled), `the large job is cancelled (${cancelled})`);
+
+  // The API documentation under its own CSP: Swagger UI renders the document.
+  const docs = await page.goto(new URL('/docs/', base).href);
+  check(/frame-ancestors 'none'/.test(docs.headers()['content-security-policy'] ?? ''), '/docs has a restrictive CSP');
+  await page.waitForSelector('.swagger-ui .info .title');
+  check(/graspmap/.test(await page.textContent('.swagger-ui .info .title')), 'Swagger UI shows the document under it');
+  check(await page.$$eval('.swagger-ui .opblock', (o) => o.length) > 10, 'Swagger UI lists the operations');
 
   const outside = requests.filter((u) => !LOOPBACK.has(hostOf(u)));
   check(requests.length > 0 && outside.length === 0, `all ${requests.length} requests stayed on loopback${outside.length ? `: ${outside.join(', ')}` : ''}`);

@@ -260,15 +260,19 @@ def unread():
         body = json.loads(series_body())
         body["series"] = body["series"][:1]
         body = json.dumps(body).encode()
+        files = server.open_files()
         socks = [request("/v1/evaluate", body, read=False) for _ in range(4)]
         start = time.time()
         peak = 0.0
-        while time.time() - start < 90 and still_open(socks):
+        while time.time() - start < 10 and server.open_files() < files + len(socks):
+            time.sleep(0.05)
+        # The server's own count: a closed socket may still hold unread answer bytes here.
+        while time.time() - start < 90 and server.open_files() > files:
             peak = max(peak, server.status("VmRSS"))
             time.sleep(0.5)
-        left = still_open(socks)
+        left = server.open_files() - files
         print(f"unread: 4 clients that never read a one-series answer: RSS peak {peak:.0f} MiB, "
-              f"{left} still open after {time.time() - start:.0f} s, "
+              f"{left} of them still open on the server after {time.time() - start:.0f} s, "
               f"RSS now {server.status('VmRSS'):.0f} MiB")
         for s in socks:
             s.close()

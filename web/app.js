@@ -379,7 +379,7 @@ function showEvaluation(answer) {
     el('tr', {}, el('th', { rowspan: 2 }, 'id'), el('th', { rowspan: 2 }, 'point (m)'),
       el('th', { colspan: 4, class: 'positive' }, 'positive branch'), el('th', { colspan: 4, class: 'negative' }, 'negative branch'),
       el('th', { rowspan: 2 }, 'best')),
-    el('tr', {}, ...BRANCHES.flatMap(() => ['MAG', 'C', 'D', 'R'].map((t) => el('th', {}, t)))));
+    el('tr', {}, ...BRANCHES.flatMap(() => ['MAG', 'C', 'D', 'R'].map((t) => el('th', { class: 'num' }, t)))));
   const best = answer.best;
   const body = el('tbody', {}, ...answer.results.map((c) => {
     const row = el('tr', { class: best && best.id === c.id ? 'best' : null },
@@ -408,9 +408,14 @@ function showChart(answer) {
   $('chart').replaceChildren(...charts);
 }
 
+/** The headers of the MAG, C, D and R columns, aligned as their numbers. */
+function numberHeads() {
+  return ['MAG', 'C', 'D', 'R'].map((h) => el('th', { class: 'num' }, h));
+}
+
 function showRanking(answer) {
   $('ranking-summary').textContent = `Arms ${answer.arms.join(' and ')}: ${answer.feasible} of ${answer.evaluated} configurations feasible; the best ${answer.ranking.length}:`;
-  const head = el('thead', {}, el('tr', {}, ...['rank', 'ids', 'branches', 'MAG', 'C', 'D', 'R'].map((h) => el('th', {}, h))));
+  const head = el('thead', {}, el('tr', {}, ...['rank', 'ids', 'branches'].map((h) => el('th', {}, h)), ...numberHeads()));
   const body = el('tbody', {}, ...answer.ranking.map((row) => el('tr', {},
     el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), el('td', {}, row.branches.join(' + ')),
     ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))))));
@@ -432,7 +437,7 @@ function showPareto() {
     rows.push(...evaluation.pareto.map((p) => [`arm ${evaluation.manipulator}`, p.id, p.branch, p]));
   }
   if (state.ranking?.pareto) rows.push(...state.ranking.pareto.map((p) => [`pair ${state.ranking.arms.join('+')}`, p.ids.join(' + '), p.branches.join(' + '), p]));
-  const head = el('thead', {}, el('tr', {}, ...['set', 'ids', 'branches', 'MAG', 'C', 'D', 'R'].map((h) => el('th', {}, h))));
+  const head = el('thead', {}, el('tr', {}, ...['set', 'ids', 'branches'].map((h) => el('th', {}, h)), ...numberHeads()));
   const body = el('tbody', {}, ...rows.map(([set, ids, branches, p]) => el('tr', {},
     el('td', {}, set), el('td', {}, ids), el('td', {}, branches), ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(p[k]))))));
   $('pareto').replaceChildren(head, body);

@@ -18,6 +18,7 @@ use serde::Serialize;
 
 use super::limits::ServiceLimits;
 use super::problem::Problem;
+use super::responses::{BodyProblems, MalformedJson, SyncUnavailable};
 use super::state::AppState;
 use crate::service::answer::{EvaluateResponse, RankingResponse};
 use crate::service::scenario::{parse_json, EvaluateRequest, PairsRequest, ParseError, Rejected};
@@ -193,12 +194,10 @@ fn pairs_job(
         example = crate::http::openapi::scenario_example),
     responses(
         (status = 200, description = "Every candidate's scores on every requested branch, the best one and the recommended branch.", body = EvaluateResponse),
-        (status = 400, description = "The body is not valid JSON.", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "The body is larger than the body limit.", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "The body is not declared as application/json.", body = Problem, content_type = "application/problem+json"),
+        MalformedJson,
+        BodyProblems,
         (status = 422, description = "The request breaks a documented rule, or is too large to answer synchronously (use POST /v1/jobs); every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Overloaded, or the request timed out; retry after Retry-After seconds.", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
+        SyncUnavailable,
     )
 )]
 pub async fn evaluate(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {
@@ -217,12 +216,10 @@ pub async fn evaluate(State(state): State<AppState>, JsonBody(body): JsonBody) -
         example = crate::http::openapi::scenario_example),
     responses(
         (status = 200, description = "The best `top` configurations, ranked, and every infeasible arm configuration.", body = RankingResponse),
-        (status = 400, description = "The body is not valid JSON.", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "The body is larger than the body limit.", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "The body is not declared as application/json.", body = Problem, content_type = "application/problem+json"),
+        MalformedJson,
+        BodyProblems,
         (status = 422, description = "The request breaks a documented rule, or is too large to answer synchronously (use POST /v1/jobs); every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Overloaded, or the request timed out; retry after Retry-After seconds.", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
+        SyncUnavailable,
     )
 )]
 pub async fn pairs(State(state): State<AppState>, JsonBody(body): JsonBody) -> Response {

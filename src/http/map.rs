@@ -13,6 +13,7 @@ use axum::response::{IntoResponse, Response};
 use super::handlers::{engine_problem, parse, rejected, JsonBody};
 use super::limits::ServiceLimits;
 use super::problem::Problem;
+use super::responses::{BodyProblems, SyncUnavailable};
 use super::state::AppState;
 use crate::map::{render_png, render_svg, MapError, MapInput};
 use crate::service::scenario::{FieldError, MapRequest};
@@ -204,11 +205,9 @@ fn map_job(
             content((String = "image/svg+xml"), (Vec<u8> = "image/png"))),
         (status = 400, description = "The body is not valid JSON, or an Accept range has a q that is not a number from 0 to 1.", body = Problem, content_type = "application/problem+json"),
         (status = 406, description = "Accept allows neither image/svg+xml nor image/png.", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "The body is larger than the body limit.", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "The body is not declared as application/json.", body = Problem, content_type = "application/problem+json"),
+        BodyProblems,
         (status = 422, description = "The request breaks a documented rule, has too few feasible candidates to draw a field, or is too large to answer synchronously; every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "Overloaded, or the request timed out; retry after Retry-After seconds.", body = Problem, content_type = "application/problem+json",
-            headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
+        SyncUnavailable,
     )
 )]
 pub async fn map(

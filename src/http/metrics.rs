@@ -66,6 +66,77 @@ pub const CONNECTIONS_REFUSED: &str = "graspmap_http_connections_refused_total";
 /// answered with a problem.
 pub const UNPARSABLE_REQUESTS: &str = "graspmap_http_unparsable_requests_total";
 
+/// The `# HELP` line of every metric, by name.
+pub const HELP: [(&str, &str); 21] = [
+    (
+        REQUESTS,
+        "Requests answered, by route template (or unmatched), method and status.",
+    ),
+    (
+        LATENCY,
+        "Request latency in seconds, by route template, method and status.",
+    ),
+    (
+        CONFIGURATIONS,
+        "Configurations scored by the synchronous endpoints, by endpoint.",
+    ),
+    (QUEUE_DEPTH, "Work waiting for a CPU pool thread."),
+    (RUNNING, "Work running on the CPU pool."),
+    (THREADS, "The CPU pool's threads."),
+    (JOB_CHUNKS, "Job chunks whose results this process stored."),
+    (
+        JOB_CHUNKS_STALE,
+        "Job chunk results this process computed after losing the lease (discarded).",
+    ),
+    (
+        JOB_CONFIGURATIONS,
+        "Configurations scored by this process's job chunks.",
+    ),
+    (
+        JOBS_FINISHED,
+        "Jobs this process finished, by outcome (succeeded, failed).",
+    ),
+    (
+        JOB_OWNER,
+        "Always 1, labelled with this process's owner name in the chunks' leases.",
+    ),
+    (
+        JOB_ENGINE_SECONDS,
+        "Seconds this process's job chunks spent in the engine.",
+    ),
+    (
+        JOB_PREPARE_SECONDS,
+        "Seconds this process spent following jobs' arm configurations.",
+    ),
+    (
+        JOB_STORE_CALLS,
+        "Store calls on the job chunks' path, by op (claim, renew, complete).",
+    ),
+    (
+        JOB_STORE_SECONDS,
+        "Seconds the job chunks' store calls took, by op.",
+    ),
+    (
+        JOB_STORE_ERRORS,
+        "Store calls of the job workers that failed (and were retried).",
+    ),
+    (CONNECTIONS_OPEN, "Connections open now."),
+    (CONNECTIONS_ACCEPTED, "Connections accepted."),
+    (
+        CONNECTIONS_CLOSED,
+        "Connections closed by the edge, by reason (header_timeout, idle_timeout, write_timeout, \
+         evicted).",
+    ),
+    (
+        CONNECTIONS_REFUSED,
+        "Connections refused at the cap (every open one had a request in flight).",
+    ),
+    (
+        UNPARSABLE_REQUESTS,
+        "Requests hyper could not parse, answered with a problem.",
+    ),
+];
+
 /// Latency buckets, s: from a health check to the longest synchronous request.
 const LATENCY_BUCKETS: [f64; 14] = [
     0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0,
@@ -86,6 +157,12 @@ impl Metrics {
             .expect("the latency buckets are not empty");
         let recorder = builder.build_recorder();
         let handle = recorder.handle();
+        metrics::with_local_recorder(&recorder, || {
+            for (name, help) in HELP {
+                // The exporter writes `# HELP` once per name, whatever its kind.
+                metrics::describe_counter!(name, help);
+            }
+        });
         Self { recorder, handle }
     }
 

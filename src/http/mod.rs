@@ -22,11 +22,12 @@ pub mod offload;
 pub mod openapi;
 pub mod ops;
 pub mod problem;
+pub mod responses;
 pub mod server;
 pub mod state;
 pub mod web;
 
-use axum::routing::{get, post};
+use axum::routing::{get, post, MethodRouter};
 use axum::Router;
 
 pub use auth::{ApiKeys, OpenRoutes, RouteGroup};
@@ -34,25 +35,31 @@ pub use limits::ServiceLimits;
 pub use problem::Problem;
 pub use state::{AppState, HttpSettings};
 
+/// `routes` of the current version, each at `/v1{path}` and at its
+/// unversioned twin `{path}`, which answers exactly as it does.
+fn versioned<const N: usize>(routes: [(&str, MethodRouter<AppState>); N]) -> Router<AppState> {
+    routes
+        .into_iter()
+        .fold(Router::new(), |router, (path, methods)| {
+            router
+                .route(&format!("/v1{path}"), methods.clone())
+                .route(path, methods)
+        })
+}
+
 /// The whole service: every route, its layers, and `state`.
 pub fn router(state: AppState) -> Router {
-    let work = Router::new()
-        .route("/v1/evaluate", post(handlers::evaluate))
-        .route("/v1/pairs", post(handlers::pairs))
-        .route("/v1/map", post(map::map))
-        .route("/map", post(map::map))
-        // The current version's short twins (README, Endpoints).
-        .route("/evaluate", post(handlers::evaluate))
-        .route("/pairs", post(handlers::pairs));
-    let jobs = Router::new()
-        .route("/v1/jobs", post(jobs::submit).get(jobs::list))
-        .route("/v1/jobs/{id}", get(jobs::get).delete(jobs::delete))
-        .route("/v1/jobs/{id}/cancel", post(jobs::cancel))
-        .route("/v1/jobs/{id}/events", get(jobs::events))
-        .route("/jobs", post(jobs::submit).get(jobs::list))
-        .route("/jobs/{id}", get(jobs::get).delete(jobs::delete))
-        .route("/jobs/{id}/cancel", post(jobs::cancel))
-        .route("/jobs/{id}/events", get(jobs::events));
+    let work = versioned([
+        ("/evaluate", post(handlers::evaluate)),
+        ("/pairs", post(handlers::pairs)),
+        ("/map", post(map::map)),
+    ]);
+    let jobs = versioned([
+        ("/jobs", post(jobs::submit).get(jobs::list)),
+        ("/jobs/{id}", get(jobs::get).delete(jobs::delete)),
+        ("/jobs/{id}/cancel", post(jobs::cancel)),
+        ("/jobs/{id}/events", get(jobs::events)),
+    ]);
     let operations = Router::new()
         .route("/healthz", get(ops::healthz))
         .route("/readyz", get(ops::readyz))
@@ -62,7 +69,7 @@ pub fn router(state: AppState) -> Router {
         .merge(layers::admission(work, &state))
         .merge(jobs)
         .merge(operations)
-        .merge(openapi::docs())
+        .merge(openapi::docs(&state.settings))
         .merge(web::routes())
         .fallback(ops::not_found);
     layers::apply(app, &state).with_state(state)

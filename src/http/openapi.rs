@@ -12,8 +12,8 @@ use utoipa_swagger_ui::{Config, SwaggerUi};
 
 use super::auth::OpenRoutes;
 use super::problem::PROBLEM_JSON;
-use super::state::AppState;
-use super::{handlers, jobs, map, ops};
+use super::state::{AppState, HttpSettings};
+use super::{handlers, jobs, map, ops, web};
 
 /// The name of the bearer security scheme in the document.
 const BEARER: &str = "bearer";
@@ -140,9 +140,75 @@ pub fn to_json() -> String {
     text
 }
 
-/// `/docs`: Swagger UI over `/openapi.json`, its assets in the binary.
-pub fn docs() -> Router<AppState> {
-    SwaggerUi::new("/docs")
-        .config(Config::new(["/openapi.json"]).validator_url("none"))
-        .into()
+/// The policy of `/docs`: the web page's ([`web::CONTENT_SECURITY_POLICY_VALUE`])
+/// with the `data:` images of Swagger UI's style sheet and the inline
+/// styles its script sets (styles only: no inline script).
+pub const DOCS_CONTENT_SECURITY_POLICY: &str = "default-src 'none'; script-src 'self'; \
+     style-src 'self' 'unsafe-inline'; img-src 'self' data:; connect-src 'self'; base-uri 'none'; \
+     form-action 'self'; frame-ancestors 'none'";
+
+/// Where Swagger UI reads the document of a service without API keys:
+/// [`without_keys`], so it shows no lock on any operation.
+pub const DOCS_DOCUMENT_WITHOUT_KEYS: &str = "/docs/openapi.json";
+
+/// The document as a service without API keys answers it: no operation
+/// needs a key nor answers 401 (what `/openapi.json` says of both kinds of
+/// service, with the empty requirement beside the bearer one).
+pub fn without_keys() -> String {
+    let mut doc = ApiDoc::openapi();
+    for item in doc.paths.paths.values_mut() {
+        let operations = [
+            &mut item.get,
+            &mut item.post,
+            &mut item.put,
+            &mut item.delete,
+            &mut item.patch,
+        ];
+        for operation in operations.into_iter().flatten() {
+            operation.security = None;
+            operation.responses.responses.remove("401");
+        }
+    }
+    if let Some(components) = doc.components.as_mut() {
+        components.security_schemes.clear();
+    }
+    doc.to_json().expect("the OpenAPI document serialises")
+}
+
+/// `/docs`: Swagger UI, its assets in the binary, with the web page's
+/// security headers ([`web::security_headers`]), over `/openapi.json`, or
+/// over [`DOCS_DOCUMENT_WITHOUT_KEYS`] when `settings` has no API keys.
+pub fn docs(settings: &HttpSettings) -> Router<AppState> {
+    let keys = !settings.api_keys.is_empty();
+    let url = if keys {
+        "/openapi.json"
+    } else {
+        DOCS_DOCUMENT_WITHOUT_KEYS
+    };
+    let mut ui: Router<AppState> = SwaggerUi::new("/docs")
+        .config(Config::new([url]).validator_url("none"))
+        .into();
+    if !keys {
+        let document: std::sync::Arc<str> = without_keys().into();
+        ui = ui.route(
+            DOCS_DOCUMENT_WITHOUT_KEYS,
+            axum::routing::get(move || async move {
+                (
+                    [(
+                        axum::http::header::CONTENT_TYPE,
+                        axum::http::HeaderValue::from_static("application/json"),
+                    )],
+                    document.to_string(),
+                )
+            }),
+        );
+    }
+    ui.layer(axum::middleware::map_response(
+        |mut response: axum::response::Response| async move {
+            for (name, value) in web::security_headers(DOCS_CONTENT_SECURITY_POLICY) {
+                response.headers_mut().insert(name, value);
+            }
+            response
+        },
+    ))
 }

@@ -108,6 +108,8 @@ pub async fn build(config: Config) -> io::Result<Application> {
             ));
         }
     }
+    let sqlite = !crate::jobs::is_postgres(&config.db);
+    let created = sqlite && !std::path::Path::new(&config.db).exists();
     let store = crate::jobs::open(&config.db, config.db_connections)
         .await
         .map_err(|e| {
@@ -119,6 +121,9 @@ pub async fn build(config: Config) -> io::Result<Application> {
             };
             io::Error::other(format!("cannot open the job database {db:?}: {e}"))
         })?;
+    if sqlite {
+        log_sqlite_file(&config.db, created);
+    }
     let pool = Pool::new(config.threads).map_err(io::Error::other)?;
     let jobs = Arc::new(Jobs::new(store, config.jobs));
     let limits = config.http.limits.scenario;
@@ -169,6 +174,19 @@ fn open_file_limit() -> Option<u64> {
         .next()?
         .parse()
         .ok()
+}
+
+/// Says at start-up which SQLite file holds the jobs, by its full path, and
+/// whether it was created now (the default `graspmap.db` lands in the
+/// working directory).
+fn log_sqlite_file(db: &str, created: bool) {
+    let path = std::path::absolute(db).unwrap_or_else(|_| db.into());
+    let path = path.display();
+    if created {
+        tracing::info!(%path, "job store: created the SQLite file {path}");
+    } else {
+        tracing::info!(%path, "job store: the SQLite file {path}");
+    }
 }
 
 /// Says at start-up whether requests need an API key, and which routes do not.

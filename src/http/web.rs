@@ -24,7 +24,7 @@ pub const CONTENT_SECURITY_POLICY_VALUE: &str = "default-src 'none'; script-src 
      form-action 'self'; frame-ancestors 'none'";
 
 /// The page's files: path, media type, contents.
-const FILES: [(&str, &str, &str); 6] = [
+const FILES: [(&str, &str, &str); 7] = [
     ("/", HTML, include_str!("../../web/index.html")),
     ("/app.js", JAVASCRIPT, include_str!("../../web/app.js")),
     (
@@ -38,6 +38,7 @@ const FILES: [(&str, &str, &str); 6] = [
         include_str!("../../web/pointer.js"),
     ),
     ("/style.css", CSS, include_str!("../../web/style.css")),
+    ("/favicon.svg", SVG, include_str!("../../web/favicon.svg")),
     (
         "/examples/paper.json",
         "application/json",
@@ -48,6 +49,7 @@ const FILES: [(&str, &str, &str); 6] = [
 const HTML: &str = "text/html; charset=utf-8";
 const JAVASCRIPT: &str = "text/javascript; charset=utf-8";
 const CSS: &str = "text/css; charset=utf-8";
+const SVG: &str = "image/svg+xml";
 
 /// Whether `path` is one of the page's files (the `web` group of open routes).
 pub fn is_page(path: &str) -> bool {
@@ -66,15 +68,23 @@ pub fn routes() -> Router<AppState> {
 /// `body` as `content_type`, with the page's security headers. The files
 /// change only with the binary, so a client revalidates on every load.
 fn page(content_type: &'static str, body: &'static str) -> impl IntoResponse {
-    let headers: [(HeaderName, HeaderValue); 5] = [
+    let headers: [(HeaderName, HeaderValue); 2] = [
         (CONTENT_TYPE, HeaderValue::from_static(content_type)),
-        (
-            CONTENT_SECURITY_POLICY,
-            HeaderValue::from_static(CONTENT_SECURITY_POLICY_VALUE),
-        ),
-        (X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff")),
-        (REFERRER_POLICY, HeaderValue::from_static("no-referrer")),
         (CACHE_CONTROL, HeaderValue::from_static("no-cache")),
     ];
-    (headers, body)
+    (
+        security_headers(CONTENT_SECURITY_POLICY_VALUE),
+        headers,
+        body,
+    )
+}
+
+/// The security headers of a page's answers (here and `/docs`): the
+/// content security policy `policy`, no media type sniffing, no referrer.
+pub fn security_headers(policy: &'static str) -> [(HeaderName, HeaderValue); 3] {
+    [
+        (CONTENT_SECURITY_POLICY, HeaderValue::from_static(policy)),
+        (X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff")),
+        (REFERRER_POLICY, HeaderValue::from_static("no-referrer")),
+    ]
 }

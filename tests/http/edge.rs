@@ -75,6 +75,30 @@ async fn metric(server: &Served, name: &str) -> f64 {
         .unwrap_or(0.0)
 }
 
+#[tokio::test]
+async fn every_metric_on_metrics_has_a_help_line() {
+    let server = served(|_| {}).await;
+    let _ = server.send(axum::http::Method::GET, "/healthz", "").await;
+    let reply = server.send(axum::http::Method::GET, "/metrics", "").await;
+    assert_eq!(reply.status, 200);
+    let text = String::from_utf8_lossy(&reply.body);
+    let names: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("# TYPE ")?.split(' ').next())
+        .collect();
+    assert!(names.len() >= 15, "{text}");
+    for name in names {
+        let help = text
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("# HELP {name} ")));
+        assert!(
+            help.is_some_and(|h| h.len() > 10),
+            "no # HELP for {name}: {text}"
+        );
+    }
+    server.stop().await;
+}
+
 /// Polls `metric` until it is at least `least`.
 async fn metric_reaches(server: &Served, name: &str, least: f64) {
     let end = tokio::time::Instant::now() + DEADLINE;

@@ -179,3 +179,33 @@ fn serve_refuses_a_body_budget_smaller_than_the_body_limit() {
     );
     assert!(serve(&args[..2], &[]).is_none(), "4096 alone starts");
 }
+
+/// `graspmap serve` in `dir` with the default `--db`, until it serves:
+/// its log.
+fn serve_in(dir: &std::path::Path, log: std::path::PathBuf) -> String {
+    let mut command = serve_command(std::path::Path::new("graspmap.db"), &["--threads", "1"]);
+    command.current_dir(dir);
+    match Server::spawn(command, log.clone()) {
+        Started::Serving(server) => drop(server),
+        Started::Exited(status, stderr) => panic!("serve exited ({status}): {stderr}"),
+    }
+    std::fs::read_to_string(log).expect("the log")
+}
+
+#[test]
+fn serve_says_which_sqlite_file_it_created_by_its_full_path() {
+    let scratch = Scratch::new("cli-default-db");
+    let dir = scratch.path("cwd");
+    std::fs::create_dir_all(&dir).expect("a scratch directory");
+    let file = dir.canonicalize().expect("a full path").join("graspmap.db");
+    let first = serve_in(&dir, scratch.path("first.log"));
+    assert!(file.exists(), "{first}");
+    let named = |text: &str, word: &str| {
+        text.lines()
+            .any(|l| l.contains(&file.display().to_string()) && l.contains(word))
+    };
+    assert!(named(&first, "created the SQLite file"), "{first}");
+    let again = serve_in(&dir, scratch.path("again.log"));
+    assert!(named(&again, "the SQLite file"), "{again}");
+    assert!(!again.contains("created the SQLite file"), "{again}");
+}

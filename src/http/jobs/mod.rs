@@ -23,6 +23,7 @@ use uuid::Uuid;
 
 use super::handlers::{rejected, JsonBody};
 use super::problem::Problem;
+use super::responses::{BadQuery, BodyProblems, NoSuchJob, StoreUnavailable};
 use super::state::AppState;
 use crate::jobs::answer::{Page as AnswerPage, Ranking};
 use crate::jobs::store::{JobRecord, Status, StoreError, Window};
@@ -199,8 +200,7 @@ fn accepted(job: &JobRecord, settings: &JobSettings, replayed: bool) -> Response
                     description = "Deletes the job and its result.")),
             )),
         (status = 400, description = "The body is not valid JSON, or the idempotency key is not acceptable.", body = Problem, content_type = "application/problem+json"),
-        (status = 413, description = "The body is larger than the body limit.", body = Problem, content_type = "application/problem+json"),
-        (status = 415, description = "The body is not declared as application/json.", body = Problem, content_type = "application/problem+json"),
+        BodyProblems,
         (status = 422, description = "The request breaks a documented rule, exceeds the job limits, or reuses an idempotency key with another body.", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "The job queue is full, the service holds as many request bodies as it takes at once, or the job store is unavailable; retry after Retry-After seconds.", body = Problem, content_type = "application/problem+json",
             headers(("Retry-After" = u64, description = "Seconds to wait before retrying."))),
@@ -351,8 +351,8 @@ fn offset(given: Option<u64>) -> Result<u64, Problem> {
     params(ListQuery),
     responses(
         (status = 200, description = "A page of the jobs, without their results.", body = JobList),
-        (status = 400, description = "The query string is not acceptable.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
+        BadQuery,
+        StoreUnavailable,
     )
 )]
 pub async fn list(
@@ -401,9 +401,9 @@ async fn record(jobs: &Jobs, id: &JobId) -> Result<JobRecord, Problem> {
     params(JobId, PageQuery),
     responses(
         (status = 200, description = "The job; with its answer once succeeded (a ranking paged by offset and limit).", body = JobView),
-        (status = 400, description = "The query string is not acceptable.", body = Problem, content_type = "application/problem+json"),
-        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
+        BadQuery,
+        NoSuchJob,
+        StoreUnavailable,
     )
 )]
 pub async fn get(
@@ -472,9 +472,9 @@ pub async fn get(
     params(JobId),
     responses(
         (status = 200, description = "The job, cancelled (also when it already was).", body = JobView),
-        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
+        NoSuchJob,
         (status = 409, description = "The job already succeeded or failed.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
+        StoreUnavailable,
     )
 )]
 pub async fn cancel(
@@ -515,7 +515,7 @@ pub async fn cancel(
     responses(
         (status = 204, description = "The job and its result are gone."),
         (status = 404, description = "No such job (also when it was already deleted).", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
+        StoreUnavailable,
     )
 )]
 pub async fn delete(
@@ -568,8 +568,8 @@ pub struct JobEvent {
     responses(
         (status = 200, description = "text/event-stream: `progress` events then one `end` event, each with the job (without its result) as JSON data.",
             body = JobEvent, content_type = "text/event-stream"),
-        (status = 404, description = "No such job.", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "The job store is unavailable.", body = Problem, content_type = "application/problem+json"),
+        NoSuchJob,
+        StoreUnavailable,
     )
 )]
 pub async fn events(

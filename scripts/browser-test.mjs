@@ -101,7 +101,7 @@ try {
 
   // A configuration's time series.
   await page.click('#evaluation td.pick[data-id="6"][data-branch="negative"]');
-  await page.waitForFunction(() => document.querySelectorAll('#series svg').length === 4);
+  await page.waitForFunction(() => document.querySelectorAll('#series svg').length === 5);
   check(await page.$$eval('#series svg path.series', (p) => p.filter((e) => e.getAttribute('d').length > 100).length) >= 8,
     'the time series of candidate 6 (negative) is plotted');
 
@@ -127,8 +127,21 @@ try {
   const selected = await page.$eval('#editor', (t) => t.value.slice(t.selectionStart, t.selectionEnd));
   check(/"samples":\s*1/.test(selected), `the editor highlights the JSON path (${JSON.stringify(selected)})`);
 
-  // A large job (a dense grid of candidates), cancelled while it runs.
+  // Motor limits from the form: a shoulder rate limit fails some
+  // candidates, and a feasible one's rates are drawn against the limit.
   await page.fill('#samples', '101');
+  await page.fill('#motor-limits input[data-arm="0"][data-link="0"][data-limit="velocity_limit"]', '0.6');
+  await page.fill('#motor-limits input[data-arm="0"][data-link="1"][data-limit="torque_limit"]', '65');
+  await page.click('#run-evaluate');
+  await page.waitForFunction(() => /velocity_limit/.test(document.getElementById('evaluation').textContent));
+  check(/"velocity_limit": 0\.6/.test(await page.inputValue('#editor')), 'the form wrote the rate limit into the JSON');
+  const peaks = await page.$$eval('#evaluation td.peak', (cells) => cells.map((c) => c.textContent));
+  check(peaks.some((p) => /^0\.\d{3}$/.test(p)), `the candidate table shows the peak ratios (${peaks.join(' ')})`);
+  await page.click('#evaluation td.pick[data-id="6"][data-branch="negative"]');
+  await page.waitForFunction(() => document.querySelectorAll('#series svg path.series.dashed').length >= 2);
+  check(true, 'the time series draws the limits as dashed lines');
+
+  // A large job (a dense grid of candidates), cancelled while it runs.
   await page.evaluate(() => {
     const editor = document.getElementById('editor');
     const scenario = JSON.parse(editor.value);

@@ -75,7 +75,7 @@ enum Command {
         /// The picture to write: `map.svg` or `map.png`.
         #[arg(short, long)]
         output: PathBuf,
-        /// The term shown: mag, c, d or r.
+        /// The term shown: mag, c, d, r or peak_torque_ratio.
         #[arg(long, default_value = "mag")]
         term: crate::service::scenario::Term,
         /// The branch shown per candidate: best, positive or negative.

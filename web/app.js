@@ -57,6 +57,44 @@ function fillForm(scenario) {
     select.replaceChildren(...names.map((n) => el('option', { value: n }, n)));
     if (names[pick] !== undefined) select.value = names[pick];
   }
+  fillLimits(scenario);
+}
+
+const LIMITS = [['velocity_limit', 'rate limit (rad/s)'], ['torque_limit', 'torque limit (N m)']];
+const CHECKS = ['position', 'velocity', 'torque'];
+
+/** The links of arm `i` when the scenario has them as objects. */
+function linksOf(scenario, i) {
+  const links = scenario.manipulators?.[i]?.links;
+  return Array.isArray(links) ? links.filter((l) => l && typeof l === 'object') : [];
+}
+
+/** The motor-limit table: per arm and link, its two limits (blank: none). */
+function fillLimits(scenario) {
+  for (const k of CHECKS) $(`check-${k}`).checked = scenario.limits?.[k] !== false;
+  const arms = Array.isArray(scenario.manipulators) ? scenario.manipulators : [];
+  const head = el('thead', {}, el('tr', {}, el('th', {}, 'arm'), el('th', {}, 'joint'), ...LIMITS.map(([, label]) => el('th', {}, label))));
+  const rows = arms.flatMap((arm, i) => linksOf(scenario, i).map((link, j) => el('tr', {},
+    el('td', {}, String(arm?.name ?? i)), el('td', {}, String(j + 1)),
+    ...LIMITS.map(([field, label]) => {
+      const input = el('input', { type: 'number', step: 'any', min: '0', 'data-limit': field, 'data-arm': i, 'data-link': j,
+        'data-pointer': `/manipulators/${i}/links/${j}/${field}`, 'aria-label': `${arm?.name ?? i} joint ${j + 1} ${label}` });
+      input.value = typeof link[field] === 'number' ? String(link[field]) : '';
+      return el('td', {}, input);
+    }))));
+  $('motor-limits').replaceChildren(head, el('tbody', {}, ...rows));
+}
+
+/** Writes the motor-limit table and the check switches into the scenario. */
+function applyLimits(scenario) {
+  for (const input of document.querySelectorAll('#motor-limits input[data-limit]')) {
+    const link = linksOf(scenario, +input.dataset.arm)[+input.dataset.link];
+    if (!link) continue;
+    if (input.value === '') delete link[input.dataset.limit];
+    else link[input.dataset.limit] = Number(input.value);
+  }
+  const checks = Object.fromEntries(CHECKS.map((k) => [k, $(`check-${k}`).checked]));
+  if (scenario.limits !== undefined || CHECKS.some((k) => !checks[k])) scenario.limits = checks;
 }
 
 /** Writes the form's scenario settings into the JSON (and the editor). */
@@ -70,6 +108,7 @@ function applyForm(scenario) {
   if ($('samples').value !== '' && scenario.trajectory && typeof scenario.trajectory === 'object') {
     scenario.trajectory.samples = Number($('samples').value);
   }
+  applyLimits(scenario);
   if (JSON.stringify(scenario) !== before) $('editor').value = JSON.stringify(scenario, null, 2);
   return scenario;
 }
@@ -362,24 +401,32 @@ function showSummary(answer) {
   $('summary').textContent = parts.join(' ');
 }
 
+const PEAKS = ['peak_velocity_ratio', 'peak_torque_ratio'];
+const PEAK_HEADS = ['rate/limit', 'torque/limit'];
+
+/** A peak ratio's cell (— where the arm has no such limit). */
+const peakCell = (v) => el('td', { class: typeof v === 'number' && v > 1 ? 'num over' : 'num peak' }, num(v, 3));
+
 function outcomeCells(outcome, id, branch) {
-  if (!outcome) return TERMS.map(() => el('td', { class: 'absent' }, ''));
+  const columns = TERMS.length + PEAKS.length;
+  if (!outcome) return Array.from({ length: columns }, () => el('td', { class: 'absent' }, ''));
   if (!outcome.feasible) {
-    return [el('td', { colspan: 4, class: 'infeasible' }, `infeasible: ${outcome.reason} at t = ${num(outcome.at, 3)} s`)];
+    return [el('td', { colspan: columns, class: 'infeasible' }, `infeasible: ${outcome.reason} at t = ${num(outcome.at, 3)} s`)];
   }
-  return ['mag', 'c', 'd', 'r'].map((k) => {
+  const terms = ['mag', 'c', 'd', 'r'].map((k) => {
     const cell = el('td', { class: 'num pick', 'data-id': id, 'data-branch': branch, title: `Time series of ${id}, ${branch}` }, num(outcome[k]));
     cell.addEventListener('click', () => showSeries(id, branch));
     return cell;
   });
+  return [...terms, ...PEAKS.map((k) => peakCell(outcome[k]))];
 }
 
 function showEvaluation(answer) {
   const head = el('thead', {},
     el('tr', {}, el('th', { rowspan: 2 }, 'id'), el('th', { rowspan: 2 }, 'point (m)'),
-      el('th', { colspan: 4, class: 'positive' }, 'positive branch'), el('th', { colspan: 4, class: 'negative' }, 'negative branch'),
+      el('th', { colspan: 6, class: 'positive' }, 'positive branch'), el('th', { colspan: 6, class: 'negative' }, 'negative branch'),
       el('th', { rowspan: 2 }, 'best')),
-    el('tr', {}, ...BRANCHES.flatMap(() => ['MAG', 'C', 'D', 'R'].map((t) => el('th', { class: 'num' }, t)))));
+    el('tr', {}, ...BRANCHES.flatMap(() => ['MAG', 'C', 'D', 'R', ...PEAK_HEADS].map((t) => el('th', { class: 'num' }, t)))));
   const best = answer.best;
   const body = el('tbody', {}, ...answer.results.map((c) => {
     const row = el('tr', { class: best && best.id === c.id ? 'best' : null },
@@ -415,10 +462,18 @@ function numberHeads() {
 
 function showRanking(answer) {
   $('ranking-summary').textContent = `Arms ${answer.arms.join(' and ')}: ${answer.feasible} of ${answer.evaluated} configurations feasible; the best ${answer.ranking.length}:`;
-  const head = el('thead', {}, el('tr', {}, ...['rank', 'ids', 'branches'].map((h) => el('th', {}, h)), ...numberHeads()));
+  const head = el('thead', {}, el('tr', {}, ...['rank', 'ids', 'branches'].map((h) => el('th', {}, h)), ...numberHeads(),
+    ...PEAK_HEADS.map((h) => el('th', { class: 'num' }, h))));
+  // A row's peaks per arm, in arm order (— for an arm without such limits).
+  const perArm = (values) => {
+    const list = values ?? [];
+    const over = list.some((v) => typeof v === 'number' && v > 1);
+    return el('td', { class: over ? 'num over' : 'num peak' }, list.map((v) => num(v, 3)).join(' + '));
+  };
   const body = el('tbody', {}, ...answer.ranking.map((row) => el('tr', {},
     el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), el('td', {}, row.branches.join(' + ')),
-    ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))))));
+    ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))),
+    ...PEAKS.map((k) => perArm(row[k])))));
   $('ranking').replaceChildren(head, body);
 }
 
@@ -485,9 +540,18 @@ async function showSeries(id, branch) {
     return;
   }
   const joints = (rows, name) => [0, 1, 2].map((j) => ({ name: `${name}${j + 1}`, color: JOINTS[j], values: rows.map((r) => r[j]) }));
+  // Each limited joint's limit as a dashed line at +limit and -limit, in the joint's colour.
+  const arm = (state.scenario.manipulators ?? []).find((m) => m?.name === reply.data.manipulator);
+  const limits = (field, name) => (arm?.links ?? []).flatMap((link, j) => {
+    const limit = link?.[field];
+    if (typeof limit !== 'number') return [];
+    const line = (sign, legend) => ({ name: `${name}${j + 1} limit`, color: JOINTS[j], dashed: true, legend, values: s.t.map(() => sign * limit) });
+    return [line(1, true), line(-1, false)];
+  });
   $('series').replaceChildren(
     lineChart({ width: 480, height: 220, title: 'Joint angles', x: s.t, series: joints(s.q, 'q'), yLabel: 'rad' }),
-    lineChart({ width: 480, height: 220, title: 'Joint torques', x: s.t, series: joints(s.tau, 'τ'), yLabel: 'N m' }),
+    lineChart({ width: 480, height: 220, title: 'Joint rates', x: s.t, series: [...joints(s.qdot, 'q̇'), ...limits('velocity_limit', 'q̇')], yLabel: 'rad/s' }),
+    lineChart({ width: 480, height: 220, title: 'Joint torques', x: s.t, series: [...joints(s.tau, 'τ'), ...limits('torque_limit', 'τ')], yLabel: 'N m' }),
     lineChart({ width: 480, height: 220, title: 'Actuator power', x: s.t, series: [{ name: 'power', color: COLOURS.mag, values: s.power }], yLabel: 'W' }),
     lineChart({ width: 480, height: 220, title: 'Terms along the task', x: s.t, xLabel: 't (s)', yLabel: '[0, 1]',
       series: ['c', 'd', 'r'].map((k) => ({ name: k.toUpperCase(), color: COLOURS[k], values: s[k] })) }),

@@ -58,10 +58,13 @@ function frame(width, height, m, xs, ys, xScale, yScale, opts) {
   return g;
 }
 
+/** The series the legend names (`legend: false` leaves one out). */
+const named = (series) => series.filter((s) => s.legend !== false);
+
 function legend(series, x, y) {
   const g = svg('g', { class: 'legend' });
   let at = x;
-  for (const s of series) {
+  for (const s of named(series)) {
     g.append(svg('line', { x1: at, x2: at + 16, y1: y, y2: y, stroke: s.color, 'stroke-width': 2.5, class: s.dashed ? 'series dashed' : null }));
     const label = svg('text', { x: at + 20, y: y + 4 }, s.name);
     g.append(label);
@@ -72,8 +75,9 @@ function legend(series, x, y) {
 
 /**
  * A line chart. `x`: the x values; `xTicks`: [{at, label}] (default: round
- * ticks of x); `series`: [{name, color, values}] with null for a gap (drawn
- * as a cross on the axis when `markers` is set: an infeasible point).
+ * ticks of x); `series`: [{name, color, values, dashed, legend}] with null
+ * for a gap (drawn as a cross on the axis when `markers` is set: an
+ * infeasible point); `legend: false` leaves a series out of the legend.
  */
 export function lineChart({ title, x, xTicks, series, xLabel, yLabel, markers = false, width = 640, height = 190, yRange }) {
   const m = { l: 58, r: 12, t: 24, b: xLabel ? 38 : 26 };
@@ -109,7 +113,7 @@ export function lineChart({ title, x, xTicks, series, xLabel, yLabel, markers = 
       }
     });
   }
-  root.append(legend(series, width - m.r - series.reduce((w, s) => w + 28 + 7 * s.name.length, 0), 14));
+  root.append(legend(series, width - m.r - named(series).reduce((w, s) => w + 28 + 7 * s.name.length, 0), 14));
   return root;
 }
 

@@ -3,8 +3,8 @@
 //! ranking ([`MapInput::from_ranking`]).
 //!
 //! Frames and units: points are in the object frame (origin at the object's
-//! centre of mass), m; values are the shown term's, dimensionless in
-//! `[0, 1]`.
+//! centre of mass), m; values are the shown term's, dimensionless (the
+//! indices in `[0, 1]`; the peak torque ratio at least 0).
 
 use std::collections::HashMap;
 
@@ -17,23 +17,32 @@ use crate::service::answer::{
 use crate::service::scenario::{BranchChoice, Term, WireBranch};
 use graspmap_engine::model::Scenario;
 
-/// A feasible configuration's value of `term`.
-fn value(term: Term, s: &FeasibleOut) -> f64 {
+/// A feasible configuration's value of `term` (none: the peak torque ratio
+/// of an arm without torque limits).
+fn value(term: Term, s: &FeasibleOut) -> Option<f64> {
     match term {
-        Term::Mag => s.mag,
-        Term::C => s.c,
-        Term::D => s.d,
-        Term::R => s.r,
+        Term::Mag => Some(s.mag),
+        Term::C => Some(s.c),
+        Term::D => Some(s.d),
+        Term::R => Some(s.r),
+        Term::PeakTorqueRatio => s.peak_torque_ratio,
     }
 }
 
-/// A ranking row's value of `term`.
-fn row_value(term: Term, row: &RankOut) -> f64 {
+/// A ranking row's value of `term`: for the peak torque ratio, its most
+/// loaded arm's.
+fn row_value(term: Term, row: &RankOut) -> Option<f64> {
     match term {
-        Term::Mag => row.mag,
-        Term::C => row.c,
-        Term::D => row.d,
-        Term::R => row.r,
+        Term::Mag => Some(row.mag),
+        Term::C => Some(row.c),
+        Term::D => Some(row.d),
+        Term::R => Some(row.r),
+        Term::PeakTorqueRatio => row
+            .peak_torque_ratio
+            .iter()
+            .flatten()
+            .copied()
+            .reduce(f64::max),
     }
 }
 
@@ -92,14 +101,14 @@ fn branch_outcome(c: &CandidateOut, b: WireBranch) -> Option<&Outcome> {
     }
 }
 
-/// The index of the greatest value (the first on a tie), if any.
-fn argmax(points: &[MapPoint]) -> Option<usize> {
+/// The index of the best value by `term` (the first on a tie), if any.
+fn best_point(points: &[MapPoint], term: Term) -> Option<usize> {
     points
         .iter()
         .enumerate()
         .filter_map(|(i, p)| p.value.map(|v| (i, v)))
         .fold(None, |best: Option<(usize, f64)>, (i, v)| match best {
-            Some((_, b)) if b >= v => best,
+            Some((_, b)) if term.better(b, v) == b => best,
             _ => Some((i, v)),
         })
         .map(|(i, _)| i)
@@ -110,7 +119,7 @@ impl MapInput {
     /// configuration `branch` chooses (`best`: its `best_branch`), infeasible
     /// (or not evaluated) ones drawn without a value. The marked candidate is
     /// the one with the highest shown value, so for `mag` on `best` it is the
-    /// answer's `best`.
+    /// answer's `best` (for the peak torque ratio, the lowest).
     pub fn from_evaluation(
         scenario: &Scenario,
         answer: &EvaluateResponse,
@@ -129,7 +138,7 @@ impl MapInput {
                 MapPoint {
                     id: c.id.clone(),
                     point: Vector2::new(c.point.0[0], c.point.0[1]),
-                    value: feasible(outcome).map(|s| value(term, s)),
+                    value: feasible(outcome).and_then(|s| value(term, s)),
                 }
             })
             .collect();
@@ -141,7 +150,7 @@ impl MapInput {
         Self {
             outline,
             holes,
-            best: argmax(&points).into_iter().collect(),
+            best: best_point(&points, term).into_iter().collect(),
             points,
             segments: Vec::new(),
             title: format!(
@@ -155,7 +164,8 @@ impl MapInput {
 
     /// The map of a cooperative ranking: per candidate, the best `term` of
     /// any ranked configuration that uses it (in any arm's place; no value
-    /// when none does), the best `top_pairs` distinct candidate sets of the
+    /// when none does; for the peak torque ratio, a row's most loaded arm's
+    /// and the lowest of those), the best `top_pairs` distinct candidate sets of the
     /// ranking drawn as segments (consecutive arms' candidates joined), and
     /// the best row's candidates marked. `branch` other than `best` keeps
     /// only the rows with every arm on that branch. The field reads only the
@@ -203,10 +213,11 @@ impl MapInput {
                         .ok_or_else(|| MapError::UnknownCandidate { id: id.clone() })
                 })
                 .collect::<Result<Vec<usize>, MapError>>()?;
-            let value = row_value(term, row);
-            for &m in &members {
-                let v = &mut points[m].value;
-                *v = Some(v.map_or(value, |old: f64| old.max(value)));
+            if let Some(value) = row_value(term, row) {
+                for &m in &members {
+                    let v = &mut points[m].value;
+                    *v = Some(v.map_or(value, |old: f64| term.better(old, value)));
+                }
             }
             rows.push(members);
         }

@@ -393,3 +393,66 @@ fn a_ranking_naming_an_unknown_candidate_is_refused() {
         })
     );
 }
+
+/// `examples/paper-limits.json`.
+const PAPER_LIMITS: &[u8] = include_bytes!("../../examples/paper-limits.json");
+
+#[test]
+fn the_peak_torque_map_shows_each_configurations_ratio_and_marks_the_lowest() {
+    let req: EvaluateRequest = parse_json(PAPER_LIMITS).expect("the example parses");
+    let w = req.validate(&Limits::default()).expect("and is valid");
+    let pool = Pool::new(1).expect("a pool");
+    let answer = work::evaluate(&pool, &w.scenario, w.arm);
+    let term = Term::PeakTorqueRatio;
+    let map = MapInput::from_evaluation(&w.scenario, &answer, term, BranchChoice::Negative);
+    let mut want = Vec::new();
+    for (p, r) in map.points.iter().zip(&answer.results) {
+        let v = match &r.branches.negative {
+            Some(Outcome::Feasible(s)) => s.peak_torque_ratio,
+            _ => None,
+        };
+        assert_eq!(p.value, v, "candidate {}", p.id);
+        want.extend(v);
+    }
+    // Infeasible candidates (some fail torque_limit) are drawn without a value.
+    assert!(map.points.iter().any(|p| p.value.is_none()));
+    let lowest = want.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(map.points[map.best[0]].value, Some(lowest));
+    assert_eq!(map.label, "peak torque ratio");
+    let svg = render_svg(&map, &MapOptions::default()).expect("a map");
+    assert!(roxmltree::Document::parse(&svg).is_ok());
+    assert_eq!("peak_torque_ratio".parse::<Term>(), Ok(term));
+}
+
+#[test]
+fn the_ranking_peak_torque_map_takes_each_candidates_least_loaded_pair() {
+    let mut req: PairsRequest = parse_json(PAPER_LIMITS).expect("the example parses");
+    req.top = Some(100_000);
+    let w = req
+        .validate(&Limits::default(), 100_000)
+        .expect("and is valid");
+    let pool = Pool::new(1).expect("a pool");
+    let never = AtomicBool::new(false);
+    let answer = work::rank(&pool, &w.scenario, &w.arms, w.top, &never, &|_| {}).expect("ranks");
+    let map = MapInput::from_ranking(
+        &w.scenario,
+        &answer,
+        Term::PeakTorqueRatio,
+        BranchChoice::Best,
+        3,
+    )
+    .expect("a map");
+    // Brute force: per id, the lowest over the rows naming it of the row's
+    // larger arm ratio.
+    let mut lowest: HashMap<&str, f64> = HashMap::new();
+    for row in &answer.ranking {
+        let [a, b] = [0, 1].map(|i| row.peak_torque_ratio[i].expect("every joint is limited"));
+        for id in &row.ids {
+            let e = lowest.entry(id.as_str()).or_insert(f64::INFINITY);
+            *e = e.min(a.max(b));
+        }
+    }
+    for p in &map.points {
+        assert_eq!(p.value, lowest.get(p.id.as_str()).copied(), "{}", p.id);
+    }
+}

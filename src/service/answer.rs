@@ -10,9 +10,9 @@ use utoipa::ToSchema;
 use super::scenario::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
 use graspmap_engine::cooperate::{Row, Sweep};
 use graspmap_engine::evaluate::Evaluation;
-use graspmap_engine::mag::Scores;
-use graspmap_engine::model::{Branch, Scenario, Settings};
-use graspmap_engine::track::{Infeasible, Reason};
+use graspmap_engine::mag::{ConfigSet, Scores};
+use graspmap_engine::model::{Branch, LimitChecks, Settings};
+use graspmap_engine::track::{Infeasible, Peaks, Reason};
 
 /// Why a configuration is infeasible.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
@@ -55,6 +55,31 @@ pub struct SettingsOut {
     pub gravity: Pair,
     /// The evaluated branches, positive first.
     pub branches: Vec<WireBranch>,
+    /// Which limit checks ran.
+    pub limits: LimitsOut,
+}
+
+/// Which limit checks ran: all three, defaults filled in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+pub struct LimitsOut {
+    /// Whether the joint ranges were checked (`joint_limit`).
+    pub position: bool,
+    /// Whether the joint rates were checked against the links'
+    /// `velocity_limit` (`velocity_limit`).
+    pub velocity: bool,
+    /// Whether the joint torques were checked against the links'
+    /// `torque_limit` (`torque_limit`).
+    pub torque: bool,
+}
+
+impl From<LimitChecks> for LimitsOut {
+    fn from(l: LimitChecks) -> Self {
+        Self {
+            position: l.position,
+            velocity: l.velocity,
+            torque: l.torque,
+        }
+    }
 }
 
 impl From<&Settings> for SettingsOut {
@@ -71,6 +96,7 @@ impl From<&Settings> for SettingsOut {
             length_scale: s.length_scale(),
             gravity: Pair::from(s.gravity()),
             branches: s.branches().iter().map(|&b| b.into()).collect(),
+            limits: s.limits().into(),
         }
     }
 }
@@ -97,6 +123,14 @@ pub struct FeasibleOut {
     pub d: f64,
     /// The R-index: mean `1 - P / P_max`, in `[0, 1]`.
     pub r: f64,
+    /// The largest `|thetadot_j| / velocity_limit_j` over the samples and
+    /// the joints that have a velocity limit, dimensionless, at least 0 (at
+    /// most 1 while the check runs); null when no joint has one.
+    pub peak_velocity_ratio: Option<f64>,
+    /// The largest `|tau_j| / torque_limit_j` over the samples and the
+    /// joints that have a torque limit, dimensionless, at least 0 (at most 1
+    /// while the check runs); null when no joint has one.
+    pub peak_torque_ratio: Option<f64>,
 }
 
 /// An infeasible configuration: why, and when first.
@@ -109,8 +143,9 @@ pub struct InfeasibleOut {
     pub at: f64,
 }
 
-impl From<&Result<Scores, Infeasible>> for Outcome {
-    fn from(r: &Result<Scores, Infeasible>) -> Self {
+impl Outcome {
+    /// The outcome of a one-arm configuration with its actuator peaks.
+    fn of(r: &Result<Scores, Infeasible>, peaks: Peaks) -> Self {
         match r {
             Ok(s) => Outcome::Feasible(FeasibleOut {
                 feasible: true,
@@ -118,6 +153,8 @@ impl From<&Result<Scores, Infeasible>> for Outcome {
                 c: s.c,
                 d: s.d,
                 r: s.r,
+                peak_velocity_ratio: peaks.velocity,
+                peak_torque_ratio: peaks.torque,
             }),
             Err(e) => Outcome::Infeasible(InfeasibleOut {
                 feasible: false,
@@ -217,6 +254,12 @@ pub struct ParetoOut {
     pub d: f64,
     /// The R-index, in `[0, 1]`.
     pub r: f64,
+    /// As in the configuration's result: the largest joint rate over its
+    /// velocity limit; null when no joint has one.
+    pub peak_velocity_ratio: Option<f64>,
+    /// As in the configuration's result: the largest joint torque over its
+    /// torque limit; null when no joint has one.
+    pub peak_torque_ratio: Option<f64>,
 }
 
 /// One configuration's time series, one entry per sample (columns).
@@ -310,17 +353,28 @@ fn slot<'a, T>(
     }
 }
 
+/// The actuator peaks of slot `slot`'s arm configuration (candidate,
+/// branch) in `set` (none for an infeasible one, which reports no peaks).
+pub fn arm_peaks(set: &ConfigSet, slot: usize, cand: usize, branch: Branch) -> Peaks {
+    let b = set.branches().iter().position(|x| *x == branch);
+    b.and_then(|b| set.arm_terms(slot, cand, b).as_ref().ok())
+        .map_or_else(Peaks::default, |t| t.peaks)
+}
+
 impl EvaluateResponse {
-    /// The answer for arm `arm` of `scenario`.
-    pub fn new(scenario: &Scenario, arm: usize, ev: &Evaluation) -> Self {
+    /// The answer for arm `arm` of the one-slot set `set`, evaluated as `ev`.
+    pub fn new(set: &ConfigSet, arm: usize, ev: &Evaluation) -> Self {
+        let scenario = set.scenario();
         let cands = scenario.candidates();
         let results = cands
             .iter()
             .zip(&ev.results)
-            .map(|(c, r)| {
+            .enumerate()
+            .map(|(i, (c, r))| {
                 let mut br = BranchesOut::default();
                 for (b, o) in &r.branches {
-                    *slot(&mut br.positive, &mut br.negative, *b) = Some(o.into());
+                    *slot(&mut br.positive, &mut br.negative, *b) =
+                        Some(Outcome::of(o, arm_peaks(set, 0, i, *b)));
                 }
                 CandidateOut {
                     id: c.id().to_owned(),
@@ -376,6 +430,16 @@ pub struct RankOut {
     pub d: f64,
     /// The mean over the arms of their R-index, in `[0, 1]`.
     pub r: f64,
+    /// Per arm in the order of `arms`: the largest `|thetadot_j| /
+    /// velocity_limit_j` of its configuration over the samples and the
+    /// joints that have a velocity limit, dimensionless, at least 0 (at most
+    /// 1 while the check runs); null for an arm with no such limit.
+    pub peak_velocity_ratio: Vec<Option<f64>>,
+    /// Per arm in the order of `arms`: the largest `|tau_j| /
+    /// torque_limit_j` (the object's share `m/n` of the cooperating arms),
+    /// dimensionless, at least 0 (at most 1 while the check runs); null for
+    /// an arm with no such limit.
+    pub peak_torque_ratio: Vec<Option<f64>>,
 }
 
 /// An infeasible arm configuration, listed once.
@@ -453,12 +517,22 @@ impl RankingResponse {
 
 /// Rows as the wire's ranking entries, ranked in the order given.
 fn rank_rows(sweep: &Sweep, rows: &[Row]) -> Vec<RankOut> {
-    let cands = sweep.set().scenario().candidates();
+    let set = sweep.set();
+    let cands = set.scenario().candidates();
     rows.iter()
         .enumerate()
         .map(|(i, row)| {
             let (c, b) = sweep.decode(row);
+            // A ranked row is feasible, so is each of its arm configurations.
+            let peaks: Vec<Peaks> = c
+                .iter()
+                .zip(&b)
+                .enumerate()
+                .map(|(slot, (&cand, &branch))| arm_peaks(set, slot, cand, branch))
+                .collect();
             RankOut {
+                peak_velocity_ratio: peaks.iter().map(|p| p.velocity).collect(),
+                peak_torque_ratio: peaks.iter().map(|p| p.torque).collect(),
                 rank: i as u64 + 1,
                 ids: c.iter().map(|&j| cands[j].id().to_owned()).collect(),
                 points: c

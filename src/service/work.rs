@@ -3,7 +3,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::answer::{EvaluateResponse, ParetoOut, RankingResponse, SeriesOut};
+use super::answer::{arm_peaks, EvaluateResponse, ParetoOut, RankingResponse, SeriesOut};
 use super::scenario::{EvaluateWork, Pair, PairsWork};
 use graspmap_engine::compute::Pool;
 use graspmap_engine::cooperate::{Partial, Sweep};
@@ -48,17 +48,22 @@ pub fn evaluate_until(
 ) -> Result<EvaluateResponse, Error> {
     let set = pool.prepare_until(scenario, &[arm], stop)?;
     let ev = evaluation(&set);
-    let mut answer = EvaluateResponse::new(scenario, arm, &ev);
+    let mut answer = EvaluateResponse::new(&set, arm, &ev);
     let cands = scenario.candidates();
     if extras.pareto {
-        let front = ev.pareto.iter().map(|b| ParetoOut {
-            id: cands[b.candidate].id().to_owned(),
-            point: Pair::from(cands[b.candidate].point_in_object()),
-            branch: b.branch.into(),
-            mag: b.scores.mag,
-            c: b.scores.c,
-            d: b.scores.d,
-            r: b.scores.r,
+        let front = ev.pareto.iter().map(|b| {
+            let peaks = arm_peaks(&set, 0, b.candidate, b.branch);
+            ParetoOut {
+                id: cands[b.candidate].id().to_owned(),
+                point: Pair::from(cands[b.candidate].point_in_object()),
+                branch: b.branch.into(),
+                mag: b.scores.mag,
+                c: b.scores.c,
+                d: b.scores.d,
+                r: b.scores.r,
+                peak_velocity_ratio: peaks.velocity,
+                peak_torque_ratio: peaks.torque,
+            }
         });
         answer.pareto = Some(front.collect());
     }

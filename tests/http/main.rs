@@ -4,6 +4,7 @@
 //! PostgreSQL (`store`). The real binary through the shared process harness
 //! (`tests/common`).
 
+mod actuators;
 mod answers;
 mod auth;
 mod command_line;

@@ -1,6 +1,7 @@
-//! The manipulators' rules: how many, their names, their links and joint
-//! limits (the list is in `validate.rs`). Lengths m, masses kg, inertias
-//! kg·m², angles rad, in the world frame.
+//! The manipulators' rules: how many, their names, their links (with their
+//! joints' actuator limits) and joint limits (the list is in `validate.rs`).
+//! Lengths m, masses kg, inertias kg·m², angles rad, rates rad/s, torques
+//! N·m, in the world frame.
 
 use std::collections::HashMap;
 
@@ -124,13 +125,21 @@ fn link(report: &mut Report, wire: &WireLink, pointer: &str) -> Option<Link> {
     let mass = report.positive(&format!("{pointer}/mass"), wire.mass);
     let com = report.number(&format!("{pointer}/com"), wire.com);
     let inertia = report.non_negative(&format!("{pointer}/inertia"), wire.inertia);
+    let mut actuator = |field: &str, limit: Option<f64>| match limit {
+        None => Some(None),
+        Some(value) => report
+            .greater_than_zero(&format!("{pointer}/{field}"), value)
+            .map(Some),
+    };
+    let velocity_limit = actuator("velocity_limit", wire.velocity_limit);
+    let torque_limit = actuator("torque_limit", wire.torque_limit);
     let spec = LinkSpec {
         length: length?,
         mass: mass?,
         com: com?,
         inertia: inertia?,
-        velocity_limit: None,
-        torque_limit: None,
+        velocity_limit: velocity_limit?,
+        torque_limit: torque_limit?,
     };
     report.built(pointer, Link::new(spec))
 }

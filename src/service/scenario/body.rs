@@ -10,10 +10,10 @@ use utoipa::ToSchema;
 use super::candidates::WireCandidates;
 use super::map_fields::{BranchChoice, Term};
 use super::parse::{map_only, option_map, option_vec_of_maps, vec_of_maps};
-use super::spatial::{WireAngularRates, WireLimits, WireVector};
+use super::spatial::{WireAngularRates, WireVector};
 use super::wire::{
-    WireArm, WireBranch, WireDexterity, WireNormalization, WireObject, WirePower, WireTrajectory,
-    WireWeights,
+    WireArm, WireBranch, WireDexterity, WireLimits, WireNormalization, WireObject, WirePower,
+    WireTrajectory, WireWeights,
 };
 
 /// Borrowed views of the scenario's fields, whichever request holds them.
@@ -30,7 +30,7 @@ pub(super) struct Fields<'a> {
     pub gravity: Option<WireVector>,
     pub branches: Option<&'a [WireBranch]>,
     pub angular_rates: Option<WireAngularRates>,
-    pub limits: Option<&'a WireLimits>,
+    pub limits: Option<WireLimits>,
 }
 
 /// Writes a request struct holding the scenario's fields (written here once)
@@ -130,8 +130,8 @@ macro_rules! scenario_struct {
             /// scenarios only. Absent: `velocity`.
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub angular_rates: Option<WireAngularRates>,
-            /// Which limit checks run. Spatial scenarios only so far. Absent:
-            /// all of them.
+            /// Which limit checks run (joint ranges, joint rates, joint
+            /// torques). Absent: all three.
             #[serde(default, deserialize_with = "option_map", skip_serializing_if = "Option::is_none")]
             pub limits: Option<WireLimits>,
             /// Free text for the user; ignored by the maths.
@@ -156,7 +156,7 @@ macro_rules! scenario_struct {
                     gravity: self.gravity,
                     branches: self.branches.as_deref(),
                     angular_rates: self.angular_rates,
-                    limits: self.limits.as_ref(),
+                    limits: self.limits,
                 }
             }
         }

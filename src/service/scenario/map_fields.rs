@@ -27,6 +27,10 @@ pub enum Term {
     D,
     /// The R-index (power).
     R,
+    /// The largest joint torque over its torque limit (lower is better;
+    /// no value where no joint has a torque limit).
+    #[serde(rename = "peak_torque_ratio")]
+    PeakTorqueRatio,
 }
 
 impl Term {
@@ -37,6 +41,22 @@ impl Term {
             Term::C => "C-index",
             Term::D => "D-index",
             Term::R => "R-index",
+            Term::PeakTorqueRatio => "peak torque ratio",
+        }
+    }
+
+    /// Whether a lower value is the better one (a candidate's value in a
+    /// ranking map is then its lowest, and the one-arm map marks the lowest).
+    pub fn lower_is_better(self) -> bool {
+        matches!(self, Term::PeakTorqueRatio)
+    }
+
+    /// The better of two values.
+    pub fn better(self, a: f64, b: f64) -> f64 {
+        if self.lower_is_better() {
+            a.min(b)
+        } else {
+            a.max(b)
         }
     }
 }
@@ -70,9 +90,10 @@ impl FromStr for Term {
             "c" => Ok(Term::C),
             "d" => Ok(Term::D),
             "r" => Ok(Term::R),
+            "peak_torque_ratio" => Ok(Term::PeakTorqueRatio),
             _ => Err(UnknownChoice {
                 given: s.to_owned(),
-                expected: "mag, c, d, r",
+                expected: "mag, c, d, r, peak_torque_ratio",
             }),
         }
     }

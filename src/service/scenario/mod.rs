@@ -44,8 +44,9 @@ pub use select::{
     MAX_MAP_PAIRS,
 };
 pub use wire::{
-    Pair, WireArm, WireAxis, WireBranch, WireCandidate, WireDexterity, WireInertia, WireLink,
-    WireNormalization, WireObject, WirePower, WireRestToRest, WireTrajectory, WireWeights,
+    Pair, WireArm, WireAxis, WireBranch, WireCandidate, WireDexterity, WireInertia, WireLimits,
+    WireLink, WireNormalization, WireObject, WirePower, WireRestToRest, WireTrajectory,
+    WireWeights,
 };
 
 /// One problem with a request: where (an RFC 6901 JSON pointer into the

@@ -22,6 +22,8 @@
 //!   after defaulting (reported at the later one);
 //! - `branches`, when given, are non-empty without repeats, and are kept in
 //!   the canonical order (positive, negative);
+//! - a link's `velocity_limit` and `torque_limit`, when given, are greater
+//!   than 0 (null: no limit); the `limits` switches default to `true`;
 //! - the outline, holes and the candidates' places in them: see `shape.rs`.
 //!
 //! The arms' checks are in `arms.rs`, the trajectory's in `trajectory.rs`.
@@ -112,12 +114,6 @@ pub(super) fn validate_any(
         return spatial::validate(report, fields, limits, base, stop)
             .map(|s| Validated::Spatial(Box::new(s)));
     }
-    if fields.limits.is_some() {
-        report.push(
-            &format!("{base}/limits"),
-            "switches limit checks of spatial arms; planar arms have no limits to switch yet",
-        );
-    }
     let (object, shape) = shape::object(&mut report, fields.object, base, limits);
     let arms = arms::arms(&mut report, fields.manipulators, base, limits);
     let trajectory = trajectory::trajectory(&mut report, fields.trajectory, base, limits);
@@ -188,8 +184,8 @@ impl Report {
         }
     }
 
-    /// `value` if it is a number of at least [`MIN_POSITIVE`].
-    pub(super) fn positive(&mut self, pointer: &str, value: f64) -> Option<f64> {
+    /// `value` if it is a number greater than 0.
+    pub(super) fn greater_than_zero(&mut self, pointer: &str, value: f64) -> Option<f64> {
         let value = self.number(pointer, value)?;
         if value <= 0.0 {
             self.push(
@@ -197,7 +193,15 @@ impl Report {
                 format!("must be greater than 0 (got {})", show(value)),
             );
             None
-        } else if value < MIN_POSITIVE {
+        } else {
+            Some(value)
+        }
+    }
+
+    /// `value` if it is a number of at least [`MIN_POSITIVE`].
+    pub(super) fn positive(&mut self, pointer: &str, value: f64) -> Option<f64> {
+        let value = self.greater_than_zero(pointer, value)?;
+        if value < MIN_POSITIVE {
             self.push(
                 pointer,
                 format!("must be at least {MIN_POSITIVE:e} (got {})", show(value)),
@@ -404,7 +408,14 @@ fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Sett
         length_scale: common.length_scale,
         gravity: gravity?,
         branches: branches?,
-        limits: LimitChecks::ALL,
+        limits: fields.limits.map_or(defaults.limits, |wire| {
+            let on = |switch: Option<bool>, default: bool| switch.unwrap_or(default);
+            LimitChecks {
+                position: on(wire.position, defaults.limits.position),
+                velocity: on(wire.velocity, defaults.limits.velocity),
+                torque: on(wire.torque, defaults.limits.torque),
+            }
+        }),
     };
     report.built(base, Settings::new(spec))
 }

@@ -160,6 +160,21 @@ pub struct WireLink {
     /// >= 0 and at most 1e6.
     #[schema(minimum = 0.0, maximum = 1e6)]
     pub inertia: f64,
+    /// The largest joint rate `|thetadot|` of the joint at the link's base,
+    /// rad/s; greater than 0 and at most 1e6. A configuration whose joint
+    /// turns faster at some sample is infeasible (`velocity_limit`). Absent
+    /// or null: no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
+    pub velocity_limit: Option<f64>,
+    /// The largest joint torque `|tau|` of the joint at the link's base,
+    /// N·m; greater than 0 and at most 1e6. A configuration whose joint
+    /// needs more at some sample (with the object's share `m/n` of the arms
+    /// evaluated together) is infeasible (`torque_limit`). Absent or null:
+    /// no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, maximum = 1e6)]
+    pub torque_limit: Option<f64>,
 }
 
 /// A manipulator welded to the object at its end-effector: a planar serial
@@ -479,6 +494,25 @@ pub struct WireWeights {
     /// Weight of the R term (power); >= 0. The three sum to 1 within 1e-6.
     #[schema(minimum = 0.0)]
     pub r: f64,
+}
+
+/// Which limit checks run, for a what-if study: each switch is optional
+/// (absent or null: `true`). The actuator peaks are reported either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct WireLimits {
+    /// `false` waives the joint ranges (`joint_limits`): no `joint_limit`
+    /// failure. Absent or null: `true`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<bool>,
+    /// `false` waives the links' `velocity_limit`s: no `velocity_limit`
+    /// failure. Absent or null: `true`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<bool>,
+    /// `false` waives the links' `torque_limit`s: no `torque_limit` failure.
+    /// Absent or null: `true`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque: Option<bool>,
 }
 
 /// How the D and P maxima are taken (docs/model.md §3).

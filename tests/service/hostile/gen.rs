@@ -367,13 +367,15 @@ pub fn check_answer(answer: &Value, span: (f64, f64)) -> Result<(), TestCaseErro
 }
 
 /// Keys whose value may be `null`: nothing best, nothing recommended, no
-/// feasible candidate on a branch.
-const NULLABLE: [&str; 5] = [
+/// feasible candidate on a branch, no joint with an actuator limit.
+const NULLABLE: [&str; 7] = [
     "best",
     "recommended_branch",
     "best_branch",
     "mean_mag",
     "best_mag",
+    "peak_velocity_ratio",
+    "peak_torque_ratio",
 ];
 
 fn walk(value: &Value, key: &str, span: (f64, f64)) -> Result<(), TestCaseError> {

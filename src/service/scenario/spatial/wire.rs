@@ -242,17 +242,5 @@ pub enum WireAngularRates {
     Euler,
 }
 
-/// Which limit checks run; each may be switched off for a what-if study.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct WireLimits {
-    /// Joint position limits (`joint_limit`, also at `t0`). Absent or null: true.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub position: Option<bool>,
-    /// Joint speed limits (`velocity_limit`). Absent or null: true.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity: Option<bool>,
-    /// Joint effort limits (`torque_limit`). Absent or null: true.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub torque: Option<bool>,
-}
+/// The limit checks' switches: the same as a planar scenario's.
+pub use super::super::wire::WireLimits;

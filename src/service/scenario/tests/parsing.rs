@@ -310,3 +310,43 @@ fn a_parsed_scenario_serializes_back_to_the_same_scenario() {
         parse_json(&serde_json::to_vec(&wire).expect("serializes")).expect("parses again");
     assert_eq!(wire, again);
 }
+
+#[test]
+fn numbers_are_read_as_the_nearest_f64_to_the_decimal_written() {
+    // std's `str::parse::<f64>` rounds correctly (to the nearest f64); the
+    // request's numbers must be the same values, bit for bit, or the answer
+    // is computed for a scenario one ulp away from the one sent. 17
+    // significant digits, drawn by a fixed linear congruential generator.
+    let mut state: u64 = 20_091_012;
+    let mut texts = Vec::new();
+    for _ in 0..2_000 {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        let digits = 10_000_000_000_000_000 + (state >> 1) % 90_000_000_000_000_000;
+        let (lead, rest) = (
+            digits / 10_000_000_000_000_000,
+            digits % 10_000_000_000_000_000,
+        );
+        let exponent = (state >> 3) % 9;
+        texts.push(format!("-{lead}.{rest:016}e-{exponent}"));
+    }
+    texts.push("-0.00225631317769115".into());
+    let body = format!("[{}]", texts.join(","));
+    let parsed: Vec<f64> = parse_json(body.as_bytes()).expect("numbers parse");
+    let wrong: Vec<&String> = texts
+        .iter()
+        .zip(&parsed)
+        .filter(|(text, value)| {
+            text.parse::<f64>().expect("std parses").to_bits() != value.to_bits()
+        })
+        .map(|(text, _)| text)
+        .collect();
+    assert!(
+        wrong.is_empty(),
+        "{} of {} misread, e.g. {:?}",
+        wrong.len(),
+        texts.len(),
+        wrong.first()
+    );
+}

@@ -1,4 +1,4 @@
-//! The numbering of assignments (SPEC §3): the tuples of `n` distinct
+//! The numbering of assignments (docs/model.md §4, §5): the tuples of `n` distinct
 //! candidates out of `k`, one per arm slot, in lexicographic order (slot 0
 //! most significant). A sweep's chunks are ranges of these numbers, so the
 //! preparation ([`crate::mag`]), the sweep ([`crate::cooperate`]) and the job

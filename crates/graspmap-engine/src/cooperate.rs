@@ -1,4 +1,4 @@
-//! n cooperating arms (SPEC §3, pair ranking): every assignment of distinct
+//! n cooperating arms (docs/model.md §4, pair ranking): every assignment of distinct
 //! candidates to the arms × every branch combination, scored and ranked.
 //!
 //! The sweep is factorised: each arm configuration was followed once (cost
@@ -18,7 +18,7 @@ use super::model::Branch;
 use super::track::Infeasible;
 use super::Error;
 
-/// Scores within this of each other count as tied (SPEC §3).
+/// Scores within this of each other count as tied (docs/model.md §4).
 pub const RANK_TIE: f64 = 1e-12;
 
 /// A sweep over assignments that runs in chunks (the planar [`Sweep`] and
@@ -216,7 +216,7 @@ impl Partial {
         self.rows.retain(|r| r.scores.mag >= floor);
     }
 
-    /// The best `keep` rows in ranking order (SPEC §3): by `mag`
+    /// The best `keep` rows in ranking order (docs/model.md §4): by `mag`
     /// descending; rows within `RANK_TIE` of a group's first row are tied and
     /// ordered by candidate indices (slot 0 first), then branches (positive
     /// first, slot 0 first).

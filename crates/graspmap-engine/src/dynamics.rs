@@ -1,4 +1,4 @@
-//! Rigid-body dynamics of a planar serial arm (SPEC §2, eq. 6): recursive
+//! Rigid-body dynamics of a planar serial arm (docs/model.md §2, eq. 6): recursive
 //! Newton–Euler inverse dynamics for any number of revolute links, the mass
 //! matrix and bias from it, and the augmented last link that carries the
 //! arm's share of the object.
@@ -59,7 +59,7 @@ impl Body {
 }
 
 /// The arm's bodies with the object's share attached to the last link (the
-/// augmented mass matrix `M*` of eq. 6, SPEC §2): mass `share_mass` and
+/// augmented mass matrix `M*` of eq. 6, docs/model.md §2): mass `share_mass` and
 /// inertia `share_izz` about the object's CoM, which lies at
 /// `-R(-grasp_angle) p` from the contact in the EE (last link) frame.
 pub fn augmented_bodies(

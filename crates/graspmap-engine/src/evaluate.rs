@@ -1,4 +1,4 @@
-//! One arm (SPEC §3, branch selection): every candidate × requested branch,
+//! One arm (docs/model.md §4, branch selection): every candidate × requested branch,
 //! the best branch per candidate, the best configuration, the recommended
 //! branch and a per-branch summary.
 
@@ -130,7 +130,7 @@ fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-/// SPEC §3: compare the branches' mean `mag` over the candidates feasible on
+/// docs/model.md §4: compare the branches' mean `mag` over the candidates feasible on
 /// every requested branch.
 fn recommended(results: &[CandidateResult], branches: &[Branch]) -> Option<Branch> {
     let everywhere: Vec<&CandidateResult> = results

@@ -1,4 +1,4 @@
-//! The planar grasp matrix (SPEC §2, eq. 1 and 3): contact blocks, the
+//! The planar grasp matrix (docs/model.md §2, eq. 1 and 3): contact blocks, the
 //! inverse condition number `C = sigma_min(G) / sigma_max(G)` and
 //! `det(G G^T)` for the `grasp` dexterity mode.
 //!

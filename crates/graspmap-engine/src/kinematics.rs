@@ -1,4 +1,4 @@
-//! Planar serial-arm kinematics (SPEC §2): forward kinematics, the Jacobian
+//! Planar serial-arm kinematics (docs/model.md §2): forward kinematics, the Jacobian
 //! of the end-effector (EE) in `(x, y, psi)` (eq. 11 without the spatial
 //! form's zero rows), its analytic time derivative, and the two closed-form
 //! inverse-kinematics branches of a three-link (RRR) arm.
@@ -73,7 +73,7 @@ pub fn jacobian_rate(arm: &Arm, q: &Vector3<f64>, qdot: &Vector3<f64>) -> Matrix
     jd
 }
 
-/// Closed-form RRR inverse kinematics (SPEC §2) for the EE at `ee_in_world`
+/// Closed-form RRR inverse kinematics (docs/model.md §2) for the EE at `ee_in_world`
 /// (m) with absolute orientation `orientation` (rad). `None` when the wrist
 /// point is out of reach (`X^2 + Y^2 - c^2 < 0`). The angles are not wrapped.
 pub fn inverse(

@@ -1,5 +1,5 @@
 //! The set of configurations evaluated together, its normalisation and the
-//! MAG index (SPEC §3, eq. 7).
+//! MAG index (docs/model.md §3, eq. 7).
 //!
 //! A set has `n` arm slots. Each slot's arm configurations (candidate ×
 //! branch) are followed along the task once ([`Plan`]); the maxima `D_i,max`
@@ -25,7 +25,7 @@ use super::trajectory::Sample;
 
 /// With `per_instant`, a maximum below this fraction of the largest maximum
 /// over the trajectory counts as zero: rounding leaves about 1e-14 m/s of
-/// motion at the end of a rest-to-rest quintic (SPEC §3).
+/// motion at the end of a rest-to-rest quintic (docs/model.md §3).
 pub const PER_INSTANT_ZERO: f64 = 1e-12;
 
 /// A configuration's time-averaged terms and index.
@@ -133,7 +133,7 @@ impl<'s> Plan<'s> {
         self.arms.len()
     }
 
-    /// The candidates' offsets divided by the length scale (SPEC §2).
+    /// The candidates' offsets divided by the length scale (docs/model.md §2).
     fn offsets(&self) -> Vec<Vector2<f64>> {
         let sc = self.scenario;
         sc.candidates
@@ -196,7 +196,7 @@ impl<'s> ConfigSet<'s> {
         Self::from_parts(plan, tracks, factors)
     }
 
-    /// Normalises the followed arm configurations of `plan` (SPEC §3):
+    /// Normalises the followed arm configurations of `plan` (docs/model.md §3):
     /// `tracks` in plan order, `factors` those of
     /// [`Plan::participation`] for every (slot, candidate).
     pub fn from_parts(
@@ -357,13 +357,13 @@ enum Maxima {
     PerInstant { dex: Vec<f64>, pow: Vec<f64> },
 }
 
-/// A slot's normalisation: its maxima `D_max` and `P_max` (SPEC §3).
+/// A slot's normalisation: its maxima `D_max` and `P_max` (docs/model.md §3).
 #[derive(Debug)]
 pub(crate) struct SlotNorm {
     maxima: Maxima,
 }
 
-/// `x / max`, zero when the maximum is zero (SPEC §3).
+/// `x / max`, zero when the maximum is zero (docs/model.md §3).
 fn ratio(x: f64, max: f64) -> f64 {
     if max > 0.0 {
         x / max

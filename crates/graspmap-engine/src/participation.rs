@@ -1,5 +1,5 @@
 //! Which arm configurations take part in a feasible configuration of a set,
-//! and the largest grasp factor each can take part with (SPEC §3) — without
+//! and the largest grasp factor each can take part with (docs/model.md §3) — without
 //! enumerating the `k!/(k−n)!` assignments; for planar contacts and, the
 //! same way, for spatial ones (`D = 3`, the last section).
 //!

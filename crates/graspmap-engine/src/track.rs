@@ -1,5 +1,5 @@
 //! One arm configuration (arm, candidate, branch) along the trajectory
-//! (SPEC §2): contact kinematics, inverse kinematics, feasibility (the
+//! (docs/model.md §2): contact kinematics, inverse kinematics, feasibility (the
 //! reasons in the order unreachable, singular, joint_limit, velocity_limit,
 //! torque_limit; the earliest failing sample decides), joint rates and
 //! accelerations, torques, power and the actuator peaks at every sample.
@@ -17,7 +17,7 @@ use super::model::{Arm, Branch, LimitChecks, Object, Power, RRR_LINKS};
 use super::trajectory::Sample;
 
 /// A configuration is singular where `sigma_min(J) / sigma_max(J)` falls
-/// below this (SPEC §2).
+/// below this (docs/model.md §2).
 pub const SINGULAR_RATIO: f64 = 1e-9;
 
 /// Why an arm configuration cannot follow the trajectory.
@@ -86,7 +86,7 @@ pub struct ArmConfigSpec<'a> {
     /// The object the arms hold.
     pub object: &'a Object,
     /// How many arms hold it (at least 1): each carries its mass and
-    /// inertia divided by this (SPEC §2).
+    /// inertia divided by this (docs/model.md §2).
     pub arms_sharing: usize,
     /// Gravity in the world frame, m/s².
     pub gravity: Vector2<f64>,
@@ -146,7 +146,7 @@ impl<'a> ArmConfig<'a> {
         rrr::state(self, s)
     }
 
-    /// [`ArmConfig::state`] written straightforwardly from SPEC's formulas
+    /// [`ArmConfig::state`] written straightforwardly from the model's formulas
     /// (the IK's angles, `sin`/`cos` of them in the Jacobian, its rate and
     /// the general Newton–Euler recursion, the rates by `J`'s inverse): the
     /// reference of [`follow_reference`].
@@ -250,7 +250,7 @@ pub fn peak_ratio(
         .reduce(f64::max)
 }
 
-/// A feasible configuration's actuator peaks (SPEC-spatial §1): the largest
+/// A feasible configuration's actuator peaks (docs/model.md): the largest
 /// `|thetadot_j| / velocity_limit_j` and `|tau_j| / torque_limit_j` over the
 /// samples and the joints that have such a limit, `None` when no joint has
 /// one. They may exceed 1 when the check is switched off.

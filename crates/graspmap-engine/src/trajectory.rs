@@ -1,5 +1,5 @@
 //! The object's CoM trajectory: axes, uniform samples and trapezoid weights
-//! (SPEC §2, §3).
+//! (docs/model.md §2, §3).
 //!
 //! Units: time in s; `x`, `y` in m (and m/s, m/s²); `psi` in rad (rad/s, rad/s²).
 
@@ -112,7 +112,7 @@ impl Trajectory {
     }
 
     /// Trapezoid weights `w_k` such that `sum_k w_k f(t_k)` is the trapezoid
-    /// rule for `1/(tf - t0) ∫ f dt` (SPEC §3): `1/(2(N-1))` at the ends,
+    /// rule for `1/(tf - t0) ∫ f dt` (docs/model.md §3): `1/(2(N-1))` at the ends,
     /// `1/(N-1)` inside.
     pub fn trapezoid_weights(&self) -> Vec<f64> {
         let intervals = (self.samples - 1) as f64;

@@ -1,4 +1,4 @@
-//! Valid domain types: the scenario the engine computes on (SPEC §1, §5).
+//! Valid domain types: the scenario the engine computes on (docs/model.md §1, §5).
 //!
 //! Frames and units: the world frame is the plane of motion, `x` right, `y`
 //! up; the object frame has its origin at the object's centre of mass (CoM)
@@ -53,5 +53,5 @@ pub const MIN_POSITIVE: f64 = 1e-9;
 /// of `f64`.
 pub const MIN_DURATION: f64 = 1e-9;
 
-/// How far the weights' sum may be from 1 (SPEC §3).
+/// How far the weights' sum may be from 1 (docs/model.md §3).
 pub const WEIGHT_SUM_TOLERANCE: f64 = 1e-6;

@@ -1,4 +1,4 @@
-//! The evaluation's settings (SPEC §2, §3): the weights of the index, how
+//! The evaluation's settings (docs/model.md §2, §3): the weights of the index, how
 //! it normalises, which dexterity and power it uses, the grasp matrix's
 //! length scale (m), gravity (m/s², world frame), the IK branches and which
 //! limit checks run.
@@ -61,7 +61,7 @@ impl Weights {
     }
 }
 
-/// How `D_max` and `P_max` are taken (SPEC §3).
+/// How `D_max` and `P_max` are taken (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Normalization {
     /// Over every feasible configuration and every sample.
@@ -70,7 +70,7 @@ pub enum Normalization {
     PerInstant,
 }
 
-/// Which `J*` the dexterity term uses (SPEC §2).
+/// Which `J*` the dexterity term uses (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dexterity {
     /// `J*_i = (G_i^T)^# J_i`: `D_i = det(J_i)^2`.
@@ -79,7 +79,7 @@ pub enum Dexterity {
     Grasp,
 }
 
-/// How an arm's power is summed over its joints (SPEC §2).
+/// How an arm's power is summed over its joints (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Power {
     /// `|qdot . tau|`, eq. (6).
@@ -88,7 +88,7 @@ pub enum Power {
     Absolute,
 }
 
-/// The two closed-form RRR inverse-kinematics branches (SPEC §2).
+/// The two closed-form RRR inverse-kinematics branches (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Branch {
     /// The `+` sign in the `theta1` formula.
@@ -155,7 +155,7 @@ pub struct Settings {
 }
 
 /// What [`Settings::new`] checks and builds the settings from. Its
-/// [`Default`] is SPEC's: equal weights, `global`, `contact`, `net`, 1 m,
+/// [`Default`] is the model's: equal weights, `global`, `contact`, `net`, 1 m,
 /// `(0, -9.81)` m/s², both branches, every limit checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SettingsSpec {

@@ -1,4 +1,4 @@
-//! One spatial arm (SPEC §3's branch selection with solutions and labels):
+//! One spatial arm (docs/model.md §4's branch selection with solutions and labels):
 //! every candidate × listed solution with its scores or reason, the best
 //! solution and the best branch per candidate, the best configuration, the
 //! recommended branch and a per-label summary.
@@ -205,7 +205,7 @@ pub fn evaluation(set: &SpatialSet) -> Evaluation {
             }
         })
         .collect();
-    // SPEC §3: the labels' mean mag over the candidates feasible on all.
+    // docs/model.md §4: the labels' mean mag over the candidates feasible on all.
     let everywhere: Vec<&Vec<Option<f64>>> = label_mags
         .iter()
         .filter(|m| m.iter().all(Option::is_some))

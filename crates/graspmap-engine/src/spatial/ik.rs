@@ -520,7 +520,7 @@ impl<'c> Solver<'c> {
         Ok(found)
     }
 
-    /// Every solution at `target` (SPEC's t0 rules), labelled by the signs
+    /// Every solution at `target` (the model's t0 rules), labelled by the signs
     /// of `branch_joints` (active-joint indices). Polls `stop`.
     pub fn solve(
         &self,

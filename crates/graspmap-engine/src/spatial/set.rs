@@ -1,4 +1,4 @@
-//! A spatial set of configurations, its normalisation and the index: SPEC
+//! A spatial set of configurations, its normalisation and the index: the model
 //! §3 with *solutions* where the plane has branches.
 //!
 //! Each arm slot at each candidate lists its IK solutions at t0 on the
@@ -265,7 +265,7 @@ impl<'a> SpatialSet<'a> {
         &self.cell(slot, cand).feasible
     }
 
-    /// The actuator peaks of a feasible listed solution (SPEC-spatial §1:
+    /// The actuator peaks of a feasible listed solution (docs/model.md:
     /// the largest `|qdot_j| / velocity_limit_j` and `|tau_j| /
     /// torque_limit_j` over the samples and the limited joints), `None`
     /// when it is infeasible.

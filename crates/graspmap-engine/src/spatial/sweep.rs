@@ -1,6 +1,6 @@
 //! n cooperating spatial arms: every assignment of distinct candidates to
 //! the arm slots × every combination of their listed solutions, scored and
-//! ranked (SPEC §3 with solutions where the plane has branches).
+//! ranked (docs/model.md §3 with solutions where the plane has branches).
 //!
 //! The sweep is factorised as the planar one ([`crate::cooperate`]): each
 //! arm configuration was followed once ([`super::set`]); an assignment
@@ -8,7 +8,7 @@
 //! per distinct attitude in the Euler reading) and each of its feasible
 //! solution combinations O(n). Assignments are numbered in lexicographic
 //! order ([`crate::assignment`]) and swept in chunks whose
-//! [`Partial`] results merge associatively (counts, top-K lists with SPEC
+//! [`Partial`] results merge associatively (counts, top-K lists with the model
 //! §3's tie rule, Pareto fronts), so one thread, many threads and many
 //! machines give the same rows.
 //!

@@ -1,6 +1,6 @@
 //! The fast path of [`super::follow`] and [`ArmConfig::state`] for the
 //! three-link (RRR) arm: the same maths as [`ArmConfig::state_reference`]
-//! (SPEC §2), with the transcendental
+//! (docs/model.md §2), with the transcendental
 //! functions the straightforward path calls at every sample replaced by
 //! the algebra they share.
 //!

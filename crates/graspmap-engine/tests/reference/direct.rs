@@ -1,7 +1,7 @@
-//! The direct evaluation, written separately and literally from SPEC §2–§3:
+//! The direct evaluation, written separately and literally from docs/model.md §2–§3:
 //! for every configuration it builds the grasp matrix `G` and each arm's
 //! `J*` at every sample, takes SVDs and pseudo-inverses, gets the torques
-//! from SPEC's closed-form mass matrix (Christoffel symbols by finite
+//! from the model's closed-form mass matrix (Christoffel symbols by finite
 //! differences, gravity as the gradient of the potential), normalises over
 //! the explicit list of feasible configurations and integrates the whole
 //! integrand with the trapezoid rule. It reads the model through its public
@@ -27,7 +27,7 @@ fn rot(a: f64) -> nalgebra::Matrix2<f64> {
     nalgebra::Matrix2::new(a.cos(), -a.sin(), a.sin(), a.cos())
 }
 
-/// The object's pose, velocity, acceleration at time t (SPEC §5 axes).
+/// The object's pose, velocity, acceleration at time t (docs/scenario.md axes).
 fn object_at(sc: &Scenario, t: f64) -> [Vector3<f64>; 3] {
     let (t0, tf) = sc.trajectory().span();
     let s = t - t0;
@@ -59,7 +59,7 @@ fn object_at(sc: &Scenario, t: f64) -> [Vector3<f64>; 3] {
     [0, 1, 2].map(|d| Vector3::new(x[d], y[d], p[d]))
 }
 
-/// The augmented last link: (m3, I3, r3, delta) per SPEC §2.
+/// The augmented last link: (m3, I3, r3, delta) per docs/model.md §2.
 fn augmented(arm: &Arm, share_m: f64, share_i: f64, p: Vector2<f64>) -> (f64, f64, f64, f64) {
     let l3 = &arm.links()[2];
     let obj = Vector2::new(l3.length(), 0.0) - rot(-arm.grasp_angle()) * p;
@@ -73,7 +73,7 @@ fn augmented(arm: &Arm, share_m: f64, share_i: f64, p: Vector2<f64>) -> (f64, f6
     (m, i, com.norm(), com.y.atan2(com.x))
 }
 
-/// SPEC §2's closed-form mass matrix of an arm (its first two links).
+/// docs/model.md §2's closed-form mass matrix of an arm (its first two links).
 fn mass(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>) -> Matrix3<f64> {
     let l = |i: usize| {
         let link = &arm.links()[i];
@@ -82,7 +82,7 @@ fn mass(arm: &Arm, aug: (f64, f64, f64, f64), q: &Vector3<f64>) -> Matrix3<f64> 
     closed_form_mass([l(0), l(1)], aug, q.as_slice())
 }
 
-/// SPEC §2's corrected closed-form 3R mass matrix: `first` holds
+/// docs/model.md §2's corrected closed-form 3R mass matrix: `first` holds
 /// `(L, m, r, I)` of links 1 and 2, `aug` holds `(m3, I3, r3, delta)` of the
 /// (augmented) last link.
 pub fn closed_form_mass(
@@ -267,7 +267,7 @@ pub fn direct(
             );
             let jinv = jac.try_inverse().expect("regular");
             let qd = jinv * vc;
-            // SPEC-spatial §1: `|thetadot_j| > velocity_limit_j` fails.
+            // docs/model.md: `|thetadot_j| > velocity_limit_j` fails.
             let velocity = |i: usize| arm.links()[i].velocity_limit();
             if st.limits().velocity && (0..3).any(|i| velocity(i).is_some_and(|l| qd[i].abs() > l))
             {

@@ -1,4 +1,4 @@
-//! The mass matrix of the recursive Newton–Euler algorithm against SPEC §2's
+//! The mass matrix of the recursive Newton–Euler algorithm against docs/model.md §2's
 //! corrected closed form for three links (`direct::closed_form_mass`), on
 //! the links' axes and with the object's share off the last link's axis.
 

@@ -1,6 +1,6 @@
 //! Actuator limits against the direct evaluation: the literal reference
 //! checks `|thetadot_j| > velocity_limit_j` and `|tau_j| > torque_limit_j`
-//! (its torques from SPEC's closed-form mass matrix) and normalises over its
+//! (its torques from the model's closed-form mass matrix) and normalises over its
 //! own list of feasible configurations; the engine must agree on which
 //! configurations fail, on every score and on the actuator peaks.
 
@@ -265,7 +265,7 @@ fn near_singular(velocity_limit: Option<f64>) -> Scenario {
     Scenario::new(object, vec![arm], trajectory, candidates, settings).expect("valid")
 }
 
-/// `sigma_min / sigma_max` of the 3R Jacobian (SPEC §2, eq. 11) at `q`.
+/// `sigma_min / sigma_max` of the 3R Jacobian (docs/model.md §2, eq. 11) at `q`.
 fn sigma_ratio(arm: &Arm, q: &Vector3<f64>) -> f64 {
     let l: Vec<f64> = arm.links().iter().map(|l| l.length()).collect();
     let (a1, a12, a123) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);

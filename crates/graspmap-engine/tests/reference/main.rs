@@ -1,10 +1,10 @@
 //! The engine's fast path against a literal reference, through the public
-//! API only: `direct.rs` evaluates every configuration straight from SPEC's
+//! API only: `direct.rs` evaluates every configuration straight from the model's
 //! formulas; `sweeps.rs` compares the one-arm evaluation, the pair and
 //! three-arm sweeps and the time series with it in every mode, and checks
 //! chunking and candidate order; `limits.rs` does the same with actuator
 //! limits and checks their peaks; `dynamics.rs` checks the mass matrix
-//! against SPEC's closed form.
+//! against the model's closed form.
 
 mod direct;
 mod dynamics;

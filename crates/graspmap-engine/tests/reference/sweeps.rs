@@ -213,7 +213,7 @@ fn time_series_terms_are_the_direct_per_sample_ratios_and_average_to_the_scores(
                 |f: &dyn Fn(&Direct, usize) -> f64| (0..t).map(|j| max(f, j)).fold(0.0, f64::max);
             let (dtop, ptop) = (top(&dex), top(&pow));
             for (s, x) in series.iter().enumerate() {
-                // SPEC §3: a maximum below 1e-12 of the largest counts as zero.
+                // docs/model.md §3: a maximum below 1e-12 of the largest counts as zero.
                 let cut = |m: f64, top: f64| if m < 1e-12 * top { 0.0 } else { m };
                 let dmax = cut(max(&dex, s), dtop);
                 let pmax = cut(max(&pow, s), ptop);

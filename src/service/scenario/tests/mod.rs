@@ -16,7 +16,7 @@ use serde_json::Value;
 use super::{parse_json, FieldError, Limits, ParseError, WireScenario};
 use graspmap_engine::model::Scenario;
 
-/// The paper's set-up (SPEC §4), as shipped in `examples/`.
+/// The paper's set-up (docs/paper.md), as shipped in `examples/`.
 pub(super) const PAPER: &str = include_str!("../../../../examples/paper.json");
 
 /// The paper's scenario as a JSON value to edit.

@@ -175,7 +175,7 @@ async fn refuse_bad_request_id(request: Request, next: Next) -> Response {
 }
 
 /// The bytes of request bodies the service holds at once, counted in
-/// KiB (a semaphore's permits); see [`admit_body`].
+/// KiB (a semaphore's permits); see `admit_body`.
 #[derive(Debug)]
 pub struct BodyBudget {
     kib: Semaphore,

@@ -77,11 +77,7 @@ fn ur5_arm_configuration_along_101_samples(bencher: divan::Bencher) {
         Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.04)),
     )
     .expect("valid");
-    let limits = LimitChecks {
-        position: true,
-        velocity: true,
-        torque: true,
-    };
+    let limits = LimitChecks::ALL;
     let cfg = ArmConfig::new(
         &chain,
         contact(),
@@ -203,11 +199,7 @@ fn pair_spec<'a>(
         gravity: Vector3::new(0.0, 0.0, -9.81),
         power: Power::Net,
         angular_rates: AngularRates::Velocity,
-        limits: LimitChecks {
-            position: true,
-            velocity: true,
-            torque: true,
-        },
+        limits: LimitChecks::ALL,
         weights: Weights::EQUAL,
         normalization: Normalization::Global,
         dexterity: Dexterity::Contact,

@@ -217,11 +217,7 @@ mod tests {
             gravity: Vector3::new(0.0, 0.0, -9.81),
             power: Power::Net,
             angular_rates: AngularRates::Velocity,
-            limits: LimitChecks {
-                position: true,
-                velocity: true,
-                torque: true,
-            },
+            limits: LimitChecks::ALL,
             weights: Weights::EQUAL,
             normalization: Normalization::Global,
             dexterity: Dexterity::Contact,

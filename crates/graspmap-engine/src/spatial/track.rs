@@ -208,11 +208,7 @@ mod tests {
     use nalgebra::{Matrix3, Rotation3, Translation3};
     use std::sync::atomic::AtomicBool;
 
-    const ALL: LimitChecks = LimitChecks {
-        position: true,
-        velocity: true,
-        torque: true,
-    };
+    const ALL: LimitChecks = LimitChecks::ALL;
     const NONE: LimitChecks = LimitChecks {
         position: false,
         velocity: false,

@@ -177,11 +177,7 @@ pub fn spec<'a>(
         gravity: Vector3::new(0.0, 0.0, -9.81),
         power: mode.power,
         angular_rates: mode.angular_rates,
-        limits: LimitChecks {
-            position: true,
-            velocity: true,
-            torque: true,
-        },
+        limits: LimitChecks::ALL,
         weights: weights(),
         normalization: mode.normalization,
         dexterity: mode.dexterity,

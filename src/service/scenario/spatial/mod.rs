@@ -208,18 +208,11 @@ fn settings(report: &mut Report, fields: &Fields<'_>, base: &str) -> Option<Spat
         Some(WireAngularRates::Euler) => AngularRates::Euler,
     };
     let switch = |v: Option<bool>| v.unwrap_or(true);
-    let limits = fields.limits.map_or(
-        LimitChecks {
-            position: true,
-            velocity: true,
-            torque: true,
-        },
-        |l| LimitChecks {
-            position: switch(l.position),
-            velocity: switch(l.velocity),
-            torque: switch(l.torque),
-        },
-    );
+    let limits = fields.limits.map_or(LimitChecks::ALL, |l| LimitChecks {
+        position: switch(l.position),
+        velocity: switch(l.velocity),
+        torque: switch(l.torque),
+    });
     let common = common?;
     Some(SpatialSettings {
         weights: common.weights,

@@ -213,6 +213,10 @@ struct ServeArgs {
     #[arg(long = limit::URDF_LINKS.flag, env = limit::URDF_LINKS.variable,
           default_value_t = limit::URDF_LINKS.default_as::<usize>(), value_parser = limit::URDF_LINKS.parser::<usize>())]
     max_urdf_links: usize,
+    /// Characters of a scenario's `notes`.
+    #[arg(long = limit::NOTES_CHARS.flag, env = limit::NOTES_CHARS.variable,
+          default_value_t = limit::NOTES_CHARS.default_as::<usize>(), value_parser = limit::NOTES_CHARS.parser::<usize>())]
+    max_notes_chars: usize,
     /// Arm-configuration samples (arms × candidates × branches × samples)
     /// a synchronous request may need.
     #[arg(long = limit::SYNC_SAMPLES.flag, env = limit::SYNC_SAMPLES.variable,
@@ -421,6 +425,7 @@ impl ServeArgs {
                     max_bytes: self.max_urdf_bytes,
                     max_links: self.max_urdf_links,
                 },
+                max_notes_chars: self.max_notes_chars,
             },
             max_sync_samples: self.max_sync_samples,
             max_sync_configurations: self.max_sync_configurations,

@@ -35,6 +35,12 @@ fn with_candidate(mut body: Value, id: &str, point: [f64; 2]) -> Value {
     body
 }
 
+/// `body` with `notes` replaced by `text`.
+fn with_notes(mut body: Value, text: &str) -> Value {
+    body["notes"] = text.into();
+    body
+}
+
 /// A server whose configuration `configure` changes.
 async fn served(configure: impl FnOnce(&mut Config)) -> Served {
     Served::start(configure).await
@@ -330,6 +336,38 @@ fn cases() -> Vec<Case> {
             }],
         },
         Case {
+            // Characters, not bytes: 20 two-byte characters are 40 bytes.
+            // The paper's own notes are longer: they are replaced.
+            limit: "max_notes_chars",
+            configure: |c| c.http.limits.scenario.max_notes_chars = 20,
+            at: vec![
+                at("/v1/evaluate", with_notes(paper(), &"é".repeat(20)), 200),
+                at(
+                    "/v1/jobs",
+                    job("pairs", with_notes(paper(), &"é".repeat(20))),
+                    202,
+                ),
+            ],
+            past: vec![
+                Past {
+                    path: "/v1/evaluate",
+                    body: with_notes(paper(), &"é".repeat(21)),
+                    status: 422,
+                    kind: "invalid-request",
+                    pointers: &["/notes"],
+                    says: &["at most 20 characters", "got 21"],
+                },
+                Past {
+                    path: "/v1/jobs",
+                    body: job("pairs", with_notes(paper(), &"x".repeat(21))),
+                    status: 422,
+                    kind: "invalid-request",
+                    pointers: &["/scenario/notes"],
+                    says: &["at most 20 characters", "got 21"],
+                },
+            ],
+        },
+        Case {
             limit: "jobs.max_top",
             configure: |c| c.jobs.max_top = 7,
             at: vec![at("/v1/jobs", with_top(job("pairs", paper()), 7), 202)],
@@ -466,5 +504,58 @@ async fn the_job_queue_takes_jobs_up_to_its_length_and_sheds_one_more_with_503()
         server.post("/v1/jobs", &job("pairs", paper())).await.status,
         202
     );
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn notes_of_the_default_limit_are_stored_and_longer_ones_are_refused_unechoed() {
+    let server = served(|_| {}).await;
+    // 10,000 characters by default: a job with them is accepted.
+    let at = job("evaluate", with_notes(paper(), &"n".repeat(10_000)));
+    assert_eq!(server.post("/v1/jobs", &at).await.status, 202);
+    // The 2 MB notes of the attack in issue 11 (here just under the body
+    // limit) are refused at their pointer, and not echoed.
+    let huge = "n".repeat(2 * 1024 * 1024 - 8_192);
+    let reply = server
+        .post("/v1/jobs", &job("evaluate", with_notes(paper(), &huge)))
+        .await;
+    assert_problem(&reply, 422, "invalid-request", &["/scenario/notes"]);
+    let detail = first_detail(&reply);
+    assert!(
+        detail.contains("at most 10000 characters") && detail.contains(&huge.len().to_string()),
+        "{detail}"
+    );
+    assert!(reply.body.len() < 2_000, "{} bytes", reply.body.len());
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn a_name_longer_than_any_name_is_refused_without_repeating_it() {
+    let server = served(|_| {}).await;
+    let long = "A".repeat(100_000);
+    let mut evaluate = paper();
+    evaluate["manipulator"] = long.clone().into();
+    let mut pairs = paper();
+    pairs["arms"] = json!(["A", long]);
+    let mut series = series(1);
+    series["series"][0]["id"] = long.clone().into();
+    for (path, body, pointer) in [
+        ("/v1/evaluate", evaluate, "/manipulator"),
+        ("/v1/pairs", pairs, "/arms/1"),
+        ("/v1/evaluate", series, "/series/0/id"),
+    ] {
+        let reply = server.post(path, &body).await;
+        assert_problem(&reply, 422, "invalid-request", &[pointer]);
+        let detail = first_detail(&reply);
+        assert!(
+            detail.contains("at most 64 characters") && detail.contains("100000"),
+            "{pointer}: {detail}"
+        );
+        assert!(
+            reply.body.len() < 2_000,
+            "{pointer}: {} bytes",
+            reply.body.len()
+        );
+    }
     server.stop().await;
 }

@@ -209,3 +209,39 @@ fn serve_says_which_sqlite_file_it_created_by_its_full_path() {
     assert!(named(&again, "the SQLite file"), "{again}");
     assert!(!again.contains("created the SQLite file"), "{again}");
 }
+
+#[test]
+fn serve_bounds_notes_by_its_flag_and_answers_the_pointer_and_the_limit() {
+    let scratch = Scratch::new("cli-notes");
+    let server = Server::start(
+        &scratch.path("jobs.db"),
+        scratch.path("server.log"),
+        &["--max-notes-chars", "5"],
+    );
+    let with_notes = |notes: &str| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(include_str!("../../examples/paper.json")).expect("json");
+        v["notes"] = notes.into();
+        v.to_string()
+    };
+    let at = server.call("POST", "/v1/evaluate", Some(&with_notes("12345")));
+    assert_eq!(at.status, 200, "{}", at.text());
+    let job = format!(
+        r#"{{"kind":"evaluate","scenario":{}}}"#,
+        with_notes("123456")
+    );
+    for (path, body, pointer) in [
+        ("/v1/evaluate", with_notes("123456"), "/notes"),
+        ("/v1/jobs", job, "/scenario/notes"),
+    ] {
+        let past = server.call("POST", path, Some(&body));
+        assert_eq!(past.status, 422, "{}", past.text());
+        let errors = &past.json()["errors"];
+        assert_eq!(errors[0]["pointer"], pointer, "{errors}");
+        let detail = errors[0]["detail"].as_str().unwrap_or("");
+        assert!(
+            detail.contains("at most 5 characters") && detail.contains("got 6"),
+            "{detail}"
+        );
+    }
+}

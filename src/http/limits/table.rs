@@ -188,6 +188,20 @@ pub const URDF_LINKS: Limit = Limit {
     past: "422 `invalid-request` at `/manipulators/i/urdf`, before the links are read",
 };
 
+/// Characters of a scenario's `notes`.
+pub const NOTES_CHARS: Limit = Limit {
+    what: "characters of a scenario's `notes` (free text, stored with a job's request)",
+    flag: "max-notes-chars",
+    variable: "GRASPMAP_MAX_NOTES_CHARS",
+    default: Limits::DEFAULT.max_notes_chars as u64,
+    min: 1,
+    max: 1 << 30,
+    unit: Unit::Count,
+    note: "",
+    past: "422 `invalid-request` at `/notes` (`/scenario/notes` in a job), with the length and \
+           the limit",
+};
+
 /// Arm-configuration samples of a synchronous request.
 pub const SYNC_SAMPLES: Limit = Limit {
     what: "synchronous arm-configuration samples (arms × candidates × branches × samples)",
@@ -467,6 +481,7 @@ pub const LIMITS: &[Limit] = &[
     SERIES_SAMPLES,
     URDF_BYTES,
     URDF_LINKS,
+    NOTES_CHARS,
     SYNC_SAMPLES,
     SYNC_CONFIGURATIONS,
     TOP,

@@ -31,6 +31,7 @@ pub(super) struct Fields<'a> {
     pub branches: Option<&'a [WireBranch]>,
     pub angular_rates: Option<WireAngularRates>,
     pub limits: Option<WireLimits>,
+    pub notes: Option<&'a str>,
 }
 
 /// Writes a request struct holding the scenario's fields (written here once)
@@ -134,7 +135,8 @@ macro_rules! scenario_struct {
             /// torques). Absent: all three.
             #[serde(default, deserialize_with = "option_map", skip_serializing_if = "Option::is_none")]
             pub limits: Option<WireLimits>,
-            /// Free text for the user; ignored by the maths.
+            /// Free text for the user, ignored by the maths: at most the
+            /// service's documented limit of characters (10000 by default).
             #[serde(default, skip_serializing_if = "Option::is_none")]
             pub notes: Option<String>,
             $( $(#[$own_meta])* pub $own: $own_ty, )*
@@ -157,6 +159,7 @@ macro_rules! scenario_struct {
                     branches: self.branches.as_deref(),
                     angular_rates: self.angular_rates,
                     limits: self.limits,
+                    notes: self.notes.as_deref(),
                 }
             }
         }

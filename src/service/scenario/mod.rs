@@ -109,6 +109,9 @@ pub struct Limits {
     pub max_series: usize,
     /// The bounds on each spatial arm's URDF (default 1 MiB, 1,000 links).
     pub urdf: UrdfLimits,
+    /// At most this many characters of `notes` (default 10 000): free text
+    /// that a job stores with its request.
+    pub max_notes_chars: usize,
 }
 
 impl Limits {
@@ -120,6 +123,7 @@ impl Limits {
         max_outline_vertices: 10_000,
         max_series: 16,
         urdf: UrdfLimits::DEFAULT,
+        max_notes_chars: 10_000,
     };
 }
 

@@ -14,7 +14,7 @@ use std::sync::atomic::AtomicBool;
 use super::body::WireSeriesRequest;
 use super::body::{EvaluateRequest, Fields, MapRequest, PairsRequest};
 use super::map_fields::{BranchChoice, MapOptions, Term, MAX_BANDS, SIZE_RANGE};
-use super::validate::validate_fields;
+use super::validate::{validate_fields, MAX_NAME_CHARS};
 use super::wire::WireArm;
 use super::{FieldError, Limits, Rejected};
 use graspmap_engine::model::{Branch, Scenario};
@@ -158,6 +158,12 @@ pub fn select_manipulator(
     let Some(name) = name else {
         return Ok(0);
     };
+    if let Some(detail) = too_long(name) {
+        return Err(FieldError {
+            pointer: pointer.to_owned(),
+            detail,
+        });
+    }
     manipulators
         .iter()
         .position(|arm| arm.name == name)
@@ -210,6 +216,13 @@ pub fn select_arms(
     let mut indices = Vec::with_capacity(requested.len());
     for (k, name) in requested.iter().enumerate() {
         let at = format!("{pointer}/{k}");
+        if let Some(detail) = too_long(name) {
+            errors.push(FieldError {
+                pointer: at,
+                detail,
+            });
+            continue;
+        }
         if !named.insert(name.as_str()) {
             errors.push(FieldError {
                 pointer: at,
@@ -252,6 +265,18 @@ pub fn select_top(top: Option<u64>, max: usize, pointer: &str) -> Result<usize, 
             "must be at most {max}, the service's limit (got {top})"
         ))),
     }
+}
+
+/// Why `name`, a reference to a manipulator or a candidate, cannot name one:
+/// it is longer than any name may be (said without repeating it).
+fn too_long(name: &str) -> Option<String> {
+    let chars = name.chars().count();
+    (chars > MAX_NAME_CHARS).then(|| {
+        format!(
+            "must be at most {MAX_NAME_CHARS} characters long, as every name and id is (got \
+             {chars})"
+        )
+    })
 }
 
 /// The manipulators' names for a message, the first eight of them.
@@ -305,7 +330,8 @@ pub fn select_series(
         if cand.is_none() {
             errors.push(FieldError {
                 pointer: format!("{pointer}/{i}/id"),
-                detail: format!("names no candidate (got {:?})", s.id),
+                detail: too_long(&s.id)
+                    .unwrap_or_else(|| format!("names no candidate (got {:?})", s.id)),
             });
         }
         if !scenario.settings().branches().contains(&branch) {

@@ -24,7 +24,8 @@
 //!   the canonical order (positive, negative);
 //! - a link's `velocity_limit` and `torque_limit`, when given, are greater
 //!   than 0 (null: no limit); the `limits` switches default to `true`;
-//! - the outline, holes and the candidates' places in them: see `shape.rs`.
+//! - the outline, holes and the candidates' places in them: see `shape.rs`;
+//! - `notes` is at most `max_notes_chars` characters long.
 //!
 //! The arms' checks are in `arms.rs`, the trajectory's in `trajectory.rs`.
 //! The values that pass are built into the engine's model through its
@@ -110,6 +111,7 @@ pub(super) fn validate_any(
     let mut report = Report::default();
     let form = form::of(fields);
     form::misplaced(&mut report, fields, form, base);
+    notes(&mut report, fields.notes, base, limits);
     if form == Form::Spatial {
         return spatial::validate(report, fields, limits, base, stop)
             .map(|s| Validated::Spatial(Box::new(s)));
@@ -141,6 +143,27 @@ pub(super) fn validate_any(
             debug_assert!(!report.errors.is_empty(), "a part failed without an error");
             Err(Rejected::Invalid(report.errors))
         }
+    }
+}
+
+/// `notes`, free text, at most [`Limits::max_notes_chars`] characters long.
+fn notes(report: &mut Report, notes: Option<&str>, base: &str, limits: &Limits) {
+    let Some(text) = notes else {
+        return;
+    };
+    // Never more characters than bytes: only a long text is counted.
+    if text.len() <= limits.max_notes_chars {
+        return;
+    }
+    let chars = text.chars().count();
+    if chars > limits.max_notes_chars {
+        report.push(
+            &format!("{base}/notes"),
+            format!(
+                "must be at most {} characters long, the service's limit (got {chars})",
+                limits.max_notes_chars
+            ),
+        );
     }
 }
 

@@ -355,6 +355,25 @@ impl TrackSums {
         self.peaks = self.peaks.max(ratios);
     }
 
+    /// [`TrackSums::add`] of consecutive samples without actuator ratios
+    /// (no joint has a velocity or torque limit): weights `weights`,
+    /// dexterities `d`, powers `p`. The same sums in the same order (each
+    /// profile's apart), the series' checks once for all.
+    #[inline]
+    pub(crate) fn add_unlimited(&mut self, weights: &[f64], d: &[f64], p: &[f64]) {
+        for (profile, values) in [(&mut self.dexterity, d), (&mut self.power, p)] {
+            let (mut mean, mut max) = (profile.mean, profile.max);
+            for (w, v) in weights.iter().zip(values) {
+                mean += w * v;
+                max = max.max(*v);
+            }
+            (profile.mean, profile.max) = (mean, max);
+            if let Some(series) = &mut profile.series {
+                series.extend_from_slice(values);
+            }
+        }
+    }
+
     /// The track of the samples added.
     pub(crate) fn finish(self) -> Track {
         Track {
@@ -399,6 +418,7 @@ pub fn follow_reference(
     Ok(sums.finish())
 }
 
+mod lanes;
 mod rrr;
 
 #[cfg(test)]

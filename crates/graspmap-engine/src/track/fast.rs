@@ -12,6 +12,7 @@ use proptest::prelude::*;
 use super::*;
 use crate::model::{Axis, JointLimit, Link, LinkSpec, ObjectSpec};
 use crate::testing::{limit, trajectory};
+use crate::trajectory::Sample;
 
 /// The agreement promised: both paths round differently (a few units in
 /// the last place of each direction), nothing more.
@@ -149,32 +150,114 @@ fn any_checks() -> impl Strategy<Value = LimitChecks> {
     })
 }
 
+/// One random arm configuration and its task.
+#[derive(Debug, Clone)]
+struct Case {
+    arm: Arm,
+    object: Object,
+    traj: crate::model::Trajectory,
+    p: [f64; 2],
+    positive: bool,
+    arms_sharing: usize,
+    gravity: (f64, f64),
+    absolute: bool,
+    limits: LimitChecks,
+    keep_series: bool,
+}
+
+impl Case {
+    fn config(&self) -> ArmConfig<'_> {
+        ArmConfig::new(ArmConfigSpec {
+            arm: &self.arm,
+            p_contact_obj: Vector2::from(self.p),
+            branch: if self.positive {
+                Branch::Positive
+            } else {
+                Branch::Negative
+            },
+            object: &self.object,
+            arms_sharing: self.arms_sharing,
+            gravity: Vector2::new(self.gravity.0, self.gravity.1),
+            power: if self.absolute {
+                Power::Absolute
+            } else {
+                Power::Net
+            },
+            limits: self.limits,
+        })
+    }
+}
+
+fn any_case() -> impl Strategy<Value = Case> {
+    (
+        (any_arm(), any_object(), any_trajectory()),
+        prop::array::uniform2(-0.4f64..0.4),
+        any::<bool>(),
+        1usize..4,
+        (-3.0f64..3.0, -12.0f64..0.0),
+        any::<bool>(),
+        any_checks(),
+        any::<bool>(),
+    )
+        .prop_map(
+            |(
+                (arm, object, traj),
+                p,
+                positive,
+                arms_sharing,
+                gravity,
+                absolute,
+                limits,
+                keep_series,
+            )| {
+                Case {
+                    arm,
+                    object,
+                    traj,
+                    p,
+                    positive,
+                    arms_sharing,
+                    gravity,
+                    absolute,
+                    limits,
+                    keep_series,
+                }
+            },
+        )
+}
+
+/// A track's verdict, and its numbers as bits.
+fn bits(track: &Result<Track, Infeasible>) -> Result<Vec<u64>, Infeasible> {
+    let t = track.as_ref().map_err(|e| *e)?;
+    let mut out = vec![];
+    for p in [&t.dexterity, &t.power] {
+        out.extend([p.mean, p.max].map(f64::to_bits));
+        out.extend(p.series.iter().flatten().map(|v| v.to_bits()));
+        out.push(p.series.as_ref().map_or(u64::MAX, |s| s.len() as u64));
+    }
+    for peak in [t.peaks.velocity, t.peaks.torque] {
+        out.push(peak.map_or(u64::MAX, f64::to_bits));
+    }
+    Ok(out)
+}
+
+/// No blocks: every sample by the per-sample path.
+fn no_blocks(
+    _: &rrr::Constants,
+    _: &ArmConfig,
+    _: &[Sample],
+    _: &[f64],
+    _: &mut TrackSums,
+) -> Result<usize, Infeasible> {
+    Ok(0)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
     #[test]
-    fn the_fast_path_gives_the_straightforward_paths_answers(
-        arm in any_arm(),
-        object in any_object(),
-        traj in any_trajectory(),
-        p in prop::array::uniform2(-0.4f64..0.4),
-        positive in any::<bool>(),
-        arms_sharing in 1usize..4,
-        gravity in (-3.0f64..3.0, -12.0f64..0.0),
-        absolute in any::<bool>(),
-        limits in any_checks(),
-        keep_series in any::<bool>(),
-    ) {
-        let cfg = ArmConfig::new(ArmConfigSpec {
-            arm: &arm,
-            p_contact_obj: Vector2::from(p),
-            branch: if positive { Branch::Positive } else { Branch::Negative },
-            object: &object,
-            arms_sharing,
-            gravity: Vector2::new(gravity.0, gravity.1),
-            power: if absolute { Power::Absolute } else { Power::Net },
-            limits,
-        });
+    fn the_fast_path_gives_the_straightforward_paths_answers(case in any_case()) {
+        let (cfg, arm, traj, keep_series) = (case.config(), &case.arm, &case.traj, case.keep_series);
         let samples = traj.all_samples();
         let w = traj.trapezoid_weights();
         let fast = follow(&cfg, &samples, &w, keep_series);
@@ -210,6 +293,25 @@ proptest! {
                 prop_assert!(close_option(tol, a.peaks.torque, b.peaks.torque), "{:?} vs {:?}", a.peaks, b.peaks);
             }
             (a, b) => prop_assert_eq!(a, b),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The blocks (as this CPU runs them, and compiled for the baseline)
+    /// give every number of the per-sample path bit for bit, and the same
+    /// verdict.
+    #[test]
+    fn blocks_are_the_per_sample_path_bit_for_bit(case in any_case()) {
+        let cfg = case.config();
+        let samples = case.traj.all_samples();
+        let w = case.traj.trapezoid_weights();
+        let per_sample = bits(&rrr::follow_with(no_blocks, &cfg, &samples, &w, case.keep_series));
+        for blocks in [rrr::blocks as rrr::Blocks, rrr::blocks_portable] {
+            let got = bits(&rrr::follow_with(blocks, &cfg, &samples, &w, case.keep_series));
+            prop_assert_eq!(&got, &per_sample);
         }
     }
 }

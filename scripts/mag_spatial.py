@@ -81,6 +81,11 @@ def pose(spec):
     return pin.SE3(rpy_matrix(spec.get("rpy") or [0, 0, 0]), np.array(spec.get("xyz") or [0, 0, 0], dtype=float))
 
 
+def cross(a, b):
+    """a x b of two 3-vectors (np.cross costs microseconds on vectors this small)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def skew(v):
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -311,7 +316,7 @@ class UrdfArm:
         v, a = d.v[6], d.a[6]
         r = self.joint_from_tool.translation
         w = v.angular
-        lin = a.linear + np.cross(a.angular, r) + np.cross(w, v.linear + np.cross(w, r))
+        lin = a.linear + cross(a.angular, r) + cross(w, v.linear + cross(w, r))
         R = self.Rwu @ d.oMi[6].rotation
         return np.concatenate([R @ lin, R @ a.angular])
 

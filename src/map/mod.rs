@@ -9,18 +9,25 @@
 //! builders [`MapInput::from_evaluation`] and [`MapInput::from_ranking`]
 //! read the service's answers.
 //!
+//! A spatial scenario's map is three orthographic views of the object
+//! frame with the candidates as coloured markers ([`SpatialMapInput`],
+//! [`render_spatial_svg`]); it has no field, so it needs no triangle.
+//!
 //! Reading order: [`input`] (what is drawn), [`triangulate`] (where the
 //! field lives), [`field`] (interpolation and bands), [`colour`], [`svg`],
-//! [`png`].
+//! [`png`]; [`spatial`] and [`views`] for the spatial map.
 
 pub mod colour;
 pub mod field;
 pub mod input;
 pub mod png;
+pub mod spatial;
 pub mod svg;
 pub mod triangulate;
+pub mod views;
 
 pub use input::{MapInput, MapPoint};
+pub use spatial::{ArmBase, SpatialMapInput, SpatialPoint};
 
 use crate::service::scenario::{MapOptions, MAX_BANDS, SIZE_RANGE};
 use field::{Field, Levels};
@@ -61,6 +68,19 @@ pub enum MapError {
 }
 
 fn check(input: &MapInput, options: &MapOptions) -> Result<(), MapError> {
+    check_options(options)?;
+    let finite = |v: nalgebra::Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+    if let Some(p) = input
+        .points
+        .iter()
+        .find(|p| !finite(p.point) || p.value.is_some_and(|v| !v.is_finite()))
+    {
+        return Err(MapError::NotFinite { id: p.id.clone() });
+    }
+    check_indices(input.points.len(), &input.best, &input.segments)
+}
+
+fn check_options(options: &MapOptions) -> Result<(), MapError> {
     let (width, height) = (options.width, options.height);
     if !SIZE_RANGE.contains(&width) || !SIZE_RANGE.contains(&height) {
         return Err(MapError::BadSize { width, height });
@@ -70,26 +90,59 @@ fn check(input: &MapInput, options: &MapOptions) -> Result<(), MapError> {
             bands: options.bands,
         });
     }
-    let finite = |v: nalgebra::Vector2<f64>| v.x.is_finite() && v.y.is_finite();
-    if let Some(p) = input
-        .points
-        .iter()
-        .find(|p| !finite(p.point) || p.value.is_some_and(|v| !v.is_finite()))
-    {
-        return Err(MapError::NotFinite { id: p.id.clone() });
-    }
-    let points = input.points.len();
-    let ends = input.segments.iter().flat_map(|&(a, b)| [a, b]);
-    if let Some(index) = input
-        .best
-        .iter()
-        .copied()
-        .chain(ends)
-        .find(|&i| i >= points)
-    {
+    Ok(())
+}
+
+/// Every marked index and segment end names one of `points` candidates.
+fn check_indices(
+    points: usize,
+    best: &[usize],
+    segments: &[(usize, usize)],
+) -> Result<(), MapError> {
+    let ends = segments.iter().flat_map(|&(a, b)| [a, b]);
+    if let Some(index) = best.iter().copied().chain(ends).find(|&i| i >= points) {
         return Err(MapError::NoSuchPoint { index, points });
     }
     Ok(())
+}
+
+fn check_spatial(input: &SpatialMapInput, options: &MapOptions) -> Result<(), MapError> {
+    check_options(options)?;
+    let finite = |v: &nalgebra::Vector3<f64>| v.iter().all(|c| c.is_finite());
+    if let Some(p) = input
+        .points
+        .iter()
+        .find(|p| !finite(&p.point) || p.value.is_some_and(|v| !v.is_finite()))
+    {
+        return Err(MapError::NotFinite { id: p.id.clone() });
+    }
+    if let Some(b) = input.bases.iter().find(|b| !finite(&b.point)) {
+        return Err(MapError::NotFinite { id: b.name.clone() });
+    }
+    if input.size.is_some_and(|s| !finite(&s)) {
+        return Err(MapError::NotFinite {
+            id: "the box".to_owned(),
+        });
+    }
+    check_indices(input.points.len(), &input.best, &input.segments)
+}
+
+/// The map of a spatial scenario, its three views, as an SVG document.
+pub fn render_spatial_svg(
+    input: &SpatialMapInput,
+    options: &MapOptions,
+) -> Result<String, MapError> {
+    check_spatial(input, options)?;
+    views::draw(input, options).map_err(|_| MapError::Render("formatting the SVG".to_owned()))
+}
+
+/// The map of a spatial scenario as a PNG image.
+pub fn render_spatial_png(
+    input: &SpatialMapInput,
+    options: &MapOptions,
+) -> Result<Vec<u8>, MapError> {
+    let svg = render_spatial_svg(input, options)?;
+    png::rasterize(&svg, options.width, options.height)
 }
 
 /// The object: the input's outline, or the candidates' convex hull.
@@ -129,3 +182,5 @@ pub fn render_png(input: &MapInput, options: &MapOptions) -> Result<Vec<u8>, Map
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod views_tests;

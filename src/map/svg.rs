@@ -20,13 +20,13 @@ use super::{MapInput, MapOptions, MapPoint};
 pub const FONT_FAMILY: &str = "DejaVu Sans";
 
 /// The space around the plot, px.
-const MARGIN: f64 = 16.0;
+pub(super) const MARGIN: f64 = 16.0;
 /// The title's band at the top, px.
-const TITLE_HEIGHT: f64 = 40.0;
+pub(super) const TITLE_HEIGHT: f64 = 40.0;
 /// The note's band at the bottom, px.
-const FOOTER_HEIGHT: f64 = 30.0;
+pub(super) const FOOTER_HEIGHT: f64 = 30.0;
 /// The colour bar's column on the right (bar and values), px.
-const BAR_COLUMN: f64 = 120.0;
+pub(super) const BAR_COLUMN: f64 = 120.0;
 /// The colour bar's width, px.
 const BAR_WIDTH: f64 = 18.0;
 /// Room left around the object for the candidates' labels, px.
@@ -178,7 +178,7 @@ impl Frame {
 }
 
 /// Text safe inside an XML element or attribute.
-fn escape(text: &str) -> String {
+pub(super) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for ch in text.chars() {
         match ch {
@@ -257,20 +257,7 @@ pub fn draw(
 ) -> Result<String, fmt::Error> {
     let frame = Frame::fit(region, input, options);
     let (w, h) = (options.width, options.height);
-    let mut s = String::new();
-    writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{FONT_FAMILY}">"#
-    )?;
-    writeln!(
-        s,
-        r#"<rect id="background" width="{w}" height="{h}" fill="white"/>"#
-    )?;
-    writeln!(
-        s,
-        r##"<text id="title" x="{MARGIN}" y="26" font-size="16" fill="#111">{}</text>"##,
-        escape(&input.title)
-    )?;
+    let mut s = begin(w, h, &input.title)?;
 
     // The object (outline minus holes) and the triangulation, as clips.
     let mut object_d = String::new();
@@ -382,24 +369,26 @@ pub fn draw(
     }
     writeln!(s, "</g>")?;
 
-    colour_bar(&mut s, input, levels, options)?;
+    colour_bar(
+        &mut s,
+        &input.label,
+        levels,
+        f64::from(options.width) - BAR_COLUMN + 8.0,
+        TITLE_HEIGHT + 24.0,
+        f64::from(options.height) - FOOTER_HEIGHT - 12.0,
+    )?;
 
     // The note: what is marked and what the open circles mean.
-    let mut note = String::new();
-    if !input.best.is_empty() {
-        let ids: Vec<&str> = input
-            .best
-            .iter()
-            .map(|&i| input.points[i].id.as_str())
-            .collect();
-        write!(note, "red ring: best ({})", ids.join(" + "))?;
-    }
-    if !input.segments.is_empty() {
-        write!(note, "; lines: the best pairs")?;
-    }
-    if input.points.iter().any(|p| p.value.is_none()) {
-        write!(note, "; open circles: infeasible")?;
-    }
+    let best: Vec<&str> = input
+        .best
+        .iter()
+        .map(|&i| input.points[i].id.as_str())
+        .collect();
+    let mut note = note_start(
+        &best,
+        !input.segments.is_empty(),
+        input.points.iter().any(|p| p.value.is_none()),
+    );
     let labelled = labels.iter().flatten().count();
     if labelled < input.points.len() {
         write!(
@@ -408,27 +397,66 @@ pub fn draw(
             input.points.len()
         )?;
     }
+    end(&mut s, &note, h)?;
+    Ok(s)
+}
+
+/// The document's start: a `w` × `h` px picture on white with its title.
+pub(super) fn begin(w: u32, h: u32, title: &str) -> Result<String, fmt::Error> {
+    let mut s = String::new();
+    writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{FONT_FAMILY}">"#
+    )?;
+    writeln!(
+        s,
+        r#"<rect id="background" width="{w}" height="{h}" fill="white"/>"#
+    )?;
+    writeln!(
+        s,
+        r##"<text id="title" x="{MARGIN}" y="26" font-size="16" fill="#111">{}</text>"##,
+        escape(title)
+    )?;
+    Ok(s)
+}
+
+/// The note's first parts: the ringed ids, whether lines show the best
+/// pairs and open circles the infeasible.
+pub(super) fn note_start(best: &[&str], segments: bool, infeasible: bool) -> String {
+    let mut parts = Vec::new();
+    if !best.is_empty() {
+        parts.push(format!("red ring: best ({})", best.join(" + ")));
+    }
+    if segments {
+        parts.push("lines: the best pairs".to_owned());
+    }
+    if infeasible {
+        parts.push("open circles: infeasible".to_owned());
+    }
+    parts.join("; ")
+}
+
+/// The note at the bottom of a picture `h` px high, and the document's end.
+pub(super) fn end(s: &mut String, note: &str, h: u32) -> fmt::Result {
     writeln!(
         s,
         r##"<text id="note" x="{MARGIN}" y="{:.1}" font-size="12" fill="#444">{}</text>"##,
         f64::from(h) - 10.0,
         escape(note.trim_start_matches("; "))
     )?;
-    writeln!(s, "</svg>")?;
-    Ok(s)
+    writeln!(s, "</svg>")
 }
 
-/// The colour bar: one box per band, lowest at the bottom, the thresholds'
-/// values beside it and the term's name above.
-fn colour_bar(
+/// The colour bar at `x` from `top` to `bottom` (px): one box per band,
+/// lowest at the bottom, the thresholds' values beside it and `label` above.
+pub(super) fn colour_bar(
     s: &mut String,
-    input: &MapInput,
+    label: &str,
     levels: &Levels,
-    options: &MapOptions,
+    x: f64,
+    top: f64,
+    bottom: f64,
 ) -> fmt::Result {
-    let x = f64::from(options.width) - BAR_COLUMN + 8.0;
-    let top = TITLE_HEIGHT + 24.0;
-    let bottom = f64::from(options.height) - FOOTER_HEIGHT - 12.0;
     let height = (bottom - top).max(10.0);
     let n = levels.bands;
     let box_height = height / n as f64;
@@ -437,7 +465,7 @@ fn colour_bar(
         s,
         r##"<text x="{x:.1}" y="{:.1}" font-size="12" fill="#111">{}</text>"##,
         top - 10.0,
-        escape(&input.label)
+        escape(label)
     )?;
     for k in 0..n {
         let y = bottom - (k as f64 + 1.0) * box_height;

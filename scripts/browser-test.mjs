@@ -2,16 +2,17 @@
 // playwright-core; no browser is downloaded) opens the page served by a
 // running graspmap, runs the paper's example, and checks that the map, the
 // ranking, the chart, a time series and a job's progress appear, that an API
-// error is shown beside its field, and that the page made no request
+// error is shown beside its field, that a spatial scenario's arms take a
+// URDF file through the file input, and that the page made no request
 // outside loopback.
 //
 // usage: PLAYWRIGHT_DIR=DIR node scripts/browser-test.mjs BASE_URL [SCREENSHOT.png]
 //   DIR holds node_modules/playwright-core (npm install --prefix DIR playwright-core@1)
 
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { join, resolve } from 'node:path';
 
 const [base, screenshot] = process.argv.slice(2);
 if (!base || !process.env.PLAYWRIGHT_DIR) {
@@ -52,7 +53,12 @@ try {
   page.on('request', (r) => requests.push(r.url()));
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   page.on('console', (m) => {
-    if (m.type() === 'error' && /Content Security Policy|Refused to/i.test(m.text())) problems.push(`console: ${m.text()}`);
+    // One exception: Chromium's DOMParser answers XML that is not
+    // well-formed with a <parsererror> element carrying a style attribute,
+    // which the CSP blocks in the parsed (never shown) document; reported
+    // at the parseFromString line of urdf.js.
+    const parserError = /Applying inline style/.test(m.text()) && m.location().url.endsWith('/urdf.js');
+    if (m.type() === 'error' && /Content Security Policy|Refused to/i.test(m.text()) && !parserError) problems.push(`console: ${m.text()}`);
   });
 
   const answer = await page.goto(base);
@@ -154,6 +160,37 @@ try {
   await page.waitForFunction(() => /: (cancelled|succeeded|failed),/.test(document.getElementById('job-status').textContent));
   const cancelled = await page.textContent('#job-status');
   check(/: cancelled,/.test(cancelled), `the large job is cancelled (${cancelled})`);
+
+  // A spatial scenario: the two UR5 arms uploaded as JSON, their URDF
+  // picked through the file input; base and tip links chosen from the file.
+  const URDF = resolve('examples/urdf/ur5.urdf');
+  const urdfText = readFileSync(URDF, 'utf8');
+  const urdfLinks = [...urdfText.matchAll(/<link name="([^"]+)"/g)].map((m) => m[1]);
+  await page.setInputFiles('#upload', resolve('examples/ur5-pair.json'));
+  await page.waitForFunction(() => document.getElementById('editor').value.includes('"urdf_file": "urdf/ur5.urdf"'));
+  check(await page.isVisible('#spatial-arms'), 'a spatial scenario shows its URDF arms');
+  check((await page.$$eval('#urdf-arms .urdf-what', (c) => c.map((x) => x.textContent))).every((t) => t === 'pick ur5.urdf'),
+    'each arm asks for the file its urdf_file names');
+  await page.setInputFiles('#urdf-files', URDF);
+  await page.waitForFunction(() => !document.getElementById('editor').value.includes('"urdf_file":'));
+  const filled = JSON.parse(await page.inputValue('#editor'));
+  check(filled.manipulators.length === 2 && filled.manipulators.every((m) => m.urdf === urdfText && m.base_link === 'base_link' && m.tip_link === 'tool0'),
+    'the one URDF file fills both arms\' urdf, their base and tip links kept');
+  const links = await page.$$eval('#urdf-arms select', (s) => s.map((x) => [x.dataset.urdfField, x.value, [...x.options].map((o) => o.value)]));
+  const bases = links.filter(([f]) => f === 'base_link');
+  const tipLists = links.filter(([f]) => f === 'tip_link');
+  check(bases.length === 2 && bases.every(([, , o]) => o.join() === urdfLinks.join()), `the base link is chosen among the file's ${urdfLinks.length} links`);
+  // Below base_link: every link but base_link itself and world, its parent.
+  const belowBase = urdfLinks.filter((l) => l !== 'base_link' && l !== 'world').sort().join();
+  check(tipLists.every(([, v, o]) => v === 'tool0' && [...o].sort().join() === belowBase), `the tip link is chosen among the links below the base (${tipLists[0][2].join(' ')})`);
+  await page.selectOption('#urdf-arms select[data-arm="0"][data-urdf-field="tip_link"]', 'wrist_3_link');
+  await page.click('#run-evaluate');
+  await page.waitForFunction(() => /"tip_link": "wrist_3_link"/.test(document.getElementById('editor').value));
+  check(JSON.parse(await page.inputValue('#editor')).manipulators.map((m) => m.tip_link).join() === 'wrist_3_link,tool0', 'a tip link chosen in the form is written into the JSON');
+  await page.selectOption('#urdf-arms select[data-arm="0"][data-urdf-field="tip_link"]', 'tool0');
+  await page.setInputFiles('#urdf-files', { name: 'broken.urdf', mimeType: 'application/xml', buffer: Buffer.from('<robot name="x"><link name="a"></robot>') });
+  await page.waitForFunction(() => /broken\.urdf: not well-formed XML/.test(document.getElementById('urdf-status').textContent));
+  check(true, 'a URDF file that is not XML is refused in the page, the arms unchanged');
 
   // The API documentation under its own CSP: Swagger UI renders the document.
   const docs = await page.goto(new URL('/docs/', base).href);

@@ -4,6 +4,7 @@
 
 import { lineChart, scatter } from './charts.js';
 import { find, lineOf } from './pointer.js';
+import { below, fileName, parseUrdf, proposeBase, proposeTip } from './urdf.js';
 
 const $ = (id) => document.getElementById(id);
 const COLOURS = { positive: '#1f6fb4', negative: '#d2601a', c: '#2a9d8f', d: '#7b4fb8', r: '#c23b5a', mag: '#222222' };
@@ -58,6 +59,114 @@ function fillForm(scenario) {
     if (names[pick] !== undefined) select.value = names[pick];
   }
   fillLimits(scenario);
+  fillUrdfArms(scenario);
+}
+
+// ---- spatial arms: a URDF file from disk fills an arm's `urdf`, its
+// base_link and tip_link chosen from the links the file has -------------
+
+/** Whether an arm is a spatial (URDF) one. */
+const isSpatialArm = (arm) => arm !== null && typeof arm === 'object' && ['urdf', 'urdf_file', 'base_link', 'tip_link'].some((k) => k in arm);
+/** Whether the scenario is spatial: an arm from a URDF, or a box. */
+const isSpatial = (scenario) => (scenario?.manipulators ?? []).some(isSpatialArm) || scenario?.object?.box !== undefined;
+
+/** `<option>`s for `names`, `value` selected (kept even when not listed). */
+function options(select, names, value) {
+  const all = value && !names.includes(value) ? [value, ...names] : names;
+  select.replaceChildren(...all.map((n) => el('option', { value: n }, n)));
+  if (value) select.value = value;
+}
+
+/** The table of URDF arms: per arm its file, what it holds, base and tip. */
+function fillUrdfArms(scenario) {
+  const arms = Array.isArray(scenario.manipulators) ? scenario.manipulators : [];
+  const rows = arms.flatMap((arm, i) => {
+    if (!isSpatialArm(arm)) return [];
+    const urdf = typeof arm.urdf === 'string' ? parseUrdf(arm.urdf) : null;
+    const file = el('input', { type: 'file', accept: '.urdf,.xml,application/xml,text/xml', 'data-arm': i,
+      'data-pointer': `/manipulators/${i}/urdf`, 'aria-label': `URDF of ${arm.name ?? i}` });
+    file.addEventListener('change', async () => {
+      const f = file.files?.[0];
+      if (f) useUrdf([i], f.name, await f.text());
+    });
+    const what = urdf?.error ? `not usable: ${urdf.error}`
+      : urdf ? `${urdf.name || 'robot'}: ${urdf.links.length} links, ${urdf.joints.length} joints`
+        : arm.urdf_file ? `pick ${fileName(arm.urdf_file)}` : 'pick a URDF file';
+    const base = el('select', { 'data-arm': i, 'data-urdf-field': 'base_link', 'data-pointer': `/manipulators/${i}/base_link`, 'aria-label': `base link of ${arm.name ?? i}` });
+    const tip = el('select', { 'data-arm': i, 'data-urdf-field': 'tip_link', 'data-pointer': `/manipulators/${i}/tip_link`, 'aria-label': `tip link of ${arm.name ?? i}` });
+    const links = urdf && !urdf.error ? urdf : null;
+    options(base, links?.links ?? [], arm.base_link ?? '');
+    const tips = () => (links ? below(links, base.value).filter((l) => l.depth > 0).map((l) => l.link) : []);
+    options(tip, tips(), arm.tip_link ?? '');
+    base.addEventListener('change', () => options(tip, tips(), links ? proposeTip(links, base.value, tip.value) : tip.value));
+    return [el('tr', {}, el('td', {}, String(arm.name ?? i)), el('td', {}, file), el('td', { class: 'urdf-what' }, what), el('td', {}, base), el('td', {}, tip))];
+  });
+  const head = el('thead', {}, el('tr', {}, ...['arm', 'URDF file', 'holds', 'base_link', 'tip_link'].map((h) => el('th', {}, h))));
+  $('urdf-arms').replaceChildren(head, el('tbody', {}, ...rows));
+  $('spatial-arms').hidden = rows.length === 0;
+}
+
+/** Writes the chosen base and tip links into the scenario. */
+function applyUrdfArms(scenario) {
+  for (const select of document.querySelectorAll('#urdf-arms select[data-urdf-field]')) {
+    const arm = scenario.manipulators?.[+select.dataset.arm];
+    if (isSpatialArm(arm) && select.value) arm[select.dataset.urdfField] = select.value;
+  }
+}
+
+/**
+ * Puts the URDF `text` (from the file `name`) into arms `indices`: their
+ * `urdf` (replacing `urdf_file`, which only the command line reads), with
+ * base_link and tip_link kept when the file has them, else its root link
+ * and its deepest link below the base.
+ */
+function useUrdf(indices, name, text) {
+  const scenario = readScenario();
+  if (!scenario) return false;
+  const urdf = parseUrdf(text);
+  if (urdf.error) {
+    $('urdf-status').textContent = `${name}: ${urdf.error}`;
+    return false;
+  }
+  const filled = [];
+  for (const i of indices) {
+    const arm = scenario.manipulators?.[i];
+    if (!isSpatialArm(arm)) continue;
+    arm.urdf = text;
+    delete arm.urdf_file;
+    arm.base_link = proposeBase(urdf, arm.base_link);
+    arm.tip_link = proposeTip(urdf, arm.base_link, arm.tip_link);
+    filled.push(`${arm.name ?? i} (${arm.base_link} to ${arm.tip_link})`);
+  }
+  $('editor').value = JSON.stringify(scenario, null, 2);
+  fillForm(scenario);
+  $('urdf-status').textContent = filled.length
+    ? `${name} (${urdf.name || 'robot'}, ${urdf.links.length} links) for ${filled.join(', ')}.`
+    : `${name}: the scenario has no arm from a URDF to put it in.`;
+  return filled.length > 0;
+}
+
+/**
+ * Several URDF files: each goes to the arms whose `urdf_file` has its name,
+ * else to the first arm still without a URDF.
+ */
+async function useUrdfFiles(files) {
+  const taken = new Set();
+  const notes = [];
+  for (const file of files) {
+    const scenario = readScenario();
+    if (!scenario) return;
+    const arms = (scenario.manipulators ?? []).map((arm, i) => [arm, i]).filter(([arm]) => isSpatialArm(arm));
+    let targets = arms.filter(([arm]) => arm.urdf_file && fileName(arm.urdf_file) === file.name).map(([, i]) => i);
+    if (!targets.length) {
+      const free = arms.find(([arm, i]) => typeof arm.urdf !== 'string' && !taken.has(i));
+      targets = free ? [free[1]] : [];
+    }
+    for (const i of targets) taken.add(i);
+    useUrdf(targets, file.name, await file.text());
+    notes.push($('urdf-status').textContent);
+  }
+  $('urdf-status').textContent = notes.join(' ');
 }
 
 const LIMITS = [['velocity_limit', 'rate limit (rad/s)'], ['torque_limit', 'torque limit (N m)']];
@@ -109,6 +218,7 @@ function applyForm(scenario) {
     scenario.trajectory.samples = Number($('samples').value);
   }
   applyLimits(scenario);
+  applyUrdfArms(scenario);
   if (JSON.stringify(scenario) !== before) $('editor').value = JSON.stringify(scenario, null, 2);
   return scenario;
 }
@@ -621,6 +731,27 @@ async function loadExample() {
   else $('editor-status').textContent = `Cannot load the example: ${reply.problem.detail ?? reply.status}`;
 }
 
+/** The two-UR5 example, its `urdf_file` fetched from beside it. */
+async function loadSpatialExample() {
+  const reply = await call('GET', '/examples/ur5-pair.json');
+  if (!reply.ok) {
+    $('editor-status').textContent = `Cannot load the example: ${reply.problem.detail ?? reply.status}`;
+    return;
+  }
+  setScenario(JSON.stringify(reply.data, null, 2));
+  const files = [...new Set((reply.data.manipulators ?? []).map((m) => m.urdf_file).filter(Boolean))];
+  for (const path of files) {
+    const response = await fetchWithKey(`/examples/${path}`, { headers: { accept: 'application/xml' } });
+    if (!response.ok) {
+      $('urdf-status').textContent = `Cannot load ${path}: ${response.status}`;
+      return;
+    }
+    const scenario = readScenario();
+    const arms = (scenario?.manipulators ?? []).flatMap((m, i) => (m.urdf_file === path ? [i] : []));
+    useUrdf(arms, fileName(path), await response.text());
+  }
+}
+
 async function busy(button, work) {
   const buttons = document.querySelectorAll('.actions button');
   for (const b of buttons) b.disabled = true;
@@ -632,6 +763,11 @@ async function busy(button, work) {
 }
 
 $('load-example').addEventListener('click', loadExample);
+$('load-spatial').addEventListener('click', loadSpatialExample);
+$('urdf-files').addEventListener('change', async (e) => {
+  const files = [...(e.target.files ?? [])];
+  if (files.length) await useUrdfFiles(files);
+});
 $('upload').addEventListener('change', async (e) => {
   const file = e.target.files?.[0];
   if (file) setScenario(await file.text());

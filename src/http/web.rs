@@ -24,7 +24,7 @@ pub const CONTENT_SECURITY_POLICY_VALUE: &str = "default-src 'none'; script-src 
      form-action 'self'; frame-ancestors 'none'";
 
 /// The page's files: path, media type, contents.
-const FILES: [(&str, &str, &str); 7] = [
+const FILES: [(&str, &str, &str); 10] = [
     ("/", HTML, include_str!("../../web/index.html")),
     ("/app.js", JAVASCRIPT, include_str!("../../web/app.js")),
     (
@@ -37,12 +37,23 @@ const FILES: [(&str, &str, &str); 7] = [
         JAVASCRIPT,
         include_str!("../../web/pointer.js"),
     ),
+    ("/urdf.js", JAVASCRIPT, include_str!("../../web/urdf.js")),
     ("/style.css", CSS, include_str!("../../web/style.css")),
     ("/favicon.svg", SVG, include_str!("../../web/favicon.svg")),
     (
         "/examples/paper.json",
         "application/json",
         include_str!("../../examples/paper.json"),
+    ),
+    (
+        "/examples/ur5-pair.json",
+        "application/json",
+        include_str!("../../examples/ur5-pair.json"),
+    ),
+    (
+        "/examples/urdf/ur5.urdf",
+        "application/xml",
+        include_str!("../../examples/urdf/ur5.urdf"),
     ),
 ];
 
@@ -56,7 +67,8 @@ pub fn is_page(path: &str) -> bool {
     FILES.iter().any(|&(file, _, _)| file == path)
 }
 
-/// The page's routes: `/`, its scripts and style sheet, and the example.
+/// The page's routes: `/`, its scripts and style sheet, and the examples
+/// (the paper's, and the two UR5 arms with their URDF).
 pub fn routes() -> Router<AppState> {
     FILES
         .iter()

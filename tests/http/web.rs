@@ -46,8 +46,11 @@ async fn the_page_files_answer_with_their_media_types() {
         ("/app.js", "text/javascript; charset=utf-8"),
         ("/charts.js", "text/javascript; charset=utf-8"),
         ("/pointer.js", "text/javascript; charset=utf-8"),
+        ("/urdf.js", "text/javascript; charset=utf-8"),
         ("/style.css", "text/css; charset=utf-8"),
         ("/favicon.svg", "image/svg+xml"),
+        ("/examples/ur5-pair.json", "application/json"),
+        ("/examples/urdf/ur5.urdf", "application/xml"),
     ] {
         let reply = app.get(path).await;
         assert_eq!(reply.status, 200, "{path}");
@@ -69,9 +72,33 @@ async fn the_page_serves_the_papers_example() {
 }
 
 #[tokio::test]
+async fn the_page_serves_the_two_ur5_example_and_the_urdf_it_names() {
+    let app = TestApp::new();
+    let reply = app.get("/examples/ur5-pair.json").await;
+    assert_eq!(reply.status, 200);
+    let example: serde_json::Value = reply.json();
+    let file = example["manipulators"][0]["urdf_file"]
+        .as_str()
+        .expect("the example names its URDF");
+    let urdf = app.get(&format!("/examples/{file}")).await;
+    assert_eq!(urdf.status, 200, "{file}");
+    assert_eq!(
+        urdf.body.as_ref(),
+        include_bytes!("../../examples/urdf/ur5.urdf").as_slice()
+    );
+}
+
+#[tokio::test]
 async fn no_page_script_requests_another_origin() {
     let app = TestApp::new();
-    for path in ["/", "/app.js", "/charts.js", "/pointer.js", "/style.css"] {
+    for path in [
+        "/",
+        "/app.js",
+        "/charts.js",
+        "/pointer.js",
+        "/urdf.js",
+        "/style.css",
+    ] {
         let text = String::from_utf8(app.get(path).await.body.to_vec()).expect("UTF-8");
         for line in text.lines() {
             // The SVG namespace is a name, not a request.

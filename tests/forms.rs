@@ -269,6 +269,31 @@ fn an_edge_of_whole_spacings_keeps_its_cells() {
 }
 
 #[test]
+fn an_edge_thinner_than_the_spacing_holds_one_row_at_its_middle() {
+    // A 0.3 × 0.2 × 0.01 plate at spacing 0.05: across the 0.01 edge one
+    // cell (its centre z = 0), along the others 6 and 4. ±x faces (y, z):
+    // 4 × 1; ±y faces (x, z): 6 × 1; ±z faces (x, y): 6 × 4. In all
+    // 2 · (4 + 6 + 24) = 68 frames.
+    let mut doc = ur5_pair();
+    set(&mut doc, "/object/box/size", json!([0.3, 0.2, 0.01]));
+    set(
+        &mut doc,
+        "/candidates",
+        json!({"box_faces": {"spacing": 0.05}}),
+    );
+    let s = spatial(&doc);
+    assert_eq!(s.candidates.len(), 68);
+    // The +x face: y at −0.1 + (i + ½) · 0.05, z at the middle.
+    let ys: Vec<f64> = s.candidates[..4].iter().map(|c| c.point.y).collect();
+    for (got, want) in ys.iter().zip([-0.075, -0.025, 0.025, 0.075]) {
+        assert!((got - want).abs() < 1e-15, "{ys:?}");
+    }
+    assert!(s.candidates[..4]
+        .iter()
+        .all(|c| c.point.x == 0.15 && c.point.z == 0.0));
+}
+
+#[test]
 fn too_many_generated_candidates_are_refused_before_they_are_made() {
     let mut doc = ur5_pair();
     set(&mut doc, "/object/box/size", json!([1.0, 1.0, 1.0]));

@@ -39,7 +39,7 @@ pub const MARKER_MAX: f64 = 4.5;
 pub const MARKER_MIN: f64 = 1.2;
 /// A marker's radius is this share of the distance to the nearest other
 /// marker position (capped by [`MARKER_MAX`]), so neighbours never touch.
-const MARKER_SHARE: f64 = 0.4;
+pub const MARKER_SHARE: f64 = 0.4;
 /// Positions closer than this are one position (coinciding markers), px.
 const SAME: f64 = 0.05;
 /// The most ids written per view; [`MAX_LABELS_DENSE`] once markers shrink

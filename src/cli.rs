@@ -2,7 +2,8 @@
 //! `graspmap map FILE -o map.svg|map.png`, `graspmap serve`,
 //! `graspmap openapi`, `graspmap healthcheck`. Answers go to stdout as the
 //! JSON answers described in docs/scenario.md (a map goes to its file); bad input goes to
-//! stderr, one `pointer: detail` line per problem, with exit status 2. Every
+//! stderr, one `pointer: detail` line per problem, with exit status 2, and so does each
+//! of an answer's warnings (`graspmap: warning: pointer: detail`). Every
 //! `serve` setting can also come from its `GRASPMAP_*` environment variable.
 
 use std::io::{Read, Write};
@@ -23,7 +24,7 @@ use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
 use crate::jobs::JobSettings;
 use crate::service::scenario::{
-    parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError, WireArm,
+    parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError, Warning, WireArm,
 };
 use crate::service::urdf::UrdfLimits;
 use crate::service::work;
@@ -619,6 +620,13 @@ fn print(body: &impl Serialize) -> Result<(), Failure> {
     Ok(())
 }
 
+/// An answer's warnings on stderr, one `pointer: detail` line each.
+fn warn(warnings: &[Warning]) {
+    for w in warnings {
+        eprintln!("graspmap: warning: {}: {}", w.pointer, w.detail);
+    }
+}
+
 fn run(cli: Cli) -> Result<(), Failure> {
     let limits = Limits::default();
     match cli.command {
@@ -637,6 +645,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let answer = w
                 .answer(&pool(threads)?, &AtomicBool::new(false))
                 .map_err(|e| Failure::Other(e.to_string()))?;
+            warn(&answer.warnings);
             print(&answer)
         }
         Command::Pairs {
@@ -658,6 +667,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let answer = w
                 .answer(&pool(threads)?, &AtomicBool::new(false), &|_| {})
                 .map_err(|e| Failure::Other(e.to_string()))?;
+            warn(&answer.warnings);
             print(&answer)
         }
         Command::Map {

@@ -672,3 +672,79 @@ proptest! {
         let _ = check(&doc);
     }
 }
+
+/// The warnings of the valid spatial scenario `doc`: (pointer, detail).
+fn spatial_warnings(doc: &Value) -> Vec<(String, String)> {
+    let bytes = serde_json::to_vec(doc).unwrap();
+    let wire: WireScenario = parse_json(&bytes).expect("the document parses");
+    let scenario = spatial(doc);
+    wire.spatial_warnings(&scenario, "")
+        .into_iter()
+        .map(|w| (w.pointer, w.detail))
+        .collect()
+}
+
+#[test]
+fn a_plausible_spatial_scenario_has_no_warnings() {
+    assert_eq!(spatial_warnings(&ur5_pair()), vec![]);
+    assert_eq!(spatial_warnings(&example("panda-xarm.json")), vec![]);
+}
+
+#[test]
+fn spatial_angles_beyond_one_turn_are_warned_of_at_their_pointers() {
+    let mut doc = ur5_pair();
+    // Degrees written as radians: the base's yaw, the tool's roll, the
+    // trajectory's yaw (its rest-to-rest end) and a listed frame's pitch.
+    set(
+        &mut doc,
+        "/manipulators/0/base_pose/rpy",
+        json!([0.0, 0.0, 90.0]),
+    );
+    set(
+        &mut doc,
+        "/manipulators/1/tool/rpy",
+        json!([180.0, 0.0, 0.0]),
+    );
+    set(
+        &mut doc,
+        "/trajectory/yaw",
+        json!({ "rest_to_rest": { "from": 0, "to": 30 } }),
+    );
+    set(
+        &mut doc,
+        "/candidates",
+        json!([{ "point": [0.15, 0.0, 0.0], "rpy": [0.0, 90.0, 0.0] }, { "point": [-0.15, 0.0, 0.0] }]),
+    );
+    let warned: Vec<String> = spatial_warnings(&doc).into_iter().map(|(p, _)| p).collect();
+    assert_eq!(
+        warned,
+        [
+            "/manipulators/0/base_pose/rpy/2",
+            "/manipulators/1/tool/rpy/0",
+            "/candidates/0/rpy/1",
+            "/trajectory/yaw/rest_to_rest/to",
+        ]
+    );
+}
+
+#[test]
+fn a_spatial_trajectory_out_of_every_arms_reach_is_warned_of() {
+    // z in millimetres: the CoM starts 1000.3 m up, and the arms' first
+    // joints are at (0, ±0.6, 0.089159) (base_pose, then the shoulder's
+    // origin): the nearest approach is sqrt(0.6² + 1000.210841²) =
+    // 1000.211021 m, at t = 0, for either arm (left first).
+    let mut doc = ur5_pair();
+    set(
+        &mut doc,
+        "/trajectory/z",
+        json!({ "rest_to_rest": { "from": 1000.3, "to": 1000.5 } }),
+    );
+    let warnings = spatial_warnings(&doc);
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let (pointer, detail) = &warnings[0];
+    assert_eq!(pointer, "/trajectory");
+    assert!(
+        detail.contains("1000.211021 m (arm \"left\", at t = 0 s)"),
+        "{detail}"
+    );
+}

@@ -358,7 +358,9 @@ impl Worker {
                 // Its only error: the stop flag was raised.
                 work::evaluate_until(&self.pool, &work.scenario, work.arms[0], &extras, &stop)
                     .ok()
-                    .map(|answer| serde_json::to_string(&answer))
+                    .map(|answer| {
+                        serde_json::to_string(&answer.warned(&work.warnings, "/scenario"))
+                    })
             }));
             watcher.abort();
             match answer {
@@ -563,7 +565,8 @@ impl Worker {
         }
         let (evaluated, feasible) = (merged.evaluated, merged.feasible);
         let (rows, front) = merged.into_ranking_and_front();
-        let answer = RankingResponse::new(sweep, &work.arms, evaluated, feasible, &rows);
+        let answer = RankingResponse::new(sweep, &work.arms, evaluated, feasible, &rows)
+            .warned(&work.warnings, "/scenario");
         let answer = match front {
             Some(front) => answer.with_pareto(sweep, &front),
             None => answer,

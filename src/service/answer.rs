@@ -7,7 +7,9 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::scenario::{Pair, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights};
+use super::scenario::{
+    Pair, Warning, WireBranch, WireDexterity, WireNormalization, WirePower, WireWeights,
+};
 use graspmap_engine::cooperate::{Row, Sweep};
 use graspmap_engine::evaluate::Evaluation;
 use graspmap_engine::mag::{ConfigSet, Scores};
@@ -28,6 +30,19 @@ pub enum WireReason {
     VelocityLimit,
     /// A joint's torque exceeds its effort limit.
     TorqueLimit,
+}
+
+impl WireReason {
+    /// The reason as the wire writes it (`joint_limit`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WireReason::Unreachable => "unreachable",
+            WireReason::Singular => "singular",
+            WireReason::JointLimit => "joint_limit",
+            WireReason::VelocityLimit => "velocity_limit",
+            WireReason::TorqueLimit => "torque_limit",
+        }
+    }
 }
 
 impl From<Reason> for WireReason {
@@ -237,6 +252,11 @@ pub struct EvaluateResponse {
     /// With `series`: the requested configurations' time series.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub series: Option<Vec<SeriesOut>>,
+    /// The request's values that are valid but probably not what was meant,
+    /// each at its pointer (docs/scenario.md, *Warnings*); absent when there
+    /// are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<Warning>,
 }
 
 /// A configuration on the Pareto front of a one-arm evaluation.
@@ -406,8 +426,54 @@ impl EvaluateResponse {
             settings: scenario.settings().into(),
             pareto: None,
             series: None,
+            warnings: Vec::new(),
         }
     }
+
+    /// The answer with the scenario's `warnings` and, when no candidate is
+    /// feasible on any branch, one more at `{base}/candidates` saying why.
+    pub fn warned(mut self, warnings: &[Warning], base: &str) -> Self {
+        self.warnings = warnings.to_vec();
+        if self.best.is_none() {
+            let reasons = self.results.iter().flat_map(|r| {
+                [&r.branches.positive, &r.branches.negative]
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|o| match o {
+                        Outcome::Infeasible(i) => Some(i.reason),
+                        Outcome::Feasible(_) => None,
+                    })
+            });
+            self.warnings.push(Warning {
+                pointer: format!("{base}/candidates"),
+                detail: format!(
+                    "has no feasible candidate for arm {:?} on any evaluated branch (infeasible: \
+                     {}); see each candidate's reason and time in `results`",
+                    self.manipulator,
+                    tally(reasons)
+                ),
+            });
+        }
+        self
+    }
+}
+
+/// The infeasible configurations counted by reason, most first (`30
+/// unreachable, 2 joint_limit`); empty for none.
+fn tally(reasons: impl Iterator<Item = WireReason>) -> String {
+    let mut counts: Vec<(WireReason, usize)> = Vec::new();
+    for reason in reasons {
+        match counts.iter_mut().find(|(r, _)| *r == reason) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((reason, 1)),
+        }
+    }
+    counts.sort_by_key(|&(_, n)| std::cmp::Reverse(n));
+    let words: Vec<String> = counts
+        .iter()
+        .map(|(reason, n)| format!("{n} {}", reason.as_str()))
+        .collect();
+    words.join(", ")
 }
 
 /// One ranked configuration.
@@ -472,6 +538,11 @@ pub struct RankingResponse {
     /// position in this list).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pareto: Option<Vec<RankOut>>,
+    /// The request's values that are valid but probably not what was meant,
+    /// each at its pointer (docs/scenario.md, *Warnings*); absent when there
+    /// are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<Warning>,
 }
 
 impl RankingResponse {
@@ -503,7 +574,35 @@ impl RankingResponse {
             infeasible,
             settings: sc.settings().into(),
             pareto: None,
+            warnings: Vec::new(),
         }
+    }
+
+    /// The answer with the scenario's `warnings` and, when no configuration
+    /// is feasible, one more at `{base}/candidates` saying why.
+    pub fn warned(mut self, warnings: &[Warning], base: &str) -> Self {
+        self.warnings = warnings.to_vec();
+        if self.feasible == 0 {
+            let arms: Vec<String> = self.arms.iter().map(|a| format!("{a:?}")).collect();
+            let reasons = tally(self.infeasible.iter().map(|x| x.reason));
+            let why = if reasons.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " (arm configurations infeasible: {reasons}; see `infeasible` for each one's \
+                     reason and time)"
+                )
+            };
+            self.warnings.push(Warning {
+                pointer: format!("{base}/candidates"),
+                detail: format!(
+                    "has no feasible configuration of the {} evaluated for arms {}{why}",
+                    self.evaluated,
+                    arms.join(" and "),
+                ),
+            });
+        }
+        self
     }
 
     /// The same answer with the Pareto front `front` (in ranking order).

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use super::scenario::{
-    map_only, select_arms, select_manipulator, select_top, FieldError, Limits, Rejected,
+    map_only, select_arms, select_manipulator, select_top, FieldError, Limits, Rejected, Warning,
     WireScenario,
 };
 use graspmap_engine::model::Scenario;
@@ -67,6 +67,8 @@ pub struct JobWork {
     pub top: usize,
     /// Whether the answer holds the Pareto front.
     pub pareto: bool,
+    /// The scenario's implausible values, pointers under `/scenario`.
+    pub warnings: Vec<Warning>,
 }
 
 impl JobRequest {
@@ -141,6 +143,7 @@ impl JobRequest {
         };
         match (scenario, arms, top) {
             (Ok(scenario), Ok(arms), Ok(top)) if errors.is_empty() => Ok(JobWork {
+                warnings: self.scenario.warnings(&scenario, "/scenario"),
                 kind: self.kind,
                 scenario,
                 arms,

@@ -121,20 +121,23 @@ pub fn rank_with(
 impl EvaluateWork {
     /// The answer to this validated request: the body of `POST /v1/evaluate`,
     /// which `graspmap evaluate` prints too (with its Pareto front and time
-    /// series when asked for). Polls `stop` as [`evaluate_until`].
+    /// series when asked for, and its warnings). Polls `stop` as
+    /// [`evaluate_until`].
     pub fn answer(&self, pool: &Pool, stop: &AtomicBool) -> Result<EvaluateResponse, Error> {
         let extras = Extras {
             pareto: self.pareto,
             series: self.series.clone(),
         };
         evaluate_until(pool, &self.scenario, self.arm, &extras, stop)
+            .map(|answer| answer.warned(&self.warnings, ""))
     }
 }
 
 impl PairsWork {
     /// The answer to this validated request: the body of `POST /v1/pairs`,
     /// which `graspmap pairs` prints too (with its Pareto front when asked
-    /// for). Polls `stop` and reports progress as [`rank_with`].
+    /// for, and its warnings). Polls `stop` and reports progress as
+    /// [`rank_with`].
     pub fn answer(
         &self,
         pool: &Pool,
@@ -150,6 +153,7 @@ impl PairsWork {
             stop,
             progress,
         )
+        .map(|answer| answer.warned(&self.warnings, ""))
     }
 }
 

@@ -1,7 +1,7 @@
 //! The real binary as a user and an operator run it, in one test binary
 //! (each test binary links the whole service): the command line (`cli.rs`,
-//! `map.rs`) and the server's faults (`faults.rs`), through the shared
-//! process harness (`tests/common`).
+//! `map.rs`), the server's faults (`faults.rs`) and the answers' warnings
+//! (`warnings.rs`), through the shared process harness (`tests/common`).
 
 #[path = "../common/mod.rs"]
 #[expect(dead_code, reason = "the faults stop the server step by step")]
@@ -10,3 +10,4 @@ mod common;
 mod cli;
 mod faults;
 mod map;
+mod warnings;

@@ -9,7 +9,9 @@
 //! `shape.rs` for the outline) and reports *every* violation, each as a
 //! [`FieldError`]; the requests' own fields are checked in `select.rs`.
 //! A scenario is planar or spatial (`form.rs` decides, and reports the
-//! fields of the other form); [`spatial`] validates the spatial form.
+//! fields of the other form); [`spatial`] validates the spatial form. A
+//! valid scenario's implausible values are [`Warning`]s (`warnings.rs`),
+//! which the validated work carries into its answers.
 
 mod arms;
 mod body;
@@ -24,6 +26,7 @@ mod shape;
 pub mod spatial;
 mod trajectory;
 mod validate;
+mod warnings;
 mod wire;
 
 #[cfg(test)]
@@ -43,6 +46,7 @@ pub use select::{
     select_arms, select_manipulator, select_top, EvaluateWork, MapWork, PairsWork, DEFAULT_TOP,
     MAX_MAP_PAIRS,
 };
+pub use warnings::{Warning, MAX_PLAUSIBLE_ANGLE};
 pub use wire::{
     Pair, WireArm, WireAxis, WireBranch, WireCandidate, WireDexterity, WireInertia, WireLimits,
     WireLink, WireNormalization, WireObject, WirePower, WireRestToRest, WireTrajectory,

@@ -15,6 +15,7 @@ use super::body::WireSeriesRequest;
 use super::body::{EvaluateRequest, Fields, MapRequest, PairsRequest};
 use super::map_fields::{BranchChoice, MapOptions, Term, MAX_BANDS, SIZE_RANGE};
 use super::validate::{validate_fields, MAX_NAME_CHARS};
+use super::warnings::{self, Warning};
 use super::wire::WireArm;
 use super::{FieldError, Limits, Rejected};
 use graspmap_engine::model::{Branch, Scenario};
@@ -33,6 +34,8 @@ pub struct EvaluateWork {
     pub pareto: bool,
     /// The configurations (candidate index, branch) whose time series to answer.
     pub series: Vec<(usize, Branch)>,
+    /// The scenario's implausible values, pointers from the top of the body.
+    pub warnings: Vec<Warning>,
 }
 
 /// A valid `/v1/pairs` request.
@@ -47,6 +50,8 @@ pub struct PairsWork {
     pub top: usize,
     /// Whether to answer the Pareto front.
     pub pareto: bool,
+    /// The scenario's implausible values, pointers from the top of the body.
+    pub warnings: Vec<Warning>,
 }
 
 /// The scenario's validation at the top of a body, its cancellation apart.
@@ -93,6 +98,7 @@ impl EvaluateRequest {
         };
         match (scenario, arm, series) {
             (Ok(scenario), Ok(arm), Ok(series)) => Ok(EvaluateWork {
+                warnings: warnings::planar(&self.fields(), &scenario, ""),
                 scenario,
                 arm,
                 pareto: self.pareto.unwrap_or(false),
@@ -127,6 +133,7 @@ impl PairsRequest {
         let top = select_top(self.top, max_top, "/top");
         match (scenario, arms, top) {
             (Ok(scenario), Ok(arms), Ok(top)) => Ok(PairsWork {
+                warnings: warnings::planar(&self.fields(), &scenario, ""),
                 scenario,
                 arms,
                 top,

@@ -405,7 +405,7 @@ def sv_ratio(J):
 
 
 def newton(arm, q, p_t, R_t, steps=50):
-    """SPEC's Newton: tested before each step and after the last; returns (q, converged, J)."""
+    """The model's Newton iteration (docs/model.md): tested before each step and after the last; returns (q, converged, J)."""
     q = q.copy()
     for it in range(steps + 1):
         p, R, J = arm.fk(q)
@@ -509,7 +509,7 @@ def angle_diff(arm, a, b):
 
 
 def representative(arm, q):
-    """SPEC's representative: mid + w, w reduced into [-pi, pi), lowered by 2 pi above pi - 1e-9."""
+    """A solution's representative (docs/model.md): mid + w, w reduced into [-pi, pi), lowered by 2 pi above pi - 1e-9."""
     rep = q.copy()
     w = np.zeros(6)
     for j in range(6):

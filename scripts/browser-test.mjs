@@ -2,9 +2,9 @@
 // playwright-core; no browser is downloaded) opens the page served by a
 // running graspmap, runs the paper's example, and checks that the map, the
 // ranking, the chart, a time series and a job's progress appear, that an API
-// error is shown beside its field, that a spatial scenario's arms take a
-// URDF file through the file input, and that the page made no request
-// outside loopback.
+// error is shown beside its field and a warning at its line, that a spatial
+// scenario's arms take a URDF file through the file input, and that the page
+// made no request outside loopback.
 //
 // usage: PLAYWRIGHT_DIR=DIR node scripts/browser-test.mjs BASE_URL [SCREENSHOT.png]
 //   DIR holds node_modules/playwright-core (npm install --prefix DIR playwright-core@1)
@@ -146,6 +146,25 @@ try {
   await page.click('#evaluation td.pick[data-id="6"][data-branch="negative"]');
   await page.waitForFunction(() => document.querySelectorAll('#series svg path.series.dashed').length >= 2);
   check(true, 'the time series draws the limits as dashed lines');
+
+  // A warning beside its field: degrees written as radians are answered,
+  // with the angle's warning listed under the editor at its line.
+  check(await page.$$eval('#warnings li', (l) => l.length) === 0, "the paper's example has no warnings");
+  await page.evaluate(() => {
+    const editor = document.getElementById('editor');
+    const scenario = JSON.parse(editor.value);
+    scenario.trajectory.psi = { constant: 90 };
+    editor.value = JSON.stringify(scenario, null, 2);
+  });
+  await page.click('#run-evaluate');
+  const warned = '#warnings li.field[data-pointer="/trajectory/psi/constant"]';
+  await page.waitForSelector(warned);
+  const warning = await page.textContent(warned);
+  check(/90 rad/.test(warning) && /\(line \d+\)/.test(warning), `the angle's warning is listed with its line (${warning})`);
+  check(await page.$$eval('#errors li', (l) => l.length) === 0, 'a warning is not an error: the evaluation is shown');
+  await page.click(warned);
+  const value = await page.$eval('#editor', (t) => t.value.slice(t.selectionStart, t.selectionEnd));
+  check(/"constant":\s*90/.test(value), `the editor highlights the warned value (${JSON.stringify(value)})`);
 
   // A large job (a dense grid of candidates), cancelled while it runs.
   await page.evaluate(() => {

@@ -234,8 +234,10 @@ function setScenario(text) {
 
 function clearErrors() {
   $('errors').replaceChildren();
-  for (const e of document.querySelectorAll('.field-error')) e.remove();
+  $('warnings').replaceChildren();
+  for (const e of document.querySelectorAll('.field-error, .field-warning')) e.remove();
   for (const e of document.querySelectorAll('.has-error')) e.classList.remove('has-error');
+  for (const e of document.querySelectorAll('.has-warning')) e.classList.remove('has-warning');
   $('editor').classList.remove('invalid');
 }
 
@@ -262,34 +264,70 @@ function controlsFor(pointer) {
  * lines (click: select that JSON path), and beside the form controls they
  * name. `strip` is removed from the pointers first (a job's `/scenario`).
  */
+/**
+ * Lists `{pointer, detail}` in `list` with its pointer and line (click:
+ * select that JSON path in the editor) and shows the detail beside the form
+ * controls it names, marked as `kind` ('error' or 'warning'). `strip` is
+ * removed from the pointer first (a job's `/scenario`). Where it is found
+ * in the editor's text (or null), and the controls it names.
+ */
+function showAt(list, { pointer: given, detail }, kind, strip) {
+  const pointer = strip && given.startsWith(strip) ? given.slice(strip.length) : given;
+  const text = $('editor').value;
+  const found = find(text, pointer);
+  const where = found ? `line ${lineOf(text, found.start)}${found.exact ? '' : `, in ${found.pointer || 'the document'}`}` : '';
+  const item = el('li', { class: 'field', 'data-pointer': pointer },
+    el('code', {}, pointer || '(the whole body)'), ' ', detail, where ? el('span', { class: 'where' }, ` (${where})`) : '');
+  if (found) {
+    item.tabIndex = 0;
+    item.title = 'Show in the editor';
+    const show = () => select(found.start, found.end);
+    item.addEventListener('click', show);
+    item.addEventListener('keydown', (e) => { if (e.key === 'Enter') show(); });
+  }
+  list.append(item);
+  const controls = controlsFor(pointer);
+  for (const control of controls) {
+    control.classList.add(`has-${kind}`);
+    control.after(el('span', { class: `field-${kind}` }, detail));
+  }
+  return { found, controls };
+}
+
+/**
+ * Shows a problem's errors: listed under the editor with their pointers and
+ * lines, and beside the form controls they name; the first is selected in
+ * the editor. `strip` is removed from the pointers first (a job's `/scenario`).
+ */
 function showProblem(what, problem, strip = '') {
   const list = $('errors');
   list.append(el('li', { class: 'problem-title' }, `${what}: ${problem.title ?? 'Error'} (${problem.status ?? '?'}) — ${problem.detail ?? ''}`));
-  const text = $('editor').value;
-  for (const error of problem.errors ?? []) {
-    const pointer = strip && error.pointer.startsWith(strip) ? error.pointer.slice(strip.length) : error.pointer;
-    const controls = controlsFor(pointer);
-    const found = find(text, pointer);
-    const where = found ? `line ${lineOf(text, found.start)}${found.exact ? '' : `, in ${found.pointer || 'the document'}`}` : '';
-    const item = el('li', { class: 'field', 'data-pointer': pointer },
-      el('code', {}, pointer || '(the whole body)'), ' ', error.detail, where ? el('span', { class: 'where' }, ` (${where})`) : '');
-    if (found) {
-      item.tabIndex = 0;
-      item.title = 'Show in the editor';
-      const show = () => select(found.start, found.end);
-      item.addEventListener('click', show);
-      item.addEventListener('keydown', (e) => { if (e.key === 'Enter') show(); });
-    }
-    list.append(item);
-    for (const control of controls) {
-      control.classList.add('has-error');
-      control.after(el('span', { class: 'field-error' }, error.detail));
-    }
-    if (found && !controls.length) $('editor').classList.add('invalid');
-  }
-  const first = (problem.errors ?? []).map((e) => find(text, strip && e.pointer.startsWith(strip) ? e.pointer.slice(strip.length) : e.pointer))
-    .find((f) => f && f.pointer !== '');
+  const found = (problem.errors ?? []).map((error) => {
+    const { found: at, controls } = showAt(list, error, 'error', strip);
+    if (at && !controls.length) $('editor').classList.add('invalid');
+    return at;
+  });
+  const first = found.find((f) => f && f.pointer !== '');
   if (first) select(first.start, first.end);
+}
+
+/**
+ * Shows an answer's warnings (valid values that are probably not what was
+ * meant) under the editor and beside the fields they name, each once
+ * however many answers repeat it.
+ */
+function showWarnings(warnings, strip = '') {
+  const list = $('warnings');
+  if (!warnings?.length) return;
+  if (!list.children.length) list.append(el('li', { class: 'problem-title' }, 'Warnings: the answer was computed, but these values look wrong'));
+  const shown = new Set([...list.querySelectorAll('li.field')].map((li) => `${li.dataset.pointer}\n${li.dataset.detail}`));
+  for (const warning of warnings) {
+    const pointer = strip && warning.pointer.startsWith(strip) ? warning.pointer.slice(strip.length) : warning.pointer;
+    if (shown.has(`${pointer}\n${warning.detail}`)) continue;
+    shown.add(`${pointer}\n${warning.detail}`);
+    showAt(list, warning, 'warning', strip);
+    list.lastElementChild.dataset.detail = warning.detail;
+  }
 }
 
 // ---- talking to the service --------------------------------------------
@@ -477,6 +515,7 @@ async function runEvaluate(scenario) {
     return;
   }
   state.evaluation = reply.data;
+  showWarnings(reply.data.warnings);
   showSummary(reply.data);
   showEvaluation(reply.data);
   showChart(reply.data);
@@ -493,6 +532,7 @@ async function runPairs(scenario) {
     return;
   }
   state.ranking = reply.data;
+  showWarnings(reply.data.warnings);
   showRanking(reply.data);
   showPareto();
 }
@@ -705,6 +745,7 @@ async function submitJob() {
     if (view.status !== 'succeeded') return;
     const done = await call('GET', `/v1/jobs/${encodeURIComponent(view.id)}`);
     if (done.ok && done.data.result) {
+      showWarnings(done.data.result.warnings, '/scenario');
       state.ranking = done.data.result;
       showRanking(done.data.result);
     }

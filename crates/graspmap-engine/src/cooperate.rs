@@ -162,8 +162,18 @@ impl Partial {
     }
 
     /// Offers a feasible row.
+    #[inline]
     pub fn push(&mut self, row: Row) {
         self.feasible += 1;
+        // Most rows of a large sweep: below the floor, no front kept.
+        if self.pareto.is_none() && (self.keep == 0 || row.scores.mag < self.floor) {
+            return;
+        }
+        self.keep_row(row);
+    }
+
+    /// [`Partial::push`] past its counts: the front, then the top rows.
+    fn keep_row(&mut self, row: Row) {
         if let Some(p) = &mut self.pareto {
             p.push(row);
             if p.len() >= PARETO_SLACK {
@@ -363,6 +373,10 @@ impl<'s> Sweep<'s> {
             return out;
         }
         assignment::decode(range.start, self.k, &mut cands);
+        // Reused for every assignment: the candidates' offsets and each
+        // slot's terms by branch.
+        let mut offsets = Vec::with_capacity(n);
+        let mut slots = Vec::with_capacity(n);
         for idx in range {
             if idx > range_start {
                 assignment::advance(self.k, &mut cands);
@@ -370,9 +384,19 @@ impl<'s> Sweep<'s> {
             if !cands.iter().enumerate().all(|(s, &c)| live[s * self.k + c]) {
                 continue;
             }
-            let grasp = self.set.grasp(&cands);
+            let grasp = self
+                .set
+                .grasp_terms(&self.set.grasp_with(&cands, &mut offsets));
+            slots.clear();
+            slots.extend(
+                cands
+                    .iter()
+                    .enumerate()
+                    .map(|(s, &c)| self.set.branch_terms(s, c)),
+            );
             for (combo, branches) in combos.iter().enumerate() {
-                if let Ok(scores) = self.set.score(&cands, branches, &grasp) {
+                let arms = branches.iter().zip(&slots).map(|(&b, terms)| &terms[b]);
+                if let Ok(scores) = self.set.score_terms(&grasp, n, arms) {
                     out.push(Row {
                         scores,
                         assignment: idx,

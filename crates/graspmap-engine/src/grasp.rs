@@ -35,7 +35,12 @@ pub struct GraspInvariants {
 /// length scale). The sums run over the offsets sorted by coordinates, so
 /// any order of the same contacts gives the same bits.
 pub fn invariants(offsets: &[Vector2<f64>]) -> GraspInvariants {
-    let mut r: Vec<Vector2<f64>> = offsets.to_vec();
+    invariants_in_place(&mut offsets.to_vec())
+}
+
+/// [`invariants`] of the contacts at `r`, sorting `r` in place (no copy:
+/// the sweeps call it once per assignment).
+pub fn invariants_in_place(r: &mut [Vector2<f64>]) -> GraspInvariants {
     r.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     let n = r.len() as f64;
     let mut s = Vector2::zeros();

@@ -17,7 +17,7 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::Vector2;
 
-use super::grasp::{invariants, GraspInvariants};
+use super::grasp::{invariants_in_place, GraspInvariants};
 use super::model::{Branch, Dexterity, Normalization, Scenario, Weights};
 use super::participation::Participation;
 use super::track::{follow, ArmConfig, ArmConfigSpec, Infeasible, Peaks, Profile, Track};
@@ -267,10 +267,39 @@ impl<'s> ConfigSet<'s> {
         &self.terms[(slot * k + cand) * nb + branch]
     }
 
+    /// The terms of every branch of the arm configurations (slot,
+    /// candidate), in branch-index order.
+    pub(crate) fn branch_terms(&self, slot: usize, cand: usize) -> &[Result<ArmTerms, Infeasible>] {
+        let k = self.scenario.candidates.len();
+        let nb = self.branches().len();
+        let start = (slot * k + cand) * nb;
+        &self.terms[start..start + nb]
+    }
+
     /// The grasp invariants of candidates `cands` (one per slot).
     pub fn grasp(&self, cands: &[usize]) -> GraspInvariants {
-        let pts: Vec<Vector2<f64>> = cands.iter().map(|&c| self.offsets[c]).collect();
-        invariants(&pts)
+        self.grasp_with(cands, &mut Vec::with_capacity(cands.len()))
+    }
+
+    /// [`ConfigSet::grasp`] with `buffer` for the offsets (a sweep reuses
+    /// one for every assignment).
+    pub(crate) fn grasp_with(
+        &self,
+        cands: &[usize],
+        buffer: &mut Vec<Vector2<f64>>,
+    ) -> GraspInvariants {
+        buffer.clear();
+        buffer.extend(cands.iter().map(|&c| self.offsets[c]));
+        invariants_in_place(buffer)
+    }
+
+    /// What every configuration of an assignment takes from its grasp:
+    /// the grasp factor and the `C` term.
+    pub(crate) fn grasp_terms(&self, grasp: &GraspInvariants) -> GraspTerms {
+        GraspTerms {
+            factor: grasp_factor(self.scenario.settings.dexterity, grasp.gram_determinant),
+            c: grasp.inverse_condition * self.weight_sum,
+        }
     }
 
     /// The scores of the configuration with candidate `cands[i]` and branch
@@ -282,17 +311,46 @@ impl<'s> ConfigSet<'s> {
         branches: &[usize],
         grasp: &GraspInvariants,
     ) -> Result<Scores, Infeasible> {
-        let factor = grasp_factor(self.scenario.settings.dexterity, grasp.gram_determinant);
-        let n = cands.len() as f64;
+        let arms = cands
+            .iter()
+            .zip(branches)
+            .enumerate()
+            .map(|(slot, (&c, &b))| self.arm_terms(slot, c, b));
+        self.score_terms(&self.grasp_terms(grasp), cands.len(), arms)
+    }
+
+    /// [`ConfigSet::score`] of the `n` arm configurations `arms` (in slot
+    /// order) of an assignment whose grasp gives `grasp`.
+    #[inline]
+    pub(crate) fn score_terms<'t>(
+        &self,
+        grasp: &GraspTerms,
+        n: usize,
+        arms: impl IntoIterator<Item = &'t Result<ArmTerms, Infeasible>>,
+    ) -> Result<Scores, Infeasible> {
         let (mut d, mut r) = (0.0, 0.0);
-        for (slot, (&c, &b)) in cands.iter().zip(branches).enumerate() {
-            let t = self.arm_terms(slot, c, b).as_ref().map_err(|e| *e)?;
-            d += factor * t.dexterity;
+        for t in arms {
+            let t = t.as_ref().map_err(|e| *e)?;
+            d += grasp.factor * t.dexterity;
             r += t.power;
         }
-        let c = grasp.inverse_condition * self.weight_sum;
-        Ok(Scores::combine(self.scenario.settings.weights, c, d, r, n))
+        Ok(Scores::combine(
+            self.scenario.settings.weights,
+            grasp.c,
+            d,
+            r,
+            n as f64,
+        ))
     }
+}
+
+/// See [`ConfigSet::grasp_terms`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct GraspTerms {
+    /// The grasp factor `g` (1 with `dexterity: contact`).
+    factor: f64,
+    /// The `C` term (`C` times the weights' sum).
+    c: f64,
 }
 
 /// One sample of a configuration's time series.

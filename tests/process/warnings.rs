@@ -283,4 +283,21 @@ fn the_command_line_prints_each_warning_on_stderr_and_in_its_answer() {
             assert_eq!(*line, expected);
         }
     }
+    // Out of reach (y in millimetres), so nothing is feasible either: both
+    // are said on stderr, in the answer's order.
+    let far = scratch.path("far.json");
+    let y = paper_with(|v| v["trajectory"]["y"] = json!({ "constant": 1000 }));
+    std::fs::write(&far, y.to_string()).expect("a scratch file");
+    for command in ["evaluate", "pairs"] {
+        let out = graspmap(&[command, far.to_str().expect("utf-8")]);
+        assert!(out.status.success());
+        let answer: Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+        assert_eq!(pointers(&answer), ["/trajectory", "/candidates"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let starts: Vec<&str> = stderr
+            .lines()
+            .map(|l| l.split(": ").take(3).last().unwrap_or(""))
+            .collect();
+        assert_eq!(starts, ["/trajectory", "/candidates"], "{stderr}");
+    }
 }

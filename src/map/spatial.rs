@@ -8,6 +8,8 @@
 
 use nalgebra::Vector3;
 
+use crate::service::scenario::spatial::SpatialScenario;
+
 /// One candidate of a spatial map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpatialPoint {
@@ -49,4 +51,45 @@ pub struct SpatialMapInput {
     pub title: String,
     /// What the colours show, for the colour bar.
     pub label: String,
+}
+
+impl SpatialMapInput {
+    /// What a spatial scenario gives the map before any answer: its box,
+    /// its candidates (without values), and the bases of the arms named in
+    /// `arms` (every arm when empty) in the object frame at the task's
+    /// start, `object_from_world(t0) · base`. The caller fills the values,
+    /// the best and the segments from an answer, and the title and label.
+    pub fn of_scenario(scenario: &SpatialScenario, arms: &[&str]) -> Self {
+        let start = scenario.trajectory.state_at(scenario.trajectory.t0);
+        let object_from_world = start.world_from_object.inverse();
+        let bases = scenario
+            .arms
+            .iter()
+            .filter(|a| arms.is_empty() || arms.contains(&a.name.as_str()))
+            .map(|a| ArmBase {
+                name: a.name.clone(),
+                point: object_from_world
+                    .transform_point(&a.base_in_world.into())
+                    .coords,
+            })
+            .collect();
+        Self {
+            size: scenario.object.size,
+            points: scenario
+                .candidates
+                .iter()
+                .map(|c| SpatialPoint {
+                    id: c.id.clone(),
+                    point: c.point,
+                    value: None,
+                })
+                .collect(),
+            best: Vec::new(),
+            segments: Vec::new(),
+            bases,
+            lower_is_better: false,
+            title: String::new(),
+            label: String::new(),
+        }
+    }
 }

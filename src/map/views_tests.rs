@@ -460,3 +460,59 @@ fn bad_input_is_an_error_and_nothing_feasible_still_draws() {
     let drawn = svg(&i);
     assert!(drawn.contains("none feasible"));
 }
+
+/// A spatial example parsed and validated (its URDF read from beside it).
+fn example(
+    name: &str,
+    edit: impl FnOnce(&mut serde_json::Value),
+) -> crate::service::scenario::spatial::SpatialScenario {
+    use crate::service::scenario::{parse_json, Limits, Validated, WireScenario};
+    let text = std::fs::read_to_string(format!("examples/{name}")).expect("example");
+    let mut doc: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    for arm in doc["manipulators"].as_array_mut().expect("arms") {
+        let file = arm["urdf_file"].as_str().expect("urdf_file").to_owned();
+        let urdf = std::fs::read_to_string(format!("examples/{file}")).expect("URDF");
+        let arm = arm.as_object_mut().expect("an object");
+        arm.remove("urdf_file");
+        arm.insert("urdf".to_owned(), urdf.into());
+    }
+    edit(&mut doc);
+    let wire: WireScenario = parse_json(doc.to_string().as_bytes()).expect("parsed");
+    match wire.validate_form(&Limits::DEFAULT, "") {
+        Ok(Validated::Spatial(s)) => *s,
+        other => panic!("not a valid spatial scenario: {other:?}"),
+    }
+}
+
+#[test]
+fn the_arms_bases_are_placed_in_the_object_frame_at_the_start() {
+    // Two UR5s at (0, ∓0.6, 0) in the world, the object's CoM at
+    // (0, 0, 0.3) at t0 with no rotation: the bases at (0, ∓0.6, −0.3).
+    let s = example("ur5-pair.json", |_| {});
+    let i = SpatialMapInput::of_scenario(&s, &[]);
+    assert_eq!(i.bases.len(), 2);
+    assert_eq!(i.bases[0].name, "left");
+    assert!((i.bases[0].point - Vector3::new(0.0, -0.6, -0.3)).norm() < 1e-12);
+    assert!((i.bases[1].point - Vector3::new(0.0, 0.6, -0.3)).norm() < 1e-12);
+    assert_eq!(i.size, Some(Vector3::new(0.3, 0.2, 0.15)));
+    // 10 cm on 0.3 × 0.2 × 0.15: 2·(2·1 + 3·1 + 3·2) = 22 points, 2 rolls.
+    assert_eq!(i.points.len(), 44);
+    assert!(i.points.iter().all(|p| p.value.is_none()));
+    // Only the arms asked for.
+    let one = SpatialMapInput::of_scenario(&s, &["right"]);
+    assert_eq!(one.bases.len(), 1);
+    assert_eq!(one.bases[0].name, "right");
+    // The object turned by +90° about z at t0: the world's −y is the
+    // object's −x, so the left base (0, −0.6, −0.3) relative to the CoM in
+    // the world is at (−0.6, 0, −0.3) in the object frame.
+    let turned = example("ur5-pair.json", |doc| {
+        doc["trajectory"]["yaw"] =
+            serde_json::json!({"rest_to_rest": {"from": std::f64::consts::FRAC_PI_2, "to": 2.0}});
+    });
+    let i = SpatialMapInput::of_scenario(&turned, &["left"]);
+    assert!(
+        (i.bases[0].point - Vector3::new(-0.6, 0.0, -0.3)).norm() < 1e-12,
+        "{:?}",
+        i.bases[0].point
+    );
+}

@@ -91,6 +91,7 @@ pub(super) fn arm(
     });
     Some(SpatialArm {
         name: name?,
+        base_in_world: world_from_base.translation.vector,
         chain: arm.chain,
         joints: arm.joints,
         branch_signs: branch_signs?,

@@ -61,6 +61,8 @@ pub struct SpatialObject {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpatialArm {
     pub name: String,
+    /// The base link's origin in the world (`base_pose`'s `xyz`), m.
+    pub base_in_world: Vector3<f64>,
     /// The checked chain: `base_pose`, the URDF's joints and bodies, `tool`.
     pub chain: Chain,
     /// The active joints' names, in chain order.

@@ -83,8 +83,8 @@ def body(link):
     return f"body({lit(mass)}, {vec(xyz)}, {vec(rpy)}, {vec(six)})"
 
 
-def fixture(name, path, licence, base, tip, locked):
-    root = ET.parse(path).getroot()
+def fixture(name, robots, file, licence, base, tip, locked):
+    root = ET.parse(robots + file).getroot()
     links = {l.get("name"): l for l in root.findall("link")}
     joints = root.findall("joint")
     by_child = {j.find("child").get("link"): j for j in joints}
@@ -115,7 +115,7 @@ def fixture(name, path, licence, base, tip, locked):
             return IDENTITY[0], [v / n * q for v in a]
         return IDENTITY
 
-    out = [f"/// `{path}` of example-robot-data 6.0.0 (licence of the file: {licence}),",
+    out = [f"/// `robots/{file}` of example-robot-data 6.0.0 (licence of the file: {licence}),",
            f"/// from `{base}` to `{tip}`" + (f", with {', '.join(f'`{k}` locked at {v}' for k, v in locked.items())}." if locked else "."),
            f"pub fn {name}() -> ChainSpec {{",
            "    ChainSpec {",
@@ -188,4 +188,4 @@ if __name__ == "__main__":
     print("use nalgebra::Isometry3;")
     for r in ROBOTS:
         print()
-        print(fixture(r[0], robots + r[1], *r[2:]))
+        print(fixture(r[0], robots, *r[1:]))

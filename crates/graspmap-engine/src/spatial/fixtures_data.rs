@@ -6,7 +6,7 @@ use crate::spatial::chain::{ChainSpec, JointKind};
 use crate::spatial::inertia::Inertia;
 use nalgebra::Isometry3;
 
-/// `/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf` of example-robot-data 6.0.0 (licence of the file: BSD (ros-industrial universal_robot)),
+/// `robots/ur_description/urdf/ur5_robot.urdf` of example-robot-data 6.0.0 (licence of the file: BSD (ros-industrial universal_robot)),
 /// from `base_link` to `tool0`.
 pub fn ur5() -> ChainSpec {
     ChainSpec {
@@ -186,7 +186,7 @@ pub fn ur5() -> ChainSpec {
     }
 }
 
-/// `/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf` of example-robot-data 6.0.0 (licence of the file: Apache-2.0 (franka_ros)),
+/// `robots/panda_description/urdf/panda.urdf` of example-robot-data 6.0.0 (licence of the file: Apache-2.0 (franka_ros)),
 /// from `panda_link0` to `panda_link8`, with `panda_joint7` locked at 0.785.
 pub fn panda() -> ChainSpec {
     ChainSpec {
@@ -432,7 +432,7 @@ pub fn panda() -> ChainSpec {
     }
 }
 
-/// `/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/xarm_description/urdf/xarm7.urdf` of example-robot-data 6.0.0 (licence of the file: BSD-3-Clause (xarm_ros2)),
+/// `robots/xarm_description/urdf/xarm7.urdf` of example-robot-data 6.0.0 (licence of the file: BSD-3-Clause (xarm_ros2)),
 /// from `link_base` to `link_eef`, with `joint7` locked at 0.0.
 pub fn xarm7() -> ChainSpec {
     ChainSpec {
@@ -636,7 +636,7 @@ pub fn xarm7() -> ChainSpec {
     }
 }
 
-/// `/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/z1_description/urdf/z1.urdf` of example-robot-data 6.0.0 (licence of the file: MPL-2.0 (unitree_ros)),
+/// `robots/z1_description/urdf/z1.urdf` of example-robot-data 6.0.0 (licence of the file: MPL-2.0 (unitree_ros)),
 /// from `link00` to `gripperStator`.
 pub fn z1() -> ChainSpec {
     ChainSpec {
@@ -815,7 +815,7 @@ pub fn z1() -> ChainSpec {
     }
 }
 
-/// `/root/.pyenv/versions/3.11.7/lib/python3.11/site-packages/cmeel.prefix/share/example-robot-data/robots/kinova_description/robots/kinova.urdf` of example-robot-data 6.0.0 (licence of the file: BSD (kinova-ros)),
+/// `robots/kinova_description/robots/kinova.urdf` of example-robot-data 6.0.0 (licence of the file: BSD (kinova-ros)),
 /// from `j2s6s200_link_base` to `j2s6s200_end_effector`.
 pub fn kinova() -> ChainSpec {
     ChainSpec {

@@ -6,7 +6,7 @@
 //! of an answer's warnings (`graspmap: warning: pointer: detail`). Every
 //! `serve` setting can also come from its `GRASPMAP_*` environment variable.
 
-use std::io::{Read, Write};
+use std::io::{IsTerminal, Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -14,6 +14,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use crate::http::auth::{keys_in_file, DEFAULT_OPEN_ROUTES};
@@ -24,8 +25,10 @@ use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
 use crate::jobs::JobSettings;
 use crate::service::scenario::{
-    parse_json, EvaluateRequest, FieldError, Limits, PairsRequest, ParseError, Warning, WireArm,
+    parse_json, EvaluateRequest, EvaluateTask, FieldError, Limits, PairsRequest, PairsTask,
+    ParseError, Warning, WireArm,
 };
+use crate::service::spatial::work::Progress;
 use crate::service::urdf::UrdfLimits;
 use crate::service::work;
 use graspmap_engine::compute::Pool;
@@ -614,6 +617,37 @@ fn pool(threads: usize) -> Result<Pool, Failure> {
     Pool::new(threads).map_err(|e| Failure::Other(format!("cannot start the CPU pool: {e}")))
 }
 
+/// A progress bar on stderr while it is a terminal; a hidden one (nothing
+/// drawn) when stderr is a file or a pipe.
+fn progress_bar() -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(0);
+    if let Ok(style) = ProgressStyle::with_template("{msg} {wide_bar} {pos}/{len} {eta}") {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Shows how far the work is on `bar` (called from any pool thread).
+fn show(bar: &ProgressBar, progress: Progress) {
+    let (what, done, total) = match progress {
+        Progress::Preparing(step) => ("IK and tracking (arm × candidate)", step.done, step.total),
+        Progress::Sweeping { done, total } => ("configurations", done, total),
+    };
+    if bar.length() != Some(total) {
+        bar.set_message(what);
+        bar.set_length(total);
+    }
+    bar.set_position(done);
+}
+
+/// The engine's refusal (the command line never cancels) as a failure.
+fn other(error: graspmap_engine::Error) -> Failure {
+    Failure::Other(error.to_string())
+}
+
 fn print(body: &impl Serialize) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(body).map_err(|e| Failure::Other(e.to_string()))?;
     println!("{text}");
@@ -640,13 +674,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if manipulator.is_some() {
                 req.manipulator = manipulator;
             }
-            let w = req.validate(&limits).map_err(Failure::Input)?;
+            let stop = AtomicBool::new(false);
             // The body of POST /v1/evaluate, `pareto` and `series` included.
-            let answer = w
-                .answer(&pool(threads)?, &AtomicBool::new(false))
-                .map_err(|e| Failure::Other(e.to_string()))?;
-            warn(&answer.warnings);
-            print(&answer)
+            match req.validate_task(&limits).map_err(Failure::Input)? {
+                EvaluateTask::Planar(w) => {
+                    let answer = w.answer(&pool(threads)?, &stop).map_err(other)?;
+                    warn(&answer.warnings);
+                    print(&answer)
+                }
+                EvaluateTask::Spatial(w) => {
+                    let bar = progress_bar();
+                    let answer = w.answer(&pool(threads)?, &stop, &|p| show(&bar, p));
+                    bar.finish_and_clear();
+                    let answer = answer.map_err(other)?;
+                    warn(&answer.warnings);
+                    print(&answer)
+                }
+            }
         }
         Command::Pairs {
             file,
@@ -662,13 +706,32 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if arms.is_some() {
                 req.arms = arms;
             }
-            let w = req.validate(&limits, CLI_MAX_TOP).map_err(Failure::Input)?;
+            let stop = AtomicBool::new(false);
             // The body of POST /v1/pairs, `pareto` included.
-            let answer = w
-                .answer(&pool(threads)?, &AtomicBool::new(false), &|_| {})
-                .map_err(|e| Failure::Other(e.to_string()))?;
-            warn(&answer.warnings);
-            print(&answer)
+            match req
+                .validate_task(&limits, CLI_MAX_TOP)
+                .map_err(Failure::Input)?
+            {
+                PairsTask::Planar(w) => {
+                    let bar = progress_bar();
+                    let total =
+                        work::Cost::of(&w.scenario, w.arms.len()).map_or(0, |c| c.configurations);
+                    let swept = |done| show(&bar, Progress::Sweeping { done, total });
+                    let answer = w.answer(&pool(threads)?, &stop, &swept);
+                    bar.finish_and_clear();
+                    let answer = answer.map_err(other)?;
+                    warn(&answer.warnings);
+                    print(&answer)
+                }
+                PairsTask::Spatial(w) => {
+                    let bar = progress_bar();
+                    let answer = w.answer(&pool(threads)?, &stop, &|p| show(&bar, p));
+                    bar.finish_and_clear();
+                    let answer = answer.map_err(other)?;
+                    warn(&answer.warnings);
+                    print(&answer)
+                }
+            }
         }
         Command::Map {
             file,

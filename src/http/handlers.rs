@@ -16,12 +16,15 @@ use axum::response::{IntoResponse, Response};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
+use super::forms::{EvaluateAnswer, RankingAnswer};
 use super::limits::ServiceLimits;
 use super::problem::Problem;
 use super::responses::{BodyProblems, MalformedJson, SyncUnavailable};
 use super::state::AppState;
-use crate::service::answer::{EvaluateResponse, RankingResponse};
-use crate::service::scenario::{parse_json, EvaluateRequest, PairsRequest, ParseError, Rejected};
+use crate::service::scenario::{
+    parse_json, EvaluateRequest, EvaluateTask, PairsRequest, PairsTask, ParseError, Rejected,
+};
+use crate::service::work::Cost;
 use graspmap_engine as engine;
 use graspmap_engine::compute::Pool;
 
@@ -152,15 +155,27 @@ fn evaluate_job(
     stop: &AtomicBool,
 ) -> Result<Answer, Problem> {
     let request: EvaluateRequest = parse(body)?;
-    let valid = request
-        .validate_until(&limits.scenario, stop)
+    let task = request
+        .validate_task_until(&limits.scenario, stop)
         .map_err(rejected)?;
-    let cost = limits.check(&valid.scenario, 1)?;
-    limits.check_series(valid.series.len(), valid.scenario.trajectory().samples())?;
-    let answer = valid.answer(pool, stop).map_err(engine_problem)?;
+    let (body, configurations) = match task {
+        EvaluateTask::Planar(valid) => {
+            let cost = limits.check(&valid.scenario, 1)?;
+            limits.check_series(valid.series.len(), valid.scenario.trajectory().samples())?;
+            let answer = valid.answer(pool, stop).map_err(engine_problem)?;
+            (to_json(&answer)?, cost.configurations)
+        }
+        EvaluateTask::Spatial(valid) => {
+            limits.check_cost(Cost::of_spatial(&valid.scenario, 1))?;
+            let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
+            // The solutions the IK found, not the bound checked before it.
+            let scored = answer.results.iter().map(|r| r.solutions.len() as u64);
+            (to_json(&answer)?, scored.sum())
+        }
+    };
     Ok(Answer {
-        body: to_json(&answer)?,
-        configurations: cost.configurations,
+        body,
+        configurations,
     })
 }
 
@@ -171,14 +186,25 @@ fn pairs_job(
     stop: &AtomicBool,
 ) -> Result<Answer, Problem> {
     let request: PairsRequest = parse(body)?;
-    let valid = request
-        .validate_until(&limits.scenario, limits.max_top, stop)
+    let task = request
+        .validate_task_until(&limits.scenario, limits.max_top, stop)
         .map_err(rejected)?;
-    let cost = limits.check(&valid.scenario, valid.arms.len())?;
-    let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
+    let (body, configurations) = match task {
+        PairsTask::Planar(valid) => {
+            let cost = limits.check(&valid.scenario, valid.arms.len())?;
+            let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
+            (to_json(&answer)?, cost.configurations)
+        }
+        PairsTask::Spatial(valid) => {
+            limits.check_cost(Cost::of_spatial(&valid.scenario, valid.arms.len()))?;
+            let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
+            // The configurations the IK found, not the bound checked before it.
+            (to_json(&answer)?, answer.evaluated)
+        }
+    };
     Ok(Answer {
-        body: to_json(&answer)?,
-        configurations: cost.configurations,
+        body,
+        configurations,
     })
 }
 
@@ -193,7 +219,7 @@ fn pairs_job(
         // Last: utoipa reads the comma after an example itself.
         example = crate::http::openapi::scenario_example),
     responses(
-        (status = 200, description = "Every candidate's scores on every requested branch, the best one and the recommended branch.", body = EvaluateResponse),
+        (status = 200, description = "Every candidate's scores on every requested branch (planar) or IK solution (spatial), the best one and the recommended branch.", body = EvaluateAnswer),
         MalformedJson,
         BodyProblems,
         (status = 422, description = "The request breaks a documented rule, or is too large to answer synchronously (use POST /v1/jobs); every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),
@@ -215,7 +241,7 @@ pub async fn evaluate(State(state): State<AppState>, JsonBody(body): JsonBody) -
         // Last: utoipa reads the comma after an example itself.
         example = crate::http::openapi::scenario_example),
     responses(
-        (status = 200, description = "The best `top` configurations, ranked, and every infeasible arm configuration.", body = RankingResponse),
+        (status = 200, description = "The best `top` configurations, ranked, and every infeasible arm configuration (planar or spatial, as the scenario).", body = RankingAnswer),
         MalformedJson,
         BodyProblems,
         (status = 422, description = "The request breaks a documented rule, or is too large to answer synchronously (use POST /v1/jobs); every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),

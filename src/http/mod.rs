@@ -4,7 +4,8 @@
 //! error as problem+json), [`limits`] (the synchronous cost check),
 //! [`auth`] (optional API keys), [`offload`] (async handlers to the CPU pool), [`handlers`] (evaluate,
 //! pairs), [`map`] (the grasp map), [`ops`] (health, readiness, metrics, the document), [`layers`]
-//! (the middleware stack), [`metrics`], [`openapi`]; below the router, [`connection`] (one
+//! (the middleware stack), [`metrics`], [`openapi`] (with [`forms`]: the planar and
+//! spatial shapes); below the router, [`connection`] (one
 //! client's deadlines and hyper's own errors as problems), [`connections`] (the cap) and
 //! [`server`] (start-up and shutdown).
 
@@ -12,6 +13,7 @@ pub mod auth;
 pub mod compress;
 pub mod connection;
 pub mod connections;
+pub mod forms;
 pub mod handlers;
 pub mod jobs;
 pub mod layers;

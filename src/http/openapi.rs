@@ -11,6 +11,7 @@ use utoipa::{Modify, OpenApi};
 use utoipa_swagger_ui::{Config, SwaggerUi};
 
 use super::auth::OpenRoutes;
+use super::forms::Forms;
 use super::problem::PROBLEM_JSON;
 use super::state::{AppState, HttpSettings};
 use super::{handlers, jobs, map, ops, web};
@@ -38,7 +39,7 @@ const BEARER: &str = "bearer";
     ),
     paths(handlers::evaluate, handlers::pairs, map::map, jobs::submit, jobs::list, jobs::get, jobs::cancel, jobs::delete,
         jobs::events, ops::healthz, ops::readyz, ops::metrics, ops::openapi_json),
-    modifiers(&Security),
+    modifiers(&Forms, &Security),
     tags(
         (name = "grasps", description = "Evaluate grasp candidates and rank cooperative grasps."),
         (name = "jobs", description = "Heavy sweeps as durable jobs: submit, follow, fetch, cancel."),
@@ -124,6 +125,27 @@ pub fn scenario_example() -> serde_json::Value {
     // Rendered once, at start-up (the document is built by `AppState::new`);
     // tests/http/operations.rs posts every example body.
     serde_json::from_str(PAPER).expect("examples/paper.json is JSON")
+}
+
+/// examples/ur5-pair.json and the URDF its arms read.
+const UR5_PAIR: &str = include_str!("../../examples/ur5-pair.json");
+const UR5: &str = include_str!("../../examples/urdf/ur5.urdf");
+
+/// The spatial example (examples/ur5-pair.json) as a body of `POST
+/// /v1/evaluate` and `/v1/pairs`: each `urdf_file` replaced by the URDF's
+/// text, as HTTP takes it.
+pub fn spatial_example() -> serde_json::Value {
+    let mut doc: serde_json::Value =
+        serde_json::from_str(UR5_PAIR).expect("examples/ur5-pair.json is JSON");
+    if let Some(arms) = doc["manipulators"].as_array_mut() {
+        for arm in arms {
+            if let Some(arm) = arm.as_object_mut() {
+                arm.remove("urdf_file");
+                arm.insert("urdf".to_owned(), UR5.into());
+            }
+        }
+    }
+    doc
 }
 
 /// The paper's example as the body of `POST /v1/jobs`: its pair ranking.

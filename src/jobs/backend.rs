@@ -448,6 +448,17 @@ where
         })
     }
 
+    fn set_total(&self, job: Uuid, total: u64) -> StoreFuture<'_, bool> {
+        Box::pin(async move {
+            let set = sqlx::query(sql::SET_TOTAL)
+                .bind(job.to_string())
+                .bind(to_i64(total))
+                .execute(&self.pool)
+                .await?;
+            Ok(D::rows_affected(&set) == 1)
+        })
+    }
+
     fn complete(&self, lease: Lease, evaluated: u64, result: String) -> StoreFuture<'_, Completed> {
         Box::pin(async move {
             let id = lease.job.to_string();

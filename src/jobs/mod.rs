@@ -32,7 +32,7 @@ use uuid::Uuid;
 
 use graspmap_engine::compute::Prepared;
 
-use crate::service::job::JobWork;
+use crate::service::job::JobTask;
 use store::{JobRecord, Kind, NewJob, Store, StoreError, Submitted};
 
 /// The job settings (defaults in [`JobSettings::default`]).
@@ -251,14 +251,14 @@ impl Jobs {
     /// Accepts `work` (validated from `request`, the JSON text stored).
     pub async fn submit(
         &self,
-        work: &JobWork,
+        work: &JobTask,
         request: String,
         idempotency_key: Option<String>,
     ) -> Result<Submission, StoreError> {
         let (total, chunks) = plan::chunks(work, self.settings.chunk_configurations);
         let job = NewJob {
             id: Uuid::new_v4(),
-            kind: plan::kind(work.kind),
+            kind: plan::kind(work.kind()),
             request,
             idempotency_key,
             total,

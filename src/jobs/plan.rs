@@ -7,8 +7,9 @@
 use std::ops::Range;
 
 use super::store::Kind;
-use crate::service::job::{JobKind, JobWork};
+use crate::service::job::{JobKind, JobTask};
 use graspmap_engine::assignment;
+use graspmap_engine::spatial::ik::MAX_SOLUTIONS;
 
 /// The most chunks of one job: bounds the rows a submission inserts.
 pub const MAX_CHUNKS: u64 = 10_000;
@@ -22,19 +23,33 @@ pub fn kind(kind: JobKind) -> Kind {
     }
 }
 
-/// The configurations `work` scores and its chunks. An `evaluate` job is
+/// The configurations `task` scores and its chunks. An `evaluate` job is
 /// one chunk; a sweep with no assignment (more arms than candidates) is one
-/// empty chunk, so that it too ends.
-pub fn chunks(work: &JobWork, chunk_configurations: u64) -> (u64, Vec<Range<u64>>) {
-    let k = work.scenario.candidates().len();
-    let nb = work.scenario.settings().branches().len() as u64;
-    match work.kind {
-        JobKind::Evaluate => (k as u64 * nb, std::iter::once(0..1).collect()),
+/// empty chunk, so that it too ends. A spatial task is counted with
+/// [`MAX_SOLUTIONS`] (16) solutions per arm and candidate, the most there
+/// can be, until a worker has run its IK and stores the actual count; its
+/// chunks are ranges of assignments, known before the IK.
+pub fn chunks(task: &JobTask, chunk_configurations: u64) -> (u64, Vec<Range<u64>>) {
+    let (kind, k, n, per) = match task {
+        JobTask::Planar(w) => (
+            w.kind,
+            w.scenario.candidates().len(),
+            w.arms.len(),
+            w.scenario.settings().branches().len() as u64,
+        ),
+        JobTask::Spatial(w) => (
+            w.kind,
+            w.scenario.candidates.len(),
+            w.arms.len(),
+            MAX_SOLUTIONS as u64,
+        ),
+    };
+    match kind {
+        JobKind::Evaluate => (k as u64 * per, std::iter::once(0..1).collect()),
         JobKind::Pairs | JobKind::Cooperate => {
-            let n = work.arms.len();
             // The cost check ran before: both fit in 64 bits.
             let assignments = assignment::count(k, n).unwrap_or(0);
-            let combos = nb.saturating_pow(n as u32).max(1);
+            let combos = per.saturating_pow(n as u32).max(1);
             if assignments == 0 {
                 return (0, std::iter::once(0..0).collect());
             }

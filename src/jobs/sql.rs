@@ -114,6 +114,10 @@ pub const COMPLETE: &str = "UPDATE chunks SET status = 'done', evaluated = $4, r
      lease = NULL, owner = NULL, lease_until = NULL, error = NULL \
      WHERE job_id = $1 AND seq = $2 AND lease = $3 AND status = 'leased'";
 
+/// A live job's count of configurations (a spatial job's, once known).
+pub const SET_TOTAL: &str = "UPDATE jobs SET total = $2 \
+     WHERE id = $1 AND status IN ('queued', 'running')";
+
 pub const ADD_DONE: &str = "UPDATE jobs SET done = done + $2 WHERE id = $1";
 
 pub const REMAINING: &str = "SELECT COUNT(*) FROM chunks WHERE job_id = $1 AND status <> 'done'";

@@ -333,6 +333,12 @@ pub trait Store: Send + Sync + Debug {
     /// Extends `lease` to `until`; false when it was lost.
     fn renew(&self, lease: Lease, until: i64) -> StoreFuture<'_, bool>;
 
+    /// Sets the configurations job `job` scores to `total` while it is
+    /// queued or running (a spatial job's actual count, once a worker has
+    /// run its IK, in place of the bound it was accepted with); whether it
+    /// was set.
+    fn set_total(&self, job: Uuid, total: u64) -> StoreFuture<'_, bool>;
+
     /// Stores the chunk's result once, for the current lease only, and adds
     /// `evaluated` to the job's progress.
     fn complete(&self, lease: Lease, evaluated: u64, result: String) -> StoreFuture<'_, Completed>;

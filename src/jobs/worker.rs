@@ -36,12 +36,15 @@ use super::store::{
 };
 use super::{codec, count_time, now_ms, Jobs};
 use crate::service::answer::RankingResponse;
-use crate::service::job::{JobKind, JobRequest, JobWork};
-use crate::service::scenario::{parse_json, Limits};
+use crate::service::job::{JobKind, JobRequest, JobTask, JobWork, SpatialJobWork};
+use crate::service::scenario::{parse_json, Limits, SpatialEvaluateWork};
+use crate::service::spatial::answer::SpatialRankingResponse;
+use crate::service::spatial::work::{Parts, Progress};
 use crate::service::work;
 use graspmap_engine as engine;
 use graspmap_engine::compute::Pool;
-use graspmap_engine::cooperate::{Partial, Sweep};
+use graspmap_engine::cooperate::{Chunked, Partial, Sweep};
+use graspmap_engine::spatial::sweep::SpatialSweep;
 use graspmap_engine::Error as EngineError;
 
 /// How often an idle worker looks for work without being woken (another
@@ -189,10 +192,14 @@ struct Worker {
     busy: Arc<Mutex<Vec<Uuid>>>,
 }
 
+/// A job's whole answer from its stop flag: its text and the
+/// configurations it scored, or `None` when the flag was raised.
+type Whole<'a> = dyn Fn(&AtomicBool) -> Option<serde_json::Result<(String, u64)>> + Sync + 'a;
+
 /// How a job's preparation ended.
-enum Prepared<'w> {
+enum Preparation<S> {
     /// Ready to sweep.
-    Ready(Sweep<'w>),
+    Ready(S),
     /// Stopped by its flag: the job was cancelled or deleted, or the service
     /// is stopping.
     Stopped,
@@ -330,38 +337,76 @@ impl Worker {
         let work = parse_json::<JobRequest>(request.as_bytes())
             .map_err(|e| format!("{e:?}"))
             .and_then(|r| {
-                r.validate(&self.limits, max_top)
+                r.validate_task(&self.limits, max_top)
                     .map_err(|e| format!("{e:?}"))
             });
-        let work = match work {
-            Ok(work) => work,
+        let task = match work {
+            Ok(task) => task,
             Err(error) => {
                 // Accepted under other limits or by another version.
                 let reason = format!("the stored request is no longer valid here: {error}");
                 return Ok(self.finish(job.id, Outcome::Failed(reason))?);
             }
         };
-        match work.kind {
-            JobKind::Evaluate => self.run_evaluate(job, &work),
-            JobKind::Pairs | JobKind::Cooperate => self.run_sweep(job, &work),
+        match (task.kind(), task) {
+            (JobKind::Evaluate, JobTask::Planar(work)) => self.run_evaluate(job, &work),
+            (JobKind::Evaluate, JobTask::Spatial(work)) => self.run_spatial_evaluate(job, &work),
+            (_, JobTask::Planar(work)) => self.run_sweep(job, &work),
+            (_, JobTask::Spatial(work)) => self.run_spatial_sweep(job, &work),
         }
     }
 
     fn run_evaluate(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
+        let extras = work::Extras {
+            pareto: work.pareto,
+            series: vec![],
+        };
+        self.run_whole(job, &|stop| {
+            // Its only error: the stop flag was raised.
+            work::evaluate_until(&self.pool, &work.scenario, work.arms[0], &extras, stop)
+                .ok()
+                .map(|answer| {
+                    let answer = answer.warned(&work.warnings, "/scenario");
+                    serde_json::to_string(&answer).map(|text| (text, job.total))
+                })
+        })
+    }
+
+    /// A spatial `evaluate` job: the IK's progress shown as the job's
+    /// preparation, and the actual count of solutions stored before the
+    /// answer.
+    fn run_spatial_evaluate(&self, job: &JobRecord, work: &SpatialJobWork) -> Result<(), Stop> {
+        // The scenario's warnings are added below, under `/scenario`.
+        let evaluate = SpatialEvaluateWork {
+            scenario: work.scenario.clone(),
+            arm: work.arms[0],
+            pareto: work.pareto,
+            warnings: vec![],
+        };
+        let steps = self.preparation(job.id);
+        let progress = |p: Progress| {
+            if let Progress::Preparing(step) = p {
+                steps(step);
+            }
+        };
+        let done = self.run_whole(job, &|stop| {
+            let answer = evaluate.answer(&self.pool, stop, &progress).ok()?;
+            let answer = answer.warned(&work.warnings, "/scenario");
+            let solutions = answer.results.iter().map(|r| r.solutions.len() as u64);
+            Some(serde_json::to_string(&answer).map(|text| (text, solutions.sum())))
+        });
+        self.jobs.set_preparation(job.id, None);
+        self.jobs.touch();
+        done
+    }
+
+    /// A job of one chunk whose answer is stored whole: `compute` gives
+    /// the answer's text and its configurations, or `None` when its stop
+    /// flag was raised.
+    fn run_whole(&self, job: &JobRecord, compute: &Whole<'_>) -> Result<(), Stop> {
         while let Some(lease) = self.claim(job.id)? {
             let (stop, watcher) = self.watch(job.id, Some(&lease));
-            let answer = catch_unwind(AssertUnwindSafe(|| {
-                let extras = work::Extras {
-                    pareto: work.pareto,
-                    series: vec![],
-                };
-                // Its only error: the stop flag was raised.
-                work::evaluate_until(&self.pool, &work.scenario, work.arms[0], &extras, &stop)
-                    .ok()
-                    .map(|answer| {
-                        serde_json::to_string(&answer.warned(&work.warnings, "/scenario"))
-                    })
-            }));
+            let answer = catch_unwind(AssertUnwindSafe(|| compute(&stop)));
             watcher.abort();
             match answer {
                 // Cancelled, deleted, the lease lost or shutting down: the
@@ -370,9 +415,12 @@ impl Worker {
                     self.release(lease, None)?;
                     break;
                 }
-                Ok(Some(Ok(text))) => {
+                Ok(Some(Ok((text, evaluated)))) => {
+                    if evaluated != job.total {
+                        self.persist(|store| store.set_total(job.id, evaluated))?;
+                    }
                     if let Completed::Accepted { remaining: 0 } =
-                        self.complete(lease, job.total, text.clone())?
+                        self.complete(lease, evaluated, text.clone())?
                     {
                         self.finish(job.id, Outcome::Succeeded(Answer::Whole(text)))?;
                     }
@@ -421,33 +469,34 @@ impl Worker {
         (stop, watcher)
     }
 
-    /// Follows the job's arm configurations and settles which take part
-    /// (the engine's preparation), shown in the job's view while it runs,
-    /// polling `stop`.
-    fn prepare<'w>(
-        &self,
-        job: &JobRecord,
-        work: &'w JobWork,
-        stop: &AtomicBool,
-    ) -> Result<Prepared<'w>, Stop> {
-        let start = Instant::now();
-        let jobs = &self.jobs;
+    /// Records each step of job `job`'s preparation in its view, waking
+    /// its event streams a few times a second.
+    fn preparation(&self, job: Uuid) -> impl Fn(engine::compute::Prepared) + Sync + '_ {
         let touched = Mutex::new(Instant::now());
-        let progress = |step: engine::compute::Prepared| {
-            jobs.set_preparation(job.id, Some(step));
+        move |step| {
+            self.jobs.set_preparation(job, Some(step));
             // Event streams are woken a few times a second, not every step.
             if let Ok(mut last) = touched.try_lock() {
                 if last.elapsed() >= PREPARATION_EVENTS {
                     *last = Instant::now();
-                    jobs.touch();
+                    self.jobs.touch();
                 }
             }
-        };
-        let set = catch_unwind(AssertUnwindSafe(|| {
-            self.pool
-                .prepare_with(&work.scenario, &work.arms, stop, &progress)
-                .and_then(Sweep::new)
-        }));
+        }
+    }
+
+    /// Prepares the job's sweep with `run` (the engine's preparation: for
+    /// a spatial job every IK solution too), shown in the job's view while
+    /// it runs; `run` polls the stop flag.
+    fn prepare<S>(
+        &self,
+        job: &JobRecord,
+        run: impl FnOnce(&(dyn Fn(engine::compute::Prepared) + Sync)) -> Result<S, EngineError>,
+    ) -> Result<Preparation<S>, Stop> {
+        let start = Instant::now();
+        let jobs = &self.jobs;
+        let progress = self.preparation(job.id);
+        let set = catch_unwind(AssertUnwindSafe(|| run(&progress)));
         jobs.set_preparation(job.id, None);
         jobs.touch();
         let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
@@ -455,37 +504,104 @@ impl Worker {
             .prepare_micros
             .fetch_add(spent, Ordering::Relaxed);
         let failed = match set {
-            Ok(Ok(sweep)) => return Ok(Prepared::Ready(sweep)),
+            Ok(Ok(sweep)) => return Ok(Preparation::Ready(sweep)),
             // Cancelled, deleted, the lease lost or shutting down.
-            Ok(Err(EngineError::Cancelled)) => return Ok(Prepared::Stopped),
+            Ok(Err(EngineError::Cancelled)) => return Ok(Preparation::Stopped),
             Ok(Err(error)) => error.to_string(),
             Err(panic) => panic_message(&*panic),
         };
         self.finish(job.id, Outcome::Failed(failed))?;
-        Ok(Prepared::Ended)
+        Ok(Preparation::Ended)
     }
 
     fn run_sweep(&self, job: &JobRecord, work: &JobWork) -> Result<(), Stop> {
         // Cancelling or deleting the job stops the preparation too.
         let (stop, watcher) = self.watch(job.id, None);
-        let prepared = self.prepare(job, work, &stop);
+        let prepared = self.prepare(job, |progress| {
+            self.pool
+                .prepare_with(&work.scenario, &work.arms, &stop, progress)
+                .and_then(Sweep::new)
+        });
         watcher.abort();
         let sweep = match prepared? {
-            Prepared::Ready(sweep) => sweep,
+            Preparation::Ready(sweep) => sweep,
             // The job waits for the next start, or has ended.
-            Prepared::Stopped | Prepared::Ended => return Ok(()),
+            Preparation::Stopped | Preparation::Ended => return Ok(()),
         };
-        let empty = if work.pareto {
-            Partial::with_pareto(work.top)
+        let answer = |merged: Partial| {
+            let (evaluated, feasible) = (merged.evaluated, merged.feasible);
+            let (rows, front) = merged.into_ranking_and_front();
+            let answer = RankingResponse::new(&sweep, &work.arms, evaluated, feasible, &rows)
+                .warned(&work.warnings, "/scenario");
+            let answer = match front {
+                Some(front) => answer.with_pareto(&sweep, &front),
+                None => answer,
+            };
+            serde_json::to_string(&answer)
+        };
+        self.sweep_chunks(job, &sweep, work.top, work.pareto, &answer)
+    }
+
+    /// A spatial `pairs` or `cooperate` job: prepared (every IK solution,
+    /// followed) once per worker, its actual count stored, then swept.
+    fn run_spatial_sweep(&self, job: &JobRecord, work: &SpatialJobWork) -> Result<(), Stop> {
+        let parts = Parts::new(&work.scenario, &work.arms);
+        let slots = parts.slots();
+        let (stop, watcher) = self.watch(job.id, None);
+        let prepared = self.prepare(job, |progress| {
+            self.pool
+                .prepare_spatial(parts.spec(&work.scenario, &slots), &stop, progress)
+                .and_then(SpatialSweep::new)
+        });
+        watcher.abort();
+        let sweep = match prepared? {
+            Preparation::Ready(sweep) => sweep,
+            Preparation::Stopped | Preparation::Ended => return Ok(()),
+        };
+        // The actual count, now that the IK has run (the same for every
+        // worker that prepares the job).
+        if sweep.evaluated() != job.total {
+            self.persist(|store| store.set_total(job.id, sweep.evaluated()))?;
+            self.jobs.touch();
+        }
+        let answer = |merged: Partial| {
+            let counts = (merged.evaluated, merged.feasible);
+            let (rows, front) = merged.into_ranking_and_front();
+            let answer = SpatialRankingResponse::new(
+                &work.scenario,
+                &work.arms,
+                &sweep,
+                counts,
+                &rows,
+                front.as_deref(),
+            )
+            .warned(&work.warnings, "/scenario");
+            serde_json::to_string(&answer)
+        };
+        self.sweep_chunks(job, &sweep, work.top, work.pareto, &answer)
+    }
+
+    /// Claims, sweeps and completes the job's chunks one after another,
+    /// and stores the answer (`answer` of the merged chunks) after the last.
+    fn sweep_chunks<S: Chunked>(
+        &self,
+        job: &JobRecord,
+        sweep: &S,
+        top: usize,
+        pareto: bool,
+        answer: &dyn Fn(Partial) -> serde_json::Result<String>,
+    ) -> Result<(), Stop> {
+        let empty = if pareto {
+            Partial::with_pareto(top)
         } else {
-            Partial::new(work.top)
+            Partial::new(top)
         };
         while let Some(lease) = self.claim(job.id)? {
             let (stop, watcher) = self.watch(job.id, Some(&lease));
             let start = Instant::now();
             let part = catch_unwind(AssertUnwindSafe(|| {
                 self.pool
-                    .sweep_range_into(&sweep, lease.range.clone(), &empty, &stop)
+                    .sweep_range_into(sweep, lease.range.clone(), &empty, &stop)
             }));
             let spent = u64::try_from(start.elapsed().as_micros()).unwrap_or(u64::MAX);
             self.jobs
@@ -502,7 +618,7 @@ impl Worker {
                     if let Completed::Accepted { remaining: 0 } =
                         self.complete(lease, evaluated, text)?
                     {
-                        self.finalise(job, work, &sweep)?;
+                        self.finalise(job, &empty, answer)?;
                     }
                 }
                 // Cancelled, lease lost or shutting down: not an attempt.
@@ -514,7 +630,7 @@ impl Worker {
             }
         }
         if self.settled(job)?.is_some() {
-            self.finalise(job, work, &sweep)?;
+            self.finalise(job, &empty, answer)?;
         }
         Ok(())
     }
@@ -550,28 +666,22 @@ impl Worker {
         Ok(())
     }
 
-    /// Merges the chunks' results into the answer and ends the job.
-    fn finalise(&self, job: &JobRecord, work: &JobWork, sweep: &Sweep) -> Result<(), Stop> {
+    /// Merges the chunks' results (into a copy of `empty`) into the answer
+    /// and ends the job.
+    fn finalise(
+        &self,
+        job: &JobRecord,
+        empty: &Partial,
+        answer: &dyn Fn(Partial) -> serde_json::Result<String>,
+    ) -> Result<(), Stop> {
         let texts = self.handle.block_on(self.jobs.store().results(job.id))?;
-        let mut merged = if work.pareto {
-            Partial::with_pareto(work.top)
-        } else {
-            Partial::new(work.top)
-        };
+        let mut merged = empty.empty_like();
         for text in &texts {
             let part = codec::decode(text)
                 .map_err(|e| StoreError::Corrupt(format!("a chunk result: {e}")))?;
             merged = merged.merge(part);
         }
-        let (evaluated, feasible) = (merged.evaluated, merged.feasible);
-        let (rows, front) = merged.into_ranking_and_front();
-        let answer = RankingResponse::new(sweep, &work.arms, evaluated, feasible, &rows)
-            .warned(&work.warnings, "/scenario");
-        let answer = match front {
-            Some(front) => answer.with_pareto(sweep, &front),
-            None => answer,
-        };
-        let outcome = match serde_json::to_string(&answer) {
+        let outcome = match answer(merged) {
             // Cut around its rows here, once, off the runtime.
             Ok(text) => Outcome::Succeeded(Answer::ranking(text)),
             Err(error) => Outcome::Failed(format!("cannot serialise the answer: {error}")),

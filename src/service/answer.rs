@@ -162,21 +162,31 @@ impl Outcome {
     /// The outcome of a one-arm configuration with its actuator peaks.
     fn of(r: &Result<Scores, Infeasible>, peaks: Peaks) -> Self {
         match r {
-            Ok(s) => Outcome::Feasible(FeasibleOut {
-                feasible: true,
-                mag: s.mag,
-                c: s.c,
-                d: s.d,
-                r: s.r,
-                peak_velocity_ratio: peaks.velocity,
-                peak_torque_ratio: peaks.torque,
-            }),
-            Err(e) => Outcome::Infeasible(InfeasibleOut {
-                feasible: false,
-                reason: e.reason.into(),
-                at: e.at,
-            }),
+            Ok(s) => Self::feasible(s, peaks),
+            Err(e) => Self::infeasible(e),
         }
+    }
+
+    /// A feasible configuration's scores and actuator peaks.
+    pub fn feasible(s: &Scores, peaks: Peaks) -> Self {
+        Outcome::Feasible(FeasibleOut {
+            feasible: true,
+            mag: s.mag,
+            c: s.c,
+            d: s.d,
+            r: s.r,
+            peak_velocity_ratio: peaks.velocity,
+            peak_torque_ratio: peaks.torque,
+        })
+    }
+
+    /// An infeasible configuration's reason and time.
+    pub fn infeasible(e: &Infeasible) -> Self {
+        Outcome::Infeasible(InfeasibleOut {
+            feasible: false,
+            reason: e.reason.into(),
+            at: e.at,
+        })
     }
 }
 
@@ -460,7 +470,7 @@ impl EvaluateResponse {
 
 /// The infeasible configurations counted by reason, most first (`30
 /// unreachable, 2 joint_limit`); empty for none.
-fn tally(reasons: impl Iterator<Item = WireReason>) -> String {
+pub(crate) fn tally(reasons: impl Iterator<Item = WireReason>) -> String {
     let mut counts: Vec<(WireReason, usize)> = Vec::new();
     for reason in reasons {
         match counts.iter_mut().find(|(r, _)| *r == reason) {

@@ -7,9 +7,10 @@ use std::sync::atomic::AtomicBool;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use super::scenario::spatial::SpatialScenario;
 use super::scenario::{
-    map_only, select_arms, select_manipulator, select_top, FieldError, Limits, Rejected, Warning,
-    WireScenario,
+    map_only, select_arms, select_manipulator, select_top, FieldError, Limits, Rejected, Validated,
+    Warning, WireScenario,
 };
 use graspmap_engine::model::Scenario;
 
@@ -71,23 +72,74 @@ pub struct JobWork {
     pub warnings: Vec<Warning>,
 }
 
+/// A valid job request for a spatial scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpatialJobWork {
+    pub kind: JobKind,
+    pub scenario: SpatialScenario,
+    /// Scenario indices of the arms: the one evaluated, or the cooperating ones.
+    pub arms: Vec<usize>,
+    /// Ranking rows to keep (unused by `evaluate`).
+    pub top: usize,
+    /// Whether the answer holds the Pareto front.
+    pub pareto: bool,
+    /// The scenario's implausible values, pointers under `/scenario`.
+    pub warnings: Vec<Warning>,
+}
+
+/// A valid job request of either form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JobTask {
+    /// Three-link arms in the plane.
+    Planar(Box<JobWork>),
+    /// Arms from URDF in space.
+    Spatial(Box<SpatialJobWork>),
+}
+
+impl JobTask {
+    /// What the job computes.
+    pub fn kind(&self) -> JobKind {
+        match self {
+            JobTask::Planar(w) => w.kind,
+            JobTask::Spatial(w) => w.kind,
+        }
+    }
+}
+
 impl JobRequest {
-    /// Validates the scenario (pointers under `/scenario`) and the job's own
-    /// fields, reporting every problem of all of them.
+    /// Validates a planar scenario (pointers under `/scenario`) and the
+    /// job's own fields, reporting every problem of all of them; a spatial
+    /// scenario is refused (see [`JobRequest::validate_task`]).
     pub fn validate(&self, limits: &Limits, max_top: usize) -> Result<JobWork, Vec<FieldError>> {
-        Rejected::never_stopped(|stop| self.validate_until(limits, max_top, stop))
+        match self.validate_task(limits, max_top)? {
+            JobTask::Planar(work) => Ok(*work),
+            JobTask::Spatial(_) => Err(vec![FieldError {
+                pointer: "/scenario/manipulators".to_owned(),
+                detail: "describe a spatial scenario; this call takes planar ones only".to_owned(),
+            }]),
+        }
     }
 
-    /// As [`JobRequest::validate`], polling `stop` (see
+    /// Validates the scenario of either form (pointers under `/scenario`)
+    /// and the job's own fields, reporting every problem of all of them.
+    pub fn validate_task(
+        &self,
+        limits: &Limits,
+        max_top: usize,
+    ) -> Result<JobTask, Vec<FieldError>> {
+        Rejected::never_stopped(|stop| self.validate_task_until(limits, max_top, stop))
+    }
+
+    /// As [`JobRequest::validate_task`], polling `stop` (see
     /// [`WireScenario::validate_until`]).
-    pub fn validate_until(
+    pub fn validate_task_until(
         &self,
         limits: &Limits,
         max_top: usize,
         stop: &AtomicBool,
-    ) -> Result<JobWork, Rejected> {
+    ) -> Result<JobTask, Rejected> {
         let mut errors = Vec::new();
-        let scenario = match self.scenario.validate_until(limits, "/scenario", stop) {
+        let scenario = match self.scenario.validate_form_until(limits, "/scenario", stop) {
             Ok(scenario) => Ok(scenario),
             Err(Rejected::Invalid(errors)) => Err(errors),
             Err(Rejected::Cancelled) => return Err(Rejected::Cancelled),
@@ -141,15 +193,28 @@ impl JobRequest {
             JobKind::Evaluate => Ok(0),
             JobKind::Pairs | JobKind::Cooperate => select_top(self.top, max_top, "/top"),
         };
+        let (kind, pareto) = (self.kind, self.pareto.unwrap_or(false));
         match (scenario, arms, top) {
-            (Ok(scenario), Ok(arms), Ok(top)) if errors.is_empty() => Ok(JobWork {
-                warnings: self.scenario.warnings(&scenario, "/scenario"),
-                kind: self.kind,
-                scenario,
-                arms,
-                top,
-                pareto: self.pareto.unwrap_or(false),
-            }),
+            (Ok(Validated::Planar(scenario)), Ok(arms), Ok(top)) if errors.is_empty() => {
+                Ok(JobTask::Planar(Box::new(JobWork {
+                    warnings: self.scenario.warnings(&scenario, "/scenario"),
+                    kind,
+                    scenario: *scenario,
+                    arms,
+                    top,
+                    pareto,
+                })))
+            }
+            (Ok(Validated::Spatial(scenario)), Ok(arms), Ok(top)) if errors.is_empty() => {
+                Ok(JobTask::Spatial(Box::new(SpatialJobWork {
+                    warnings: self.scenario.spatial_warnings(&scenario, "/scenario"),
+                    kind,
+                    scenario: *scenario,
+                    arms,
+                    top,
+                    pareto,
+                })))
+            }
             (scenario, arms, top) => {
                 let mut all = scenario.err().unwrap_or_default();
                 all.extend(arms.err().unwrap_or_default());

@@ -5,5 +5,6 @@
 pub mod answer;
 pub mod job;
 pub mod scenario;
+pub mod spatial;
 pub mod urdf;
 pub mod work;

@@ -4,7 +4,7 @@
 use std::sync::atomic::AtomicBool;
 
 use super::answer::{arm_peaks, EvaluateResponse, ParetoOut, RankingResponse, SeriesOut};
-use super::scenario::{EvaluateWork, Pair, PairsWork};
+use super::scenario::{EvaluateWork, Form, Pair, PairsWork};
 use graspmap_engine::compute::Pool;
 use graspmap_engine::cooperate::{Partial, Sweep};
 use graspmap_engine::evaluate::evaluation;
@@ -165,6 +165,28 @@ pub struct Cost {
     pub samples: u64,
     /// Configurations of the set.
     pub configurations: u64,
+    /// The scenario's form, which says how arm configurations are counted.
+    pub form: Form,
+}
+
+impl Cost {
+    /// How [`Cost::samples`] is counted, for a message.
+    pub fn samples_counted(&self) -> &'static str {
+        match self.form {
+            Form::Planar => "arms × candidates × branches × samples",
+            Form::Spatial => {
+                "arms × candidates × 16 solutions, the most a 6-DOF arm has, × samples"
+            }
+        }
+    }
+
+    /// How [`Cost::configurations`] is counted, for a message.
+    pub fn configurations_counted(&self) -> &'static str {
+        match self.form {
+            Form::Planar => "assignments × branch combinations",
+            Form::Spatial => "assignments × 16 solutions per arm",
+        }
+    }
 }
 
 impl Cost {
@@ -183,6 +205,7 @@ impl Cost {
         Some(Self {
             samples,
             configurations,
+            form: Form::Planar,
         })
     }
 }

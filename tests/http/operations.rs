@@ -231,22 +231,41 @@ async fn every_example_body_in_the_document_is_answered_with_success() {
     let mut tried = Vec::new();
     for (path, operations) in document["paths"].as_object().expect("paths") {
         for (method, operation) in operations.as_object().expect("operations") {
-            let Some(example) =
-                operation["requestBody"]["content"]["application/json"].get("example")
-            else {
-                continue;
-            };
-            assert_eq!(method, "post", "{path}");
-            let reply = app.post_json(path, example.to_string()).await;
-            let status = reply.status.as_str().to_owned();
-            assert!(
-                operation["responses"][&status].is_object() && reply.status.is_success(),
-                "{path}: {status} {:?}",
-                reply.body
-            );
-            tried.push(path.clone());
+            let body = &operation["requestBody"]["content"]["application/json"];
+            // One `example`, or named `examples` (a planar and a spatial one).
+            let mut bodies: Vec<(String, &serde_json::Value)> = vec![];
+            if let Some(example) = body.get("example") {
+                bodies.push((path.clone(), example));
+            }
+            if let Some(named) = body.get("examples").and_then(|e| e.as_object()) {
+                for (name, example) in named {
+                    bodies.push((format!("{path} {name}"), &example["value"]));
+                }
+            }
+            for (what, example) in bodies {
+                assert_eq!(method, "post", "{path}");
+                let reply = app.post_json(path, example.to_string()).await;
+                let status = reply.status.as_str().to_owned();
+                assert!(
+                    operation["responses"][&status].is_object() && reply.status.is_success(),
+                    "{what}: {status} {:?}",
+                    reply.body
+                );
+                tried.push(what);
+            }
         }
     }
     tried.sort();
-    assert_eq!(tried, ["/v1/evaluate", "/v1/jobs", "/v1/map", "/v1/pairs"]);
+    assert_eq!(
+        tried,
+        [
+            "/v1/evaluate planar",
+            "/v1/evaluate spatial",
+            "/v1/jobs planar",
+            "/v1/jobs spatial",
+            "/v1/map",
+            "/v1/pairs planar",
+            "/v1/pairs spatial",
+        ]
+    );
 }

@@ -130,17 +130,17 @@ fn urdf_file_is_read_relative_to_the_scenario_file() {
     let example = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/ur5-pair.json");
     let scratch = Scratch::new("cli-urdf");
     // From another directory: the example's urdf/ur5.urdf is found beside
-    // it, so no problem is about the URDF (the valid spatial scenario is
-    // refused only as not yet evaluated).
+    // it, and the spatial scenario is answered (its 44 contact frames).
     let out = std::process::Command::new(BIN)
         .args(["evaluate", example])
         .current_dir(scratch.dir())
         .output()
         .expect("runs");
-    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!err.contains("/urdf"), "{err}");
-    assert!(err.contains("cannot evaluate yet"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(v["manipulator"], "left");
+    assert_eq!(v["results"].as_array().map(Vec::len), Some(44));
     // A copy elsewhere has no urdf/ beside it.
     let text = std::fs::read_to_string(example).expect("the example");
     let copy = scratch.path("copy.json");

@@ -10,4 +10,5 @@ mod common;
 mod cli;
 mod faults;
 mod map;
+mod spatial;
 mod warnings;

@@ -1,9 +1,11 @@
 //! The service layer in process, without HTTP, in one test binary (each
 //! test binary links the whole service): the paper's example end to end
 //! (`paper.rs`), numerical edge cases (`edges.rs`), hostile input
-//! (`hostile/`) and the URDF reader on real arms (`urdf.rs`).
+//! (`hostile/`), the URDF reader on real arms (`urdf.rs`) and which fields
+//! belong to the planar and the spatial form (`forms.rs`).
 
 mod edges;
+mod forms;
 mod hostile;
 mod paper;
 mod urdf;

@@ -28,7 +28,7 @@ use super::state::AppState;
 use crate::jobs::answer::{Page as AnswerPage, Ranking};
 use crate::jobs::store::{JobRecord, Status, StoreError, Window};
 use crate::jobs::{now_ms, JobSettings, Jobs, Submission};
-use crate::service::job::{JobRequest, JobWork};
+use crate::service::job::{JobRequest, JobTask};
 use crate::service::scenario::{parse_json, FieldError, ParseError};
 use crate::service::work::Cost;
 use graspmap_engine::compute::Prepared;
@@ -116,8 +116,9 @@ fn retention_ms(settings: &JobSettings) -> i64 {
     i64::try_from(settings.retention.as_millis()).unwrap_or(i64::MAX)
 }
 
-/// The job's cost against the job limits; every limit exceeded is one error.
-fn check(work: &JobWork, settings: &JobSettings) -> Result<Cost, Problem> {
+/// The job's cost against the job limits (a spatial job counted with 16
+/// solutions per arm and candidate); every limit exceeded is one error.
+fn check(task: &JobTask, settings: &JobSettings) -> Result<Cost, Problem> {
     let too_large = |errors: Vec<FieldError>| {
         Problem::new(
             StatusCode::UNPROCESSABLE_ENTITY,
@@ -131,7 +132,11 @@ fn check(work: &JobWork, settings: &JobSettings) -> Result<Cost, Problem> {
         pointer: String::new(),
         detail,
     };
-    let Some(cost) = Cost::of(&work.scenario, work.arms.len()) else {
+    let cost = match task {
+        JobTask::Planar(work) => Cost::of(&work.scenario, work.arms.len()),
+        JobTask::Spatial(work) => Cost::of_spatial(&work.scenario, work.arms.len()),
+    };
+    let Some(cost) = cost else {
         return Err(too_large(vec![error(
             "needs more configurations than can be counted in 64 bits".to_owned(),
         )]));
@@ -139,16 +144,18 @@ fn check(work: &JobWork, settings: &JobSettings) -> Result<Cost, Problem> {
     let mut errors = Vec::new();
     if cost.samples > settings.max_samples {
         errors.push(error(format!(
-            "needs {} arm-configuration samples (arms × candidates × branches × samples), more \
-             than the job limit of {}",
-            cost.samples, settings.max_samples
+            "needs {} arm-configuration samples ({}), more than the job limit of {}",
+            cost.samples,
+            cost.samples_counted(),
+            settings.max_samples
         )));
     }
     if cost.configurations > settings.max_configurations {
         errors.push(error(format!(
-            "needs {} configurations (assignments × branch combinations), more than the job \
-             limit of {}",
-            cost.configurations, settings.max_configurations
+            "needs {} configurations ({}), more than the job limit of {}",
+            cost.configurations,
+            cost.configurations_counted(),
+            settings.max_configurations
         )));
     }
     if errors.is_empty() {
@@ -240,13 +247,13 @@ pub async fn submit(
     let limits = state.settings.limits.scenario;
     let checked = state
         .compute
-        .run(move |_, stop| -> Result<(JobWork, String), Problem> {
+        .run(move |_, stop| -> Result<(JobTask, String), Problem> {
             let request: JobRequest = parse_json(&body).map_err(|error| match error {
                 ParseError::Syntax { detail } => Problem::malformed_json(&detail),
                 ParseError::Data(errors) => Problem::invalid(errors),
             })?;
             let work = request
-                .validate_until(&limits, settings.max_top, stop)
+                .validate_task_until(&limits, settings.max_top, stop)
                 .map_err(rejected)?;
             check(&work, &settings)?;
             let text = serde_json::to_string(&request)

@@ -15,6 +15,7 @@ use crate::jobs::store::{JobRecord, Status};
 use crate::jobs::wire_kind;
 use crate::service::answer::{EvaluateResponse, RankingResponse};
 use crate::service::job::JobKind;
+use crate::service::spatial::answer::{SpatialEvaluateResponse, SpatialRankingResponse};
 use graspmap_engine::compute::Prepared;
 
 /// A job's state.
@@ -45,7 +46,10 @@ impl From<Status> for JobStatus {
 pub struct Progress {
     /// Configurations scored by the completed chunks (monotone).
     pub done: u64,
-    /// Configurations of the job (`evaluate`: candidates × branches).
+    /// Configurations of the job (`evaluate`: candidates × branches). A
+    /// spatial job is accepted with each arm counted with 16 solutions at
+    /// each candidate (the most a 6-DOF arm has); once a worker has run its
+    /// IK, the actual count.
     pub total: u64,
     /// Configurations per second since the job started; null before.
     pub rate: Option<f64>,
@@ -60,6 +64,8 @@ pub struct Progress {
 
 /// How far a job's preparation is, in steps: one per arm configuration
 /// (arm × candidate × branch) followed, then one per (arm, candidate)
+/// settled; for a spatial job one per (arm, candidate) whose IK solutions
+/// are found and followed (the IK phase), then one per (arm, candidate)
 /// settled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
 pub struct Preparation {
@@ -89,12 +95,15 @@ pub struct Page {
     pub rows: u64,
 }
 
-/// A job's answer: that of `POST /v1/evaluate` or of `POST /v1/pairs`.
+/// A job's answer: that of `POST /v1/evaluate` or of `POST /v1/pairs`,
+/// for a planar or a spatial scenario.
 #[derive(Serialize, ToSchema)]
 #[serde(untagged)]
 pub enum JobResult {
     Evaluate(EvaluateResponse),
     Ranking(RankingResponse),
+    SpatialEvaluate(SpatialEvaluateResponse),
+    SpatialRanking(SpatialRankingResponse),
 }
 
 /// A job.

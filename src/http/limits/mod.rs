@@ -64,7 +64,13 @@ impl ServiceLimits {
     /// The cost of `slots` cooperating arms over `scenario`, checked against
     /// the synchronous limits; every limit exceeded is one error.
     pub fn check(&self, scenario: &Scenario, slots: usize) -> Result<Cost, Problem> {
-        let Some(cost) = Cost::of(scenario, slots) else {
+        self.check_cost(Cost::of(scenario, slots))
+    }
+
+    /// A request's cost (`None`: past 64 bits) checked against the
+    /// synchronous limits; every limit exceeded is one error.
+    pub fn check_cost(&self, cost: Option<Cost>) -> Result<Cost, Problem> {
+        let Some(cost) = cost else {
             return Err(too_large(vec![FieldError {
                 pointer: String::new(),
                 detail: "needs more configurations than can be counted in 64 bits".to_owned(),
@@ -75,9 +81,11 @@ impl ServiceLimits {
             errors.push(FieldError {
                 pointer: String::new(),
                 detail: format!(
-                    "needs {} arm-configuration samples (arms × candidates × branches × samples), \
-                     more than the synchronous limit of {}",
-                    cost.samples, self.max_sync_samples
+                    "needs {} arm-configuration samples ({}), more than the synchronous limit \
+                     of {}",
+                    cost.samples,
+                    cost.samples_counted(),
+                    self.max_sync_samples
                 ),
             });
         }
@@ -85,9 +93,10 @@ impl ServiceLimits {
             errors.push(FieldError {
                 pointer: String::new(),
                 detail: format!(
-                    "needs {} configurations (assignments × branch combinations), more than the \
-                     synchronous limit of {}",
-                    cost.configurations, self.max_sync_configurations
+                    "needs {} configurations ({}), more than the synchronous limit of {}",
+                    cost.configurations,
+                    cost.configurations_counted(),
+                    self.max_sync_configurations
                 ),
             });
         }

@@ -204,7 +204,8 @@ pub const NOTES_CHARS: Limit = Limit {
 
 /// Arm-configuration samples of a synchronous request.
 pub const SYNC_SAMPLES: Limit = Limit {
-    what: "synchronous arm-configuration samples (arms × candidates × branches × samples)",
+    what: "synchronous arm-configuration samples (arms × candidates × branches × samples; a \
+           spatial arm counts 16 solutions per candidate)",
     flag: "max-sync-samples",
     variable: "GRASPMAP_MAX_SYNC_SAMPLES",
     default: 2_000_000,
@@ -218,7 +219,8 @@ pub const SYNC_SAMPLES: Limit = Limit {
 
 /// Configurations of a synchronous request.
 pub const SYNC_CONFIGURATIONS: Limit = Limit {
-    what: "synchronous configurations (`k!/(k−n)!` × branch combinations)",
+    what: "synchronous configurations (`k!/(k−n)!` × branch combinations; 16 solutions per \
+           spatial arm)",
     flag: "max-sync-configurations",
     variable: "GRASPMAP_MAX_SYNC_CONFIGURATIONS",
     default: 20_000_000,

@@ -248,12 +248,13 @@ pub(super) fn misplaced(report: &mut Report, fields: &Fields<'_>, form: Form, ba
     }
 }
 
-/// The answer to a valid spatial scenario until the engine evaluates them.
-pub(super) fn not_evaluated(base: &str) -> FieldError {
+/// The refusal of a valid spatial scenario by a call that answers planar
+/// scenarios only (the map, until it draws spatial ones).
+pub(super) fn planar_only(base: &str) -> FieldError {
     FieldError {
         pointer: format!("{base}/manipulators"),
         detail: "describe a valid spatial scenario (their manipulators carry `urdf`), which this \
-                 version of the service checks but cannot evaluate yet"
+                 call does not answer yet: it answers planar scenarios only"
             .to_owned(),
     }
 }

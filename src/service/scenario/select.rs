@@ -14,10 +14,11 @@ use std::sync::atomic::AtomicBool;
 use super::body::WireSeriesRequest;
 use super::body::{EvaluateRequest, Fields, MapRequest, PairsRequest};
 use super::map_fields::{BranchChoice, MapOptions, Term, MAX_BANDS, SIZE_RANGE};
-use super::validate::{validate_fields, MAX_NAME_CHARS};
+use super::spatial::SpatialScenario;
+use super::validate::{validate_any, validate_fields, MAX_NAME_CHARS};
 use super::warnings::{self, Warning};
 use super::wire::WireArm;
-use super::{FieldError, Limits, Rejected};
+use super::{form, FieldError, Limits, Rejected, Validated};
 use graspmap_engine::model::{Branch, Scenario};
 
 /// The number of ranking rows `/v1/pairs` answers when `top` is absent.
@@ -54,6 +55,53 @@ pub struct PairsWork {
     pub warnings: Vec<Warning>,
 }
 
+/// A valid `/v1/evaluate` request for a spatial scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpatialEvaluateWork {
+    /// The scenario.
+    pub scenario: SpatialScenario,
+    /// Index of the arm to evaluate in `scenario.arms`.
+    pub arm: usize,
+    /// Whether to answer the Pareto front.
+    pub pareto: bool,
+    /// The scenario's implausible values, pointers from the top of the body.
+    pub warnings: Vec<Warning>,
+}
+
+/// A valid `/v1/pairs` request for a spatial scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpatialPairsWork {
+    /// The scenario.
+    pub scenario: SpatialScenario,
+    /// Indices of the cooperating arms in `scenario.arms`, distinct, in the
+    /// order requested.
+    pub arms: Vec<usize>,
+    /// How many ranking rows to answer, from 1 to the limit.
+    pub top: usize,
+    /// Whether to answer the Pareto front.
+    pub pareto: bool,
+    /// The scenario's implausible values, pointers from the top of the body.
+    pub warnings: Vec<Warning>,
+}
+
+/// A valid `/v1/evaluate` request of either form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EvaluateTask {
+    /// Three-link arms in the plane.
+    Planar(Box<EvaluateWork>),
+    /// Arms from URDF in space.
+    Spatial(Box<SpatialEvaluateWork>),
+}
+
+/// A valid `/v1/pairs` request of either form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PairsTask {
+    /// Three-link arms in the plane.
+    Planar(Box<PairsWork>),
+    /// Arms from URDF in space.
+    Spatial(Box<SpatialPairsWork>),
+}
+
 /// The scenario's validation at the top of a body, its cancellation apart.
 fn scenario(
     fields: &Fields<'_>,
@@ -67,9 +115,23 @@ fn scenario(
     }
 }
 
+/// The scenario of either form at the top of a body, its cancellation apart.
+fn any_scenario(
+    fields: &Fields<'_>,
+    limits: &Limits,
+    stop: &AtomicBool,
+) -> Result<Result<Validated, Vec<FieldError>>, Rejected> {
+    match validate_any(fields, limits, "", stop) {
+        Ok(scenario) => Ok(Ok(scenario)),
+        Err(Rejected::Invalid(errors)) => Ok(Err(errors)),
+        Err(Rejected::Cancelled) => Err(Rejected::Cancelled),
+    }
+}
+
 impl EvaluateRequest {
-    /// Validates the scenario (pointers from the top of the body) and the
-    /// `manipulator` field, reporting every problem of both.
+    /// Validates a planar scenario (pointers from the top of the body) and
+    /// the `manipulator` field, reporting every problem of both; a spatial
+    /// scenario is refused (see [`EvaluateRequest::validate_task`]).
     pub fn validate(&self, limits: &Limits) -> Result<EvaluateWork, Vec<FieldError>> {
         Rejected::never_stopped(|stop| self.validate_until(limits, stop))
     }
@@ -81,29 +143,60 @@ impl EvaluateRequest {
         limits: &Limits,
         stop: &AtomicBool,
     ) -> Result<EvaluateWork, Rejected> {
-        let scenario = scenario(&self.fields(), limits, stop)?;
+        match self.validate_task_until(limits, stop)? {
+            EvaluateTask::Planar(work) => Ok(*work),
+            EvaluateTask::Spatial(_) => Err(Rejected::Invalid(vec![form::planar_only("")])),
+        }
+    }
+
+    /// Validates the scenario of either form and the request's own fields,
+    /// reporting every problem of all of them.
+    pub fn validate_task(&self, limits: &Limits) -> Result<EvaluateTask, Vec<FieldError>> {
+        Rejected::never_stopped(|stop| self.validate_task_until(limits, stop))
+    }
+
+    /// As [`EvaluateRequest::validate_task`], polling `stop`.
+    pub fn validate_task_until(
+        &self,
+        limits: &Limits,
+        stop: &AtomicBool,
+    ) -> Result<EvaluateTask, Rejected> {
+        let scenario = any_scenario(&self.fields(), limits, stop)?;
         let arm = select_manipulator(
             &self.manipulators,
             self.manipulator.as_deref(),
             "/manipulator",
         );
+        let requested = self.series.as_deref().unwrap_or_default();
         let series = match &scenario {
-            Ok(sc) => select_series(
-                sc,
-                self.series.as_deref().unwrap_or_default(),
-                limits.max_series,
-                "/series",
-            ),
-            Err(_) => Ok(vec![]),
+            Ok(Validated::Planar(sc)) => select_series(sc, requested, limits.max_series, "/series"),
+            Ok(Validated::Spatial(_)) if !requested.is_empty() => Err(vec![FieldError {
+                pointer: "/series".to_owned(),
+                detail: "is answered for planar scenarios only; this scenario is spatial (its \
+                         manipulators carry `urdf`)"
+                    .to_owned(),
+            }]),
+            Ok(Validated::Spatial(_)) | Err(_) => Ok(vec![]),
         };
+        let pareto = self.pareto.unwrap_or(false);
         match (scenario, arm, series) {
-            (Ok(scenario), Ok(arm), Ok(series)) => Ok(EvaluateWork {
-                warnings: warnings::planar(&self.fields(), &scenario, ""),
-                scenario,
-                arm,
-                pareto: self.pareto.unwrap_or(false),
-                series,
-            }),
+            (Ok(Validated::Planar(scenario)), Ok(arm), Ok(series)) => {
+                Ok(EvaluateTask::Planar(Box::new(EvaluateWork {
+                    warnings: warnings::planar(&self.fields(), &scenario, ""),
+                    scenario: *scenario,
+                    arm,
+                    pareto,
+                    series,
+                })))
+            }
+            (Ok(Validated::Spatial(scenario)), Ok(arm), Ok(_)) => {
+                Ok(EvaluateTask::Spatial(Box::new(SpatialEvaluateWork {
+                    warnings: warnings::spatial(&self.fields(), &scenario, ""),
+                    scenario: *scenario,
+                    arm,
+                    pareto,
+                })))
+            }
             (scenario, arm, series) => {
                 let mut errors = errors_of(scenario.err(), arm.err().map(|e| vec![e]));
                 errors.extend(series.err().into_iter().flatten());
@@ -114,8 +207,10 @@ impl EvaluateRequest {
 }
 
 impl PairsRequest {
-    /// Validates the scenario (pointers from the top of the body), `arms`
-    /// and `top` (at most `max_top`), reporting every problem of all three.
+    /// Validates a planar scenario (pointers from the top of the body),
+    /// `arms` and `top` (at most `max_top`), reporting every problem of all
+    /// three; a spatial scenario is refused (see
+    /// [`PairsRequest::validate_task`]).
     pub fn validate(&self, limits: &Limits, max_top: usize) -> Result<PairsWork, Vec<FieldError>> {
         Rejected::never_stopped(|stop| self.validate_until(limits, max_top, stop))
     }
@@ -128,17 +223,52 @@ impl PairsRequest {
         max_top: usize,
         stop: &AtomicBool,
     ) -> Result<PairsWork, Rejected> {
-        let scenario = scenario(&self.fields(), limits, stop)?;
+        match self.validate_task_until(limits, max_top, stop)? {
+            PairsTask::Planar(work) => Ok(*work),
+            PairsTask::Spatial(_) => Err(Rejected::Invalid(vec![form::planar_only("")])),
+        }
+    }
+
+    /// Validates the scenario of either form, `arms` and `top`, reporting
+    /// every problem of all three.
+    pub fn validate_task(
+        &self,
+        limits: &Limits,
+        max_top: usize,
+    ) -> Result<PairsTask, Vec<FieldError>> {
+        Rejected::never_stopped(|stop| self.validate_task_until(limits, max_top, stop))
+    }
+
+    /// As [`PairsRequest::validate_task`], polling `stop`.
+    pub fn validate_task_until(
+        &self,
+        limits: &Limits,
+        max_top: usize,
+        stop: &AtomicBool,
+    ) -> Result<PairsTask, Rejected> {
+        let scenario = any_scenario(&self.fields(), limits, stop)?;
         let arms = select_arms(&self.manipulators, self.arms.as_deref(), "/arms");
         let top = select_top(self.top, max_top, "/top");
+        let pareto = self.pareto.unwrap_or(false);
         match (scenario, arms, top) {
-            (Ok(scenario), Ok(arms), Ok(top)) => Ok(PairsWork {
-                warnings: warnings::planar(&self.fields(), &scenario, ""),
-                scenario,
-                arms,
-                top,
-                pareto: self.pareto.unwrap_or(false),
-            }),
+            (Ok(Validated::Planar(scenario)), Ok(arms), Ok(top)) => {
+                Ok(PairsTask::Planar(Box::new(PairsWork {
+                    warnings: warnings::planar(&self.fields(), &scenario, ""),
+                    scenario: *scenario,
+                    arms,
+                    top,
+                    pareto,
+                })))
+            }
+            (Ok(Validated::Spatial(scenario)), Ok(arms), Ok(top)) => {
+                Ok(PairsTask::Spatial(Box::new(SpatialPairsWork {
+                    warnings: warnings::spatial(&self.fields(), &scenario, ""),
+                    scenario: *scenario,
+                    arms,
+                    top,
+                    pareto,
+                })))
+            }
             (scenario, arms, top) => {
                 let mut errors = errors_of(scenario.err(), arms.err());
                 errors.extend(top.err());

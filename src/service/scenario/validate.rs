@@ -83,12 +83,23 @@ impl WireScenario {
     /// Checks every rule of the scenario's form (planar or spatial) and
     /// builds it, or returns every violation (pointers under `base`).
     pub fn validate_form(&self, limits: &Limits, base: &str) -> Result<Validated, Vec<FieldError>> {
-        Rejected::never_stopped(|stop| validate_any(&self.fields(), limits, base, stop))
+        Rejected::never_stopped(|stop| self.validate_form_until(limits, base, stop))
+    }
+
+    /// As [`WireScenario::validate_form`], polling `stop` (see
+    /// [`WireScenario::validate_until`]).
+    pub fn validate_form_until(
+        &self,
+        limits: &Limits,
+        base: &str,
+        stop: &AtomicBool,
+    ) -> Result<Validated, Rejected> {
+        validate_any(&self.fields(), limits, base, stop)
     }
 }
 
-/// [`WireScenario::validate_until`] for the scenario fields of any request:
-/// a valid spatial scenario is refused until the engine evaluates them.
+/// [`WireScenario::validate_until`] for the scenario fields of a request
+/// that answers planar scenarios only: a valid spatial one is refused.
 pub(super) fn validate_fields(
     fields: &Fields<'_>,
     limits: &Limits,
@@ -97,7 +108,7 @@ pub(super) fn validate_fields(
 ) -> Result<Scenario, Rejected> {
     match validate_any(fields, limits, base, stop)? {
         Validated::Planar(scenario) => Ok(*scenario),
-        Validated::Spatial(_) => Err(Rejected::Invalid(vec![form::not_evaluated(base)])),
+        Validated::Spatial(_) => Err(Rejected::Invalid(vec![form::planar_only(base)])),
     }
 }
 

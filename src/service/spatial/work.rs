@@ -1,0 +1,199 @@
+//! Validated spatial work to answers: the one path of the command line, the
+//! HTTP handlers and the job workers for a spatial scenario, as
+//! [`crate::service::work`] is for a planar one.
+//!
+//! A set is prepared once ([`prepare`]: every IK solution at t0 of each
+//! arm at each candidate, each followed along the task, then the
+//! participation pass), on the CPU pool, polling the stop flag; an
+//! evaluation then scores it, a ranking sweeps it in chunks.
+
+use std::sync::atomic::AtomicBool;
+
+use nalgebra::IsometryMatrix3;
+
+use super::answer::{SpatialEvaluateResponse, SpatialRankingResponse};
+use crate::service::scenario::spatial::SpatialScenario;
+use crate::service::scenario::{Form, SpatialEvaluateWork, SpatialPairsWork};
+use crate::service::work::Cost;
+use graspmap_engine::assignment;
+use graspmap_engine::compute::{Pool, Prepared};
+use graspmap_engine::cooperate::Partial;
+use graspmap_engine::spatial::evaluate::evaluation;
+use graspmap_engine::spatial::ik::MAX_SOLUTIONS;
+use graspmap_engine::spatial::plan::{SetSpec, SpatialArm};
+use graspmap_engine::spatial::set::SpatialSet;
+use graspmap_engine::spatial::sweep::SpatialSweep;
+use graspmap_engine::Error;
+
+/// How far a spatial request is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// Preparing the set: each (arm, candidate) solved and followed, then
+    /// each settled ([`Prepared`]).
+    Preparing(Prepared),
+    /// Sweeping: configurations scored of those in the set.
+    Sweeping {
+        /// Configurations scored so far.
+        done: u64,
+        /// Configurations in the set (known once the IK has run).
+        total: u64,
+    },
+}
+
+/// What a spatial set borrows from, owned: the engine's arms of the
+/// evaluated slots and the candidates' contact frames.
+#[derive(Debug, Clone)]
+pub struct Parts {
+    arms: Vec<SpatialArm>,
+    candidates: Vec<IsometryMatrix3<f64>>,
+}
+
+impl Parts {
+    /// The parts of the set of the arms `arms` (scenario indices) of `scenario`.
+    pub fn new(scenario: &SpatialScenario, arms: &[usize]) -> Self {
+        Self {
+            arms: arms
+                .iter()
+                .map(|&a| {
+                    let arm = &scenario.arms[a];
+                    SpatialArm {
+                        chain: arm.chain.clone(),
+                        branch_joints: arm.branch_signs.clone(),
+                        branches: arm.branches.clone(),
+                    }
+                })
+                .collect(),
+            candidates: scenario
+                .candidates
+                .iter()
+                .map(|c| c.object_from_contact)
+                .collect(),
+        }
+    }
+
+    /// The arm slots, as [`Parts::spec`] takes them.
+    pub fn slots(&self) -> Vec<&SpatialArm> {
+        self.arms.iter().collect()
+    }
+
+    /// The set's specification: `slots` are [`Parts::slots`].
+    pub fn spec<'a>(
+        &'a self,
+        scenario: &'a SpatialScenario,
+        slots: &'a [&'a SpatialArm],
+    ) -> SetSpec<'a> {
+        let s = &scenario.settings;
+        SetSpec {
+            arms: slots,
+            candidates: &self.candidates,
+            object: scenario.object.body,
+            trajectory: &scenario.trajectory,
+            gravity: s.gravity,
+            power: s.power,
+            angular_rates: s.angular_rates,
+            limits: s.limits,
+            weights: s.weights,
+            normalization: s.normalization,
+            dexterity: s.dexterity,
+            length_scale: s.length_scale,
+        }
+    }
+}
+
+/// Prepares the set of the arms `arms` (scenario indices) of `scenario` on
+/// `pool` and hands it to `then`. Polls `stop` and reports each step of
+/// the preparation.
+pub fn prepare<T>(
+    pool: &Pool,
+    scenario: &SpatialScenario,
+    arms: &[usize],
+    stop: &AtomicBool,
+    progress: &(dyn Fn(Prepared) + Sync),
+    then: impl FnOnce(SpatialSet<'_>) -> T,
+) -> Result<T, Error> {
+    let parts = Parts::new(scenario, arms);
+    let slots = parts.slots();
+    let set = pool.prepare_spatial(parts.spec(scenario, &slots), stop, progress)?;
+    Ok(then(set))
+}
+
+impl SpatialEvaluateWork {
+    /// The answer to this validated request: the body of `POST
+    /// /v1/evaluate` for a spatial scenario, which `graspmap evaluate`
+    /// prints too. Polls `stop` and reports the preparation's steps.
+    pub fn answer(
+        &self,
+        pool: &Pool,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<SpatialEvaluateResponse, Error> {
+        let steps = |p| progress(Progress::Preparing(p));
+        prepare(pool, &self.scenario, &[self.arm], stop, &steps, |set| {
+            let ev = evaluation(&set);
+            SpatialEvaluateResponse::new(&self.scenario, self.arm, &ev, self.pareto)
+                .warned(&self.warnings, "")
+        })
+    }
+}
+
+impl SpatialPairsWork {
+    /// The answer to this validated request: the body of `POST /v1/pairs`
+    /// for a spatial scenario, which `graspmap pairs` prints too. Polls
+    /// `stop` (per (arm, candidate), then per chunk) and reports progress.
+    pub fn answer(
+        &self,
+        pool: &Pool,
+        stop: &AtomicBool,
+        progress: &(dyn Fn(Progress) + Sync),
+    ) -> Result<SpatialRankingResponse, Error> {
+        let steps = |p| progress(Progress::Preparing(p));
+        let sc = &self.scenario;
+        prepare(pool, sc, &self.arms, stop, &steps, |set| {
+            let sweep = SpatialSweep::new(set)?;
+            let empty = if self.pareto {
+                Partial::with_pareto(self.top)
+            } else {
+                Partial::new(self.top)
+            };
+            let total = sweep.evaluated();
+            let swept = |done| progress(Progress::Sweeping { done, total });
+            let partial = pool.sweep_into(&sweep, &empty, stop, &swept)?;
+            let counts = (partial.evaluated, partial.feasible);
+            let (rows, front) = partial.into_ranking_and_front();
+            Ok(
+                SpatialRankingResponse::new(
+                    sc,
+                    &self.arms,
+                    &sweep,
+                    counts,
+                    &rows,
+                    front.as_deref(),
+                )
+                .warned(&self.warnings, ""),
+            )
+        })?
+    }
+}
+
+impl Cost {
+    /// The cost of a set of `slots` arms over the spatial `scenario` before
+    /// its IK has run: each arm counted with [`MAX_SOLUTIONS`] (16, the
+    /// most a 6-DOF arm has) solutions at each candidate. `None` when it
+    /// does not fit in 64 bits.
+    pub fn of_spatial(scenario: &SpatialScenario, slots: usize) -> Option<Self> {
+        let k = scenario.candidates.len() as u64;
+        let most = MAX_SOLUTIONS as u64;
+        let t = scenario.trajectory.samples as u64;
+        let samples = (slots as u64)
+            .checked_mul(k)?
+            .checked_mul(most)?
+            .checked_mul(t)?;
+        let assignments = assignment::count(k as usize, slots)?;
+        let configurations = assignments.checked_mul(most.checked_pow(slots as u32)?)?;
+        Some(Self {
+            samples,
+            configurations,
+            form: Form::Spatial,
+        })
+    }
+}

@@ -153,7 +153,7 @@ fn c_of(points: &[[f64; 3]]) -> f64 {
     (e.min() / e.max()).sqrt()
 }
 
-/// The ZYX angles of `r` (SPEC's extraction, away from pitch ±π/2).
+/// The ZYX angles of `r` (docs/scenario.md's extraction, away from pitch ±π/2).
 fn rpy_of(r: &Matrix3<f64>) -> [f64; 3] {
     let pitch = (-r[(2, 0)]).atan2(r[(0, 0)].hypot(r[(1, 0)]));
     [

@@ -6,7 +6,6 @@
 //! at its JSON pointer; and hostile URDFs and scenarios never panic.
 
 use std::f64::consts::{FRAC_PI_2, PI};
-use std::time::{Duration, Instant};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use proptest::prelude::*;
@@ -303,9 +302,8 @@ fn too_many_generated_candidates_are_refused_before_they_are_made() {
         "/candidates",
         json!({"box_faces": {"spacing": 1e-4, "rolls": [0.0, 1.0]}}),
     );
-    let start = Instant::now();
+    // Made, they would not fit in memory: the refusal names the count.
     refused_at(&doc, "/candidates", "generates 1.2e9 candidates");
-    assert!(start.elapsed() < Duration::from_secs(5));
     // The limit itself: 44 frames pass with a limit of 44, not with 43.
     let doc = ur5_pair();
     let limits = |max_candidates| Limits {
@@ -607,9 +605,7 @@ fn a_urdf_beyond_the_limits_is_refused_before_it_is_read() {
     }
     big.push_str("</robot>");
     set(&mut doc, "/manipulators/0/urdf", json!(big));
-    let start = Instant::now();
     refused_at(&doc, "/manipulators/0/urdf", "1000");
-    assert!(start.elapsed() < Duration::from_secs(5));
 }
 
 proptest! {

@@ -1,8 +1,10 @@
-"""Crash test for jobs (run by scripts/crash.sh): start the release binary
-with a fresh database, submit a three-arm sweep of several seconds, kill -9
-the server mid-run, start it again on the same file, and check that the job
-finishes with the result of an uninterrupted run and that no chunk result is
-duplicated (sqlite3 on the database file). Loopback only, bounded in time."""
+"""Crash test for jobs (run by scripts/crash.sh BINARY [spatial]): start the
+release binary with a fresh database, submit a three-arm sweep of several
+seconds (with `spatial`, the two UR5s' sweep on a fine grid of the box),
+kill -9 the server mid-run, start it again on the same file, and check that
+the job finishes with the result of an uninterrupted run and that no chunk
+result is duplicated (sqlite3 on the database file). Loopback only, bounded
+in time."""
 
 import json
 import os
@@ -30,7 +32,20 @@ def scenario():
     return s
 
 
-BODY = json.dumps({"kind": "cooperate", "scenario": scenario(), "top": 50}).encode()
+def spatial_scenario():
+    # The two UR5s of examples/ur5-pair.json, their URDFs inlined (HTTP never
+    # reads files), on a finer grid of the box's faces.
+    examples = os.path.join(os.path.dirname(__file__), "..", "examples")
+    s = json.load(open(os.path.join(examples, "ur5-pair.json")))
+    for arm in s["manipulators"]:
+        arm["urdf"] = open(os.path.join(examples, arm.pop("urdf_file"))).read()
+    s["candidates"]["box_faces"]["spacing"] = 0.03
+    return s
+
+
+SPATIAL = len(sys.argv) > 2 and sys.argv[2] == "spatial"
+BODY = json.dumps({"kind": "cooperate", "scenario": spatial_scenario() if SPATIAL else scenario(),
+                   "top": 50}).encode()
 
 
 def call(port, method, path, body=None):

@@ -19,7 +19,9 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use crate::service::answer::{tally, LimitsOut, Outcome, SummaryOut, WireReason};
+use crate::service::answer::{
+    tally, FeasibleOut, InfeasibleOut, LimitsOut, Outcome, SummaryOut, WireReason,
+};
 use crate::service::scenario::spatial::{
     SpatialArm, SpatialCandidate, SpatialScenario, SpatialSettings, Triple, WireAngularRates,
 };
@@ -110,9 +112,20 @@ impl SpatialSettingsOut {
     }
 }
 
-/// One IK solution of an arm at a candidate, and how it fares.
+/// One IK solution of an arm at a candidate, and how it fares: its scores
+/// and actuator peaks, or why it is infeasible. (Two object shapes rather
+/// than one object with a flattened choice, so that the OpenAPI document is
+/// a `oneOf` of objects, which generated clients can read.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
-pub struct SolutionOut {
+#[serde(untagged)]
+pub enum SolutionOut {
+    Feasible(FeasibleSolutionOut),
+    Infeasible(InfeasibleSolutionOut),
+}
+
+/// Which solution: its number, branch and representative.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SolutionLabel {
     /// Its number in the full (lexicographic) order of the candidate's
     /// solutions, from 0; the solutions listed are those on the requested
     /// branches, so numbers may be missing.
@@ -122,21 +135,40 @@ pub struct SolutionOut {
     /// Its representative at t0: the active joints' values in chain order
     /// (`joints`), rad (m for a prismatic joint).
     pub q0: Vec<f64>,
-    /// Its scores and actuator peaks, or why it is infeasible.
+}
+
+/// A feasible solution: which, and its scores and actuator peaks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct FeasibleSolutionOut {
     #[serde(flatten)]
-    pub outcome: Outcome,
+    pub label: SolutionLabel,
+    #[serde(flatten)]
+    pub scores: FeasibleOut,
+}
+
+/// An infeasible solution: which, and why (the reason and its time).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct InfeasibleSolutionOut {
+    #[serde(flatten)]
+    pub label: SolutionLabel,
+    #[serde(flatten)]
+    pub why: InfeasibleOut,
 }
 
 impl From<&SolutionResult> for SolutionOut {
     fn from(s: &SolutionResult) -> Self {
-        Self {
+        let label = SolutionLabel {
             solution: s.number,
             branch: s.branch.clone(),
             q0: s.q0.iter().copied().collect(),
-            outcome: match &s.outcome {
-                Ok(scored) => Outcome::feasible(&scored.scores, scored.peaks),
-                Err(why) => Outcome::infeasible(why),
-            },
+        };
+        let outcome = match &s.outcome {
+            Ok(scored) => Outcome::feasible(&scored.scores, scored.peaks),
+            Err(why) => Outcome::infeasible(why),
+        };
+        match outcome {
+            Outcome::Feasible(scores) => Self::Feasible(FeasibleSolutionOut { label, scores }),
+            Outcome::Infeasible(why) => Self::Infeasible(InfeasibleSolutionOut { label, why }),
         }
     }
 }
@@ -336,9 +368,9 @@ impl SpatialEvaluateResponse {
         self.warnings = warnings.to_vec();
         if self.best.is_none() {
             let reasons = self.results.iter().flat_map(|r| {
-                let listed = r.solutions.iter().filter_map(|s| match &s.outcome {
-                    Outcome::Infeasible(i) => Some(i.reason),
-                    Outcome::Feasible(_) => None,
+                let listed = r.solutions.iter().filter_map(|s| match s {
+                    SolutionOut::Infeasible(i) => Some(i.why.reason),
+                    SolutionOut::Feasible(_) => None,
                 });
                 r.reason.into_iter().chain(listed)
             });

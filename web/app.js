@@ -517,6 +517,11 @@ async function runEvaluate(scenario) {
   state.evaluation = reply.data;
   showWarnings(reply.data.warnings);
   showSummary(reply.data);
+  if (reply.data.joints) {
+    // A spatial answer: its solutions listed; the chart and the map are planar only here.
+    showSpatialEvaluation(reply.data);
+    return;
+  }
   showEvaluation(reply.data);
   showChart(reply.data);
   showPareto();
@@ -586,6 +591,29 @@ function showEvaluation(answer) {
     return row;
   }));
   $('evaluation').replaceChildren(head, body);
+}
+
+/** A spatial answer: one row per candidate and listed IK solution. */
+function showSpatialEvaluation(answer) {
+  const head = el('thead', {}, el('tr', {}, ...['id', 'point (m)', 'solution', 'branch', 'q0 (rad)'].map((h) => el('th', {}, h)),
+    ...['MAG', 'C', 'D', 'R', ...PEAK_HEADS].map((t) => el('th', { class: 'num' }, t))));
+  const best = answer.best;
+  const rows = answer.results.flatMap((c) => {
+    const where = [el('td', {}, c.id), el('td', { class: 'num' }, c.point.map((v) => v.toFixed(3)).join(', '))];
+    if (c.solutions.length === 0) {
+      return [el('tr', {}, ...where, el('td', { colspan: 3 + TERMS.length + PEAKS.length, class: 'infeasible' },
+        c.reason ? `${c.reason} at t = ${num(c.at, 3)} s` : 'no solution on the requested branches'))];
+    }
+    return c.solutions.map((s) => {
+      const cells = s.feasible
+        ? [...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(s[k]))), ...PEAKS.map((k) => peakCell(s[k]))]
+        : [el('td', { colspan: TERMS.length + PEAKS.length, class: 'infeasible' }, `infeasible: ${s.reason} at t = ${num(s.at, 3)} s`)];
+      const isBest = best && best.id === c.id && best.solution === s.solution;
+      return el('tr', { class: isBest ? 'best' : null }, ...where, el('td', {}, s.solution), el('td', {}, s.branch),
+        el('td', { class: 'num' }, s.q0.map((v) => v.toFixed(3)).join(', ')), ...cells);
+    });
+  });
+  $('evaluation').replaceChildren(head, el('tbody', {}, ...rows));
 }
 
 function showChart(answer) {

@@ -168,9 +168,7 @@ fn evaluate_job(
         EvaluateTask::Spatial(valid) => {
             limits.check_cost(Cost::of_spatial(&valid.scenario, 1))?;
             let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
-            // The solutions the IK found, not the bound checked before it.
-            let scored = answer.results.iter().map(|r| r.solutions.len() as u64);
-            (to_json(&answer)?, scored.sum())
+            (to_json(&answer)?, answer.solutions())
         }
     };
     Ok(Answer {

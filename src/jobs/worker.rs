@@ -392,8 +392,7 @@ impl Worker {
         let done = self.run_whole(job, &|stop| {
             let answer = evaluate.answer(&self.pool, stop, &progress).ok()?;
             let answer = answer.warned(&work.warnings, "/scenario");
-            let solutions = answer.results.iter().map(|r| r.solutions.len() as u64);
-            Some(serde_json::to_string(&answer).map(|text| (text, solutions.sum())))
+            Some(serde_json::to_string(&answer).map(|text| (text, answer.solutions())))
         });
         self.jobs.set_preparation(job.id, None);
         self.jobs.touch();

@@ -454,17 +454,55 @@ impl EvaluateResponse {
                         Outcome::Feasible(_) => None,
                     })
             });
-            self.warnings.push(Warning {
-                pointer: format!("{base}/candidates"),
-                detail: format!(
-                    "has no feasible candidate for arm {:?} on any evaluated branch (infeasible: \
-                     {}); see each candidate's reason and time in `results`",
-                    self.manipulator,
-                    tally(reasons)
-                ),
-            });
+            let warning = no_feasible_candidate(base, &self.manipulator, reasons);
+            self.warnings.push(warning);
         }
         self
+    }
+}
+
+/// The warning at `{base}/candidates` of a one-arm answer in which no
+/// candidate is feasible, with the infeasible configurations' reasons.
+pub(crate) fn no_feasible_candidate(
+    base: &str,
+    manipulator: &str,
+    reasons: impl Iterator<Item = WireReason>,
+) -> Warning {
+    Warning {
+        pointer: format!("{base}/candidates"),
+        detail: format!(
+            "has no feasible candidate for arm {manipulator:?} on any evaluated branch \
+             (infeasible: {}); see each candidate's reason and time in `results`",
+            tally(reasons)
+        ),
+    }
+}
+
+/// The warning at `{base}/candidates` of a ranking in which no configuration
+/// of the `evaluated` is feasible, with the infeasible arm configurations'
+/// reasons.
+pub(crate) fn no_feasible_configuration(
+    base: &str,
+    arms: &[String],
+    evaluated: u64,
+    reasons: impl Iterator<Item = WireReason>,
+) -> Warning {
+    let arms: Vec<String> = arms.iter().map(|a| format!("{a:?}")).collect();
+    let reasons = tally(reasons);
+    let why = if reasons.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " (arm configurations infeasible: {reasons}; see `infeasible` for each one's reason \
+             and time)"
+        )
+    };
+    Warning {
+        pointer: format!("{base}/candidates"),
+        detail: format!(
+            "has no feasible configuration of the {evaluated} evaluated for arms {}{why}",
+            arms.join(" and "),
+        ),
     }
 }
 
@@ -593,24 +631,9 @@ impl RankingResponse {
     pub fn warned(mut self, warnings: &[Warning], base: &str) -> Self {
         self.warnings = warnings.to_vec();
         if self.feasible == 0 {
-            let arms: Vec<String> = self.arms.iter().map(|a| format!("{a:?}")).collect();
-            let reasons = tally(self.infeasible.iter().map(|x| x.reason));
-            let why = if reasons.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    " (arm configurations infeasible: {reasons}; see `infeasible` for each one's \
-                     reason and time)"
-                )
-            };
-            self.warnings.push(Warning {
-                pointer: format!("{base}/candidates"),
-                detail: format!(
-                    "has no feasible configuration of the {} evaluated for arms {}{why}",
-                    self.evaluated,
-                    arms.join(" and "),
-                ),
-            });
+            let reasons = self.infeasible.iter().map(|x| x.reason);
+            let warning = no_feasible_configuration(base, &self.arms, self.evaluated, reasons);
+            self.warnings.push(warning);
         }
         self
     }

@@ -57,11 +57,12 @@ pub struct JobRequest {
     pub pareto: Option<bool>,
 }
 
-/// A valid job request.
+/// A valid job request, of a planar scenario (`S`: [`Scenario`]) or a
+/// spatial one ([`SpatialJobWork`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct JobWork {
+pub struct JobWork<S = Scenario> {
     pub kind: JobKind,
-    pub scenario: Scenario,
+    pub scenario: S,
     /// Scenario indices of the arms: the one evaluated, or the cooperating ones.
     pub arms: Vec<usize>,
     /// Ranking rows to keep (unused by `evaluate`).
@@ -73,19 +74,7 @@ pub struct JobWork {
 }
 
 /// A valid job request for a spatial scenario.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpatialJobWork {
-    pub kind: JobKind,
-    pub scenario: SpatialScenario,
-    /// Scenario indices of the arms: the one evaluated, or the cooperating ones.
-    pub arms: Vec<usize>,
-    /// Ranking rows to keep (unused by `evaluate`).
-    pub top: usize,
-    /// Whether the answer holds the Pareto front.
-    pub pareto: bool,
-    /// The scenario's implausible values, pointers under `/scenario`.
-    pub warnings: Vec<Warning>,
-}
+pub type SpatialJobWork = JobWork<SpatialScenario>;
 
 /// A valid job request of either form.
 #[derive(Debug, Clone, PartialEq)]

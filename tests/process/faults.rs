@@ -450,20 +450,7 @@ fn a_three_arm_job_neither_blocks_the_queue_nor_outlives_its_cancellation() {
 #[test]
 fn a_client_that_disconnects_frees_its_pool_thread() {
     let scratch = Scratch::new("disconnect");
-    let server = Server::start(
-        &scratch.path("jobs.db"),
-        scratch.path("server.log"),
-        &[
-            "--threads",
-            "1",
-            "--max-sync-samples",
-            "1000000000",
-            "--max-sync-configurations",
-            "10000000000",
-            "--request-timeout",
-            "600",
-        ],
-    );
+    let server = crate::one_thread_unlimited(&scratch, "server.log");
     // Each alone would keep the only pool thread for many seconds (an
     // evaluation of 40 million arm-configuration samples; a ranking of
     // about 290 million configurations).

@@ -12,3 +12,23 @@ mod faults;
 mod map;
 mod spatial;
 mod warnings;
+
+/// `graspmap serve` on a database in `scratch`, logging to `log` there, with
+/// one pool thread and synchronous limits and timeout far above any request
+/// of the tests: one long request holds the only thread.
+fn one_thread_unlimited(scratch: &common::Scratch, log: &str) -> common::Server {
+    common::Server::start(
+        &scratch.path("jobs.db"),
+        scratch.path(log),
+        &[
+            "--threads",
+            "1",
+            "--max-sync-samples",
+            "1000000000",
+            "--max-sync-configurations",
+            "10000000000",
+            "--request-timeout",
+            "600",
+        ],
+    )
+}

@@ -603,20 +603,7 @@ fn a_spatial_job_is_cut_into_chunks_counts_its_solutions_and_answers_as_the_sync
 #[test]
 fn a_client_that_leaves_during_the_ik_frees_its_pool_thread() {
     let scratch = Scratch::new("spatial-leave");
-    let server = Server::start(
-        &scratch.path("jobs.db"),
-        scratch.path("log"),
-        &[
-            "--threads",
-            "1",
-            "--max-sync-samples",
-            "1000000000",
-            "--max-sync-configurations",
-            "10000000000",
-            "--request-timeout",
-            "600",
-        ],
-    );
+    let server = crate::one_thread_unlimited(&scratch, "log");
     // 1,300 contact frames (2 cm apart, two rolls) and 1,001 samples: the
     // IK and tracking alone take many seconds on one thread.
     let mut body = inline(example("ur5-pair.json"));

@@ -39,13 +39,14 @@ pub struct EvaluateWork {
     pub warnings: Vec<Warning>,
 }
 
-/// A valid `/v1/pairs` request.
+/// A valid `/v1/pairs` request, of a planar scenario (`S`: [`Scenario`]) or
+/// a spatial one ([`SpatialPairsWork`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct PairsWork {
+pub struct PairsWork<S = Scenario> {
     /// The scenario.
-    pub scenario: Scenario,
-    /// Indices of the cooperating arms in `scenario.arms()`, distinct, in the
-    /// order requested.
+    pub scenario: S,
+    /// Indices of the cooperating arms in the scenario's arms, distinct, in
+    /// the order requested.
     pub arms: Vec<usize>,
     /// How many ranking rows to answer, from 1 to the limit.
     pub top: usize,
@@ -69,20 +70,7 @@ pub struct SpatialEvaluateWork {
 }
 
 /// A valid `/v1/pairs` request for a spatial scenario.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpatialPairsWork {
-    /// The scenario.
-    pub scenario: SpatialScenario,
-    /// Indices of the cooperating arms in `scenario.arms`, distinct, in the
-    /// order requested.
-    pub arms: Vec<usize>,
-    /// How many ranking rows to answer, from 1 to the limit.
-    pub top: usize,
-    /// Whether to answer the Pareto front.
-    pub pareto: bool,
-    /// The scenario's implausible values, pointers from the top of the body.
-    pub warnings: Vec<Warning>,
-}
+pub type SpatialPairsWork = PairsWork<SpatialScenario>;
 
 /// A valid `/v1/evaluate` request of either form.
 #[derive(Debug, Clone, PartialEq)]

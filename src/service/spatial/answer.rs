@@ -20,7 +20,8 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use crate::service::answer::{
-    tally, FeasibleOut, InfeasibleOut, LimitsOut, Outcome, SummaryOut, WireReason,
+    no_feasible_candidate, no_feasible_configuration, FeasibleOut, InfeasibleOut, LimitsOut,
+    Outcome, SummaryOut, WireReason,
 };
 use crate::service::scenario::spatial::{
     SpatialArm, SpatialCandidate, SpatialScenario, SpatialSettings, Triple, WireAngularRates,
@@ -362,6 +363,12 @@ impl SpatialEvaluateResponse {
         }
     }
 
+    /// The solutions listed over all candidates: the configurations the
+    /// answer scored (the IK's actual count, not the bound checked before).
+    pub fn solutions(&self) -> u64 {
+        self.results.iter().map(|r| r.solutions.len() as u64).sum()
+    }
+
     /// The answer with the scenario's `warnings` and, when no solution of
     /// any candidate is feasible, one more at `{base}/candidates` saying why.
     pub fn warned(mut self, warnings: &[Warning], base: &str) -> Self {
@@ -374,15 +381,8 @@ impl SpatialEvaluateResponse {
                 });
                 r.reason.into_iter().chain(listed)
             });
-            self.warnings.push(Warning {
-                pointer: format!("{base}/candidates"),
-                detail: format!(
-                    "has no feasible candidate for arm {:?} on any evaluated branch (infeasible: \
-                     {}); see each candidate's reason and time in `results`",
-                    self.manipulator,
-                    tally(reasons)
-                ),
-            });
+            let warning = no_feasible_candidate(base, &self.manipulator, reasons);
+            self.warnings.push(warning);
         }
         self
     }
@@ -513,24 +513,9 @@ impl SpatialRankingResponse {
     pub fn warned(mut self, warnings: &[Warning], base: &str) -> Self {
         self.warnings = warnings.to_vec();
         if self.feasible == 0 {
-            let arms: Vec<String> = self.arms.iter().map(|a| format!("{a:?}")).collect();
-            let reasons = tally(self.infeasible.iter().map(|x| x.reason));
-            let why = if reasons.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    " (arm configurations infeasible: {reasons}; see `infeasible` for each one's \
-                     reason and time)"
-                )
-            };
-            self.warnings.push(Warning {
-                pointer: format!("{base}/candidates"),
-                detail: format!(
-                    "has no feasible configuration of the {} evaluated for arms {}{why}",
-                    self.evaluated,
-                    arms.join(" and "),
-                ),
-            });
+            let reasons = self.infeasible.iter().map(|x| x.reason);
+            let warning = no_feasible_configuration(base, &self.arms, self.evaluated, reasons);
+            self.warnings.push(warning);
         }
         self
     }

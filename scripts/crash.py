@@ -15,37 +15,12 @@ import tempfile
 import time
 import urllib.request
 
+from job_scenarios import job_body
+
 BIN = sys.argv[1]
-PAPER = json.load(open(os.path.join(os.path.dirname(__file__), "..", "examples", "paper.json")))
 DEADLINE = 180  # s, for each wait
-
-
-def scenario():
-    s = json.loads(json.dumps(PAPER))
-    s["trajectory"]["samples"] = 21
-    s["candidates"] = [
-        {"point": [-0.43 + (n % 20) * 0.024, -0.17 + (n // 20) * 0.018]} for n in range(200)
-    ]
-    c = json.loads(json.dumps(s["manipulators"][0]))
-    c.update(name="C", base=[0.3, -0.2], grasp_angle=1.5707963267948966)
-    s["manipulators"].append(c)
-    return s
-
-
-def spatial_scenario():
-    # The two UR5s of examples/ur5-pair.json, their URDFs inlined (HTTP never
-    # reads files), on a finer grid of the box's faces.
-    examples = os.path.join(os.path.dirname(__file__), "..", "examples")
-    s = json.load(open(os.path.join(examples, "ur5-pair.json")))
-    for arm in s["manipulators"]:
-        arm["urdf"] = open(os.path.join(examples, arm.pop("urdf_file"))).read()
-    s["candidates"]["box_faces"]["spacing"] = 0.03
-    return s
-
-
 SPATIAL = len(sys.argv) > 2 and sys.argv[2] == "spatial"
-BODY = json.dumps({"kind": "cooperate", "scenario": spatial_scenario() if SPATIAL else scenario(),
-                   "top": 50}).encode()
+BODY = job_body(SPATIAL)
 
 
 def call(port, method, path, body=None):

@@ -1,7 +1,7 @@
 """Several replicas share one PostgreSQL database (run by scripts/replicas.sh).
 
 Run 1: three release binaries on loopback ports, one worker thread each,
-share a three-arm sweep of many chunks; each replica's /metrics shows chunks
+share a three-arm planar sweep of many chunks; each replica's /metrics shows chunks
 it completed; one replica is killed with kill -9 mid-run; the job finishes
 on the others with exactly the single-process (SQLite) answer, its stolen
 chunks show more than one attempt, and an event stream on a replica that
@@ -10,6 +10,9 @@ Run 2: two replicas; PostgreSQL is stopped mid-job: /readyz answers 503 and
 a submission 503 with Retry-After while it is down; it is started again and
 the job finishes with the same answer. Then a job running on both is
 cancelled on one: the chunks on both stop within a second.
+With `spatial` (scripts/replicas.sh BINARY spatial), run 1 with the two
+UR5s' sweep instead: the IK runs on the replica that prepares the job, the
+chunks on all three.
 Loopback only, every wait bounded."""
 
 import json
@@ -25,29 +28,19 @@ import urllib.error
 import urllib.request
 import uuid
 
+from job_scenarios import job_body
+
 BIN = sys.argv[1]
 URL = os.environ["GRASPMAP_TEST_POSTGRES_URL"]
 PG_DIR = os.environ.get("PG_DIR", "")
 HERE = os.path.dirname(os.path.abspath(__file__))
-PAPER = json.load(open(os.path.join(HERE, "..", "examples", "paper.json")))
 DEADLINE = 300  # s, for each wait
 CHUNK = "524288"  # configurations per chunk: 121 chunks of 65,536 assignments
 LEASE = "2"  # s: a dead replica's chunks return quickly
 
 
-def scenario():
-    s = json.loads(json.dumps(PAPER))
-    s["trajectory"]["samples"] = 21
-    s["candidates"] = [
-        {"point": [-0.43 + (n % 20) * 0.024, -0.17 + (n // 20) * 0.018]} for n in range(200)
-    ]
-    c = json.loads(json.dumps(s["manipulators"][0]))
-    c.update(name="C", base=[0.3, -0.2], grasp_angle=1.5707963267948966)
-    s["manipulators"].append(c)
-    return s
-
-
-BODY = json.dumps({"kind": "cooperate", "scenario": scenario(), "top": 50}).encode()
+SPATIAL = len(sys.argv) > 2 and sys.argv[2] == "spatial"
+BODY = job_body(SPATIAL)
 
 
 def request(port, method, path, body=None, timeout=10):
@@ -306,7 +299,10 @@ def run_cancel(db, ports):
 def main():
     expected = single_process_answer()
     run_kill(expected)
-    print("replicas, kill -9: passed")
+    print(f"replicas{', spatial' if SPATIAL else ''}, kill -9: passed")
+    if SPATIAL:
+        # The store's outage and cancel paths do not depend on the form.
+        return
     run_restart(expected)
     print("replicas, PostgreSQL restart and a cancel across replicas: passed")
 

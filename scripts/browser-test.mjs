@@ -3,8 +3,11 @@
 // running graspmap, runs the paper's example, and checks that the map, the
 // ranking, the chart, a time series and a job's progress appear, that an API
 // error is shown beside its field and a warning at its line, that a spatial
-// scenario's arms take a URDF file through the file input, and that the page
-// made no request outside loopback.
+// scenario's arms take a URDF file through the file input, that the two-UR5
+// scenario is shown end to end (the candidates' solutions, the ranking, the
+// map's three views, a solution's time series against its limits, a job with
+// its IK phase; each checked against the answers this test fetches itself),
+// and that the page made no request outside loopback.
 //
 // usage: PLAYWRIGHT_DIR=DIR node scripts/browser-test.mjs BASE_URL [SCREENSHOT.png]
 //   DIR holds node_modules/playwright-core (npm install --prefix DIR playwright-core@1)
@@ -37,6 +40,25 @@ function check(condition, message) {
   console.log(`ok: ${message}`);
 }
 
+/** JSON with object keys sorted: equal values give equal strings. */
+function canonical(value) {
+  const sort = (v) => (Array.isArray(v) ? v.map(sort) : v && typeof v === 'object'
+    ? Object.fromEntries(Object.keys(v).sort().map((k) => [k, sort(v[k])])) : v);
+  return JSON.stringify(sort(value));
+}
+
+/** The (x, y) points of an SVG path made of M and L commands. */
+const points = (d) => [...(d ?? '').matchAll(/[ML](-?[\d.]+),(-?[\d.]+)/g)].map((m) => [+m[1], +m[2]]);
+
+/** The least-squares line y = a + b·v through [v, y] pairs. */
+function line(pairs) {
+  const n = pairs.length;
+  const mv = pairs.reduce((s, [v]) => s + v, 0) / n;
+  const my = pairs.reduce((s, [, y]) => s + y, 0) / n;
+  const b = pairs.reduce((s, [v, y]) => s + (v - mv) * (y - my), 0) / pairs.reduce((s, [v]) => s + (v - mv) ** 2, 0);
+  return { a: my - b * mv, b };
+}
+
 const profile = mkdtempSync(join(tmpdir(), 'graspmap-chromium-'));
 const requests = [];
 const problems = [];
@@ -60,6 +82,26 @@ try {
     const parserError = /Applying inline style/.test(m.text()) && m.location().url.endsWith('/urdf.js');
     if (m.type() === 'error' && /Content Security Policy|Refused to/i.test(m.text()) && !parserError) problems.push(`console: ${m.text()}`);
   });
+
+  /** POSTs `body` to the service (not through the page): its JSON, or with `raw` {status, body}. */
+  const post = async (path, body, raw = false) => {
+    const r = await fetch(new URL(path, base), { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
+    const json = await r.json();
+    if (raw) return { status: r.status, body: json };
+    if (!r.ok) throw new Error(`${path} answered ${r.status}: ${JSON.stringify(json)}`);
+    return json;
+  };
+  /** A spatial map's views (parsed by the browser's DOMParser): id, candidates' ids and fills, best rings, segments. */
+  const viewsOf = (text) => page.evaluate((svgText) => {
+    const doc = new DOMParser().parseFromString(svgText, 'image/svg+xml');
+    return [...doc.querySelectorAll('g.view')].map((g) => ({
+      id: g.id,
+      candidates: [...g.querySelectorAll('circle.candidate')].map((c) => c.getAttribute('data-id')),
+      fills: Object.fromEntries([...g.querySelectorAll('circle.candidate')].map((c) => [c.getAttribute('data-id'), c.getAttribute('fill')])),
+      best: [...g.querySelectorAll('circle.best')].map((c) => c.getAttribute('data-id')),
+      segments: g.querySelectorAll('line.segment').length,
+    }));
+  }, text);
 
   const answer = await page.goto(base);
   check(answer.ok(), `GET / answers ${answer.status()}`);
@@ -210,6 +252,169 @@ try {
   await page.setInputFiles('#urdf-files', { name: 'broken.urdf', mimeType: 'application/xml', buffer: Buffer.from('<robot name="x"><link name="a"></robot>') });
   await page.waitForFunction(() => /broken\.urdf: not well-formed XML/.test(document.getElementById('urdf-status').textContent));
   check(true, 'a URDF file that is not XML is refused in the page, the arms unchanged');
+
+  // ---- A spatial scenario end to end: the two UR5 arms (their URDF read
+  // through the file input above), evaluated and ranked; every check is
+  // against the service's answers fetched here, with a request built here.
+  const spatial = JSON.parse(readFileSync('examples/ur5-pair.json', 'utf8'));
+  for (const m of spatial.manipulators) {
+    m.urdf = urdfText;
+    delete m.urdf_file;
+  }
+  const mapAnswer = page.waitForResponse((r) => r.url().endsWith('/v1/map') && r.request().method() === 'POST');
+  await page.click('#run');
+  await page.waitForFunction(() => /Arm left: \d+ candidates/.test(document.getElementById('summary').textContent)
+    && /Arms left and right/.test(document.getElementById('ranking-summary').textContent));
+  check(canonical(JSON.parse(await page.inputValue('#editor'))) === canonical(spatial), 'the page ran the scenario this test built (the URDF inline, both tips tool0)');
+  const evaluation = await post('/v1/evaluate', { ...spatial, manipulator: 'left' });
+  const pairs = await post('/v1/pairs', { ...spatial, arms: ['left', 'right'], top: 20 });
+  const solutions = evaluation.results.reduce((n, c) => n + c.solutions.length, 0);
+
+  // The candidate table: a body per candidate, its best solution first, the
+  // others folded; point, rpy, q0, the terms or the reason as answered.
+  const table = await page.$$eval('#evaluation tbody', (bodies) => bodies.map((b) => ({
+    id: b.dataset.id,
+    rows: [...b.rows].map((r) => ({ hidden: r.hidden, best: r.classList.contains('best'), solution: r.dataset.solution, cells: [...r.cells].map((c) => c.textContent) })),
+  })));
+  check(table.length === evaluation.results.length && table.every((b, i) => b.id === evaluation.results[i].id),
+    `the table has a body per candidate, in order (${table.length} of ${evaluation.results.length})`);
+  const fixed = (v, d) => v.map((x) => x.toFixed(d)).join(', ');
+  const wrong = [];
+  evaluation.results.forEach((c, i) => {
+    const rows = table[i].rows;
+    if (c.solutions.length === 0) {
+      if (rows.length !== 1 || !rows[0].cells.join(' ').includes(c.reason ?? 'no solution')) wrong.push(`${c.id}: no solution`);
+      return;
+    }
+    const lead = c.solutions.find((s) => s.solution === c.best_solution) ?? c.solutions[0];
+    if (rows.length !== c.solutions.length || rows[0].solution !== String(lead.solution)) wrong.push(`${c.id}: rows or lead`);
+    if (rows[0].cells[2] !== fixed(c.point, 3) || rows[0].cells[3] !== fixed(c.rpy, 3)) wrong.push(`${c.id}: point or rpy`);
+    for (const s of c.solutions) {
+      const row = rows.find((r) => r.solution === String(s.solution));
+      const text = row?.cells ?? [];
+      const terms = s.feasible ? text[7] === s.mag.toFixed(4) && text[8] === s.c.toFixed(4) && text[10] === s.r.toFixed(4)
+        : text[7]?.includes(`${s.reason} at t = ${s.at.toFixed(3)}`);
+      if (!row || text[5] !== s.branch || text[6] !== fixed(s.q0, 3) || !terms) wrong.push(`${c.id}/${s.solution}`);
+      if (row && row.hidden !== (s !== lead)) wrong.push(`${c.id}/${s.solution} folded`);
+      const best = evaluation.best?.id === c.id && evaluation.best.solution === s.solution;
+      if (row && row.best !== best) wrong.push(`${c.id}/${s.solution} best`);
+    }
+  });
+  check(wrong.length === 0, `each candidate's solutions show their number, branch, q0 (6 joints), terms or reason, the best marked${wrong.length ? `: ${wrong.slice(0, 5).join(', ')}` : ''}`);
+  const visible = () => page.$$eval('#evaluation tbody tr', (r) => r.filter((x) => !x.hidden).length);
+  check(await visible() === evaluation.results.length, `folded, the table shows one row per candidate (${evaluation.results.length})`);
+  const folded = evaluation.results.find((c) => c.solutions.length > 1);
+  await page.focus(`#evaluation tbody[data-id="${folded.id}"] button.fold`);
+  await page.keyboard.press('Enter');
+  check(await visible() === evaluation.results.length + folded.solutions.length - 1, `Enter on candidate ${folded.id}'s fold shows its ${folded.solutions.length} solutions`);
+  await page.click('#expand-all');
+  const none = evaluation.results.filter((c) => c.solutions.length === 0).length;
+  check(await visible() === solutions + none, `"Show every solution" lists all ${solutions} solutions (and a row for each of the ${none} candidates without one)`);
+
+  // The ranking: pairs of two arms, each arm's solution and branch.
+  const rankRows = await page.$$eval('#ranking tbody tr', (rows) => rows.map((r) => [...r.cells].map((c) => c.textContent)));
+  const rankHead = await page.$$eval('#ranking thead th', (h) => h.map((x) => x.textContent));
+  check(rankHead.slice(0, 4).join() === 'rank,ids,solutions,branches', `the ranking names each arm's solutions (${rankHead.join(', ')})`);
+  check(pairs.ranking.length === 20 && rankRows.length === pairs.ranking.length && pairs.ranking.every((row, i) => row.ids.length === 2
+    && rankRows[i].slice(0, 5).join('|') === [row.rank, row.ids.join(' + '), row.solutions.join(' + '), row.branches.join(' + '), row.mag.toFixed(4)].join('|')),
+  `the ranking shows the ${pairs.ranking.length} best pairs as answered (first: ${rankRows[0]?.slice(0, 5).join(' | ')})`);
+
+  // The map: three views, a marker for every candidate in each, the best ringed.
+  check(await page.isHidden('#map-branch-choice'), 'a spatial map offers no planar branch');
+  const shownMap = await mapAnswer;
+  if (shownMap.status() === 422 && /answers planar scenarios only/.test(await shownMap.text())) {
+    // Until POST /v1/map answers spatial scenarios, the page must say so in place of the map.
+    check(await page.isHidden('#map') && /No map/.test(await page.textContent('#map-error')), 'the page degrades without the spatial map');
+    console.log('NOTE: POST /v1/map does not answer spatial scenarios yet; the three views were not checked');
+  } else {
+    const views = await viewsOf(await shownMap.text());
+    const ids = evaluation.results.map((c) => c.id).sort().join();
+    check(views.length === 3 && views.map((v) => v.id).join() === 'view-top,view-front,view-side', `the map has its three views (${views.map((v) => v.id).join(', ')})`);
+    check(views.every((v) => v.candidates.sort().join() === ids), `each view marks all ${evaluation.results.length} candidates`);
+    check(views.every((v) => v.best.join() === evaluation.best.id), `each view rings the best candidate (${evaluation.best.id})`);
+    const open = evaluation.results.filter((c) => c.best_solution === null).map((c) => c.id);
+    check(open.length > 0 && views.every((v) => evaluation.results.every((c) => (v.fills[c.id] === 'white') === open.includes(c.id))),
+      `each view leaves open exactly the ${open.length} candidates without a feasible solution, the others coloured`);
+    await page.waitForFunction(() => { const img = document.getElementById('map'); return !img.hidden && img.complete && img.naturalWidth > 0; });
+    check(true, 'the spatial map is shown');
+  }
+
+  // The time series of the best solution: every joint's angle, rate and
+  // torque drawn from the answer, the limits dashed at their values.
+  const seriesAnswer = await post('/v1/evaluate', { ...spatial, manipulator: 'left', series: [{ id: evaluation.best.id, solution: evaluation.best.solution }] }, true);
+  await page.click(`#evaluation td.pick[data-id="${evaluation.best.id}"][data-solution="${evaluation.best.solution}"]`);
+  if (seriesAnswer.status === 422 && seriesAnswer.body.errors?.some((e) => e.pointer.startsWith('/series'))) {
+    await page.waitForSelector('#errors li.field[data-pointer^="/series"]');
+    check(true, `the page shows the refusal of a spatial series (${seriesAnswer.body.errors[0].detail})`);
+    console.log('NOTE: the spatial evaluation does not answer series yet; the time series were not checked');
+  } else {
+    const s = seriesAnswer.body.series[0];
+    await page.waitForFunction((title) => document.getElementById('series-title').textContent.startsWith(title)
+      && !/loading/.test(document.getElementById('series-title').textContent), `— arm left, candidate ${evaluation.best.id}, solution ${evaluation.best.solution} `);
+    check(await page.$$eval('#series svg', (svgs) => svgs.length) === 5, 'the series is drawn in five charts');
+    check(s.feasible && s.solution === evaluation.best.solution && s.q.length === s.t.length, `the series of candidate ${evaluation.best.id}, solution ${s.solution} is answered with ${s.t.length} samples`);
+    const charts = await page.$$eval('#series svg', (svgs) => svgs.map((g) => [...g.querySelectorAll('path.series')]
+      .map((p) => ({ name: p.dataset.series, dashed: p.classList.contains('dashed'), d: p.getAttribute('d') }))));
+    const n = seriesAnswer.body.joints.length;
+    const cases = [['angles', 0, 'q', s.q, s.limits.position, (l) => l], ['rates', 1, 'q̇', s.qdot, s.limits.velocity, (l) => [l, -l]],
+      ['torques', 2, 'τ', s.tau, s.limits.torque, (l) => [l, -l]]];
+    for (const [what, at, sym, rows, limits, ends] of cases) {
+      const paths = charts[at];
+      const curves = Array.from({ length: n }, (_, j) => paths.find((p) => p.name === `${sym}${j + 1}` && !p.dashed));
+      const bounds = limits.flatMap((l, j) => (l == null ? [] : ends(l).map((v) => [j, v])));
+      const lines = paths.filter((p) => p.dashed && p.name.endsWith(' limit'));
+      // y = a + b·value must hold for every drawn point of every curve and limit line (one scale).
+      const pairs = [...curves.flatMap((c, j) => points(c?.d).map(([, y], i) => [rows[i]?.[j], y])),
+        ...lines.flatMap((l, k) => points(l.d).map(([, y]) => [bounds[k]?.[1], y]))];
+      const fit = line(pairs);
+      const worst = Math.max(...pairs.map(([v, y]) => Math.abs(fit.a + fit.b * v - y)));
+      check(curves.every((c) => c && points(c.d).length === s.t.length) && bounds.length > 0 && lines.length === bounds.length
+        && lines.every((l, k) => l.name === `${sym}${bounds[k][0] + 1} limit`) && fit.b < 0 && worst < 0.2,
+      `joint ${what}: ${n} joints × ${s.t.length} samples and ${bounds.length} limit lines drawn at the answered values (worst ${worst.toFixed(3)} px)`);
+    }
+  }
+
+  // A job: a denser grid of frames at more samples, its preparation (the
+  // IK phase) seen, then the ranking and the pair's map from its result.
+  const dense = structuredClone(spatial);
+  dense.candidates.box_faces.spacing = 0.05;
+  dense.trajectory.samples = 101;
+  await page.evaluate((text) => { document.getElementById('editor').value = text; }, JSON.stringify(dense, null, 2));
+  await page.fill('#samples', '101');
+  await page.evaluate(() => {
+    window.jobTexts = [];
+    new MutationObserver(() => window.jobTexts.push(document.getElementById('job-status').textContent))
+      .observe(document.getElementById('job-status'), { childList: true, characterData: true, subtree: true });
+  });
+  const jobMap = page.waitForResponse((r) => r.url().endsWith('/v1/map') && r.request().method() === 'POST', { timeout: 240_000 });
+  await page.click('#job-submit');
+  await page.waitForFunction(() => /: (succeeded|failed|cancelled),/.test(document.getElementById('job-status').textContent), null, { timeout: 240_000 });
+  const jobId = /Job ([0-9a-f-]+):/.exec(await page.textContent('#job-status'))[1];
+  const jobView = (await (await fetch(new URL(`/v1/jobs/${jobId}`, base))).json());
+  const denseCandidates = (await post('/v1/evaluate', { ...dense, manipulator: 'left' })).results.length;
+  const texts = await page.evaluate(() => window.jobTexts);
+  const preparing = texts.map((t) => /: (?:queued|running), preparing (\d+) of (\d+) steps \(solving each arm's IK/.exec(t)).filter(Boolean);
+  check(preparing.length > 0 && preparing.every((p) => +p[2] === 2 * 2 * denseCandidates && +p[1] <= +p[2]),
+    `the job's IK phase was shown as it ran (${preparing.length} updates, ${preparing.map((p) => p[1]).join(' ')} of ${2 * 2 * denseCandidates} steps: two per arm and candidate)`);
+  const jobBar = await page.$eval('#job-progress', (p) => [p.value, p.max]);
+  check(jobView.status === 'succeeded' && jobBar[0] === jobView.progress.total && jobBar[1] === jobView.progress.total && jobView.progress.done === jobView.progress.total,
+    `the spatial job ran to the end (${jobBar[0]} of ${jobView.progress.total} configurations)`);
+  await page.waitForFunction((n) => document.querySelectorAll('#ranking tbody tr').length === n
+    && /Arms left and right: \d+ of \d+ configurations feasible; the best \d+ \(rows/.test(document.getElementById('ranking-summary').textContent), jobView.result.ranking.length);
+  const jobRows = await page.$$eval('#ranking tbody tr', (rows) => rows.map((r) => [...r.cells].slice(0, 5).map((c) => c.textContent).join('|')));
+  check(jobView.result.ranking.length > 0 && jobView.result.ranking.every((row, i) => jobRows[i] === [row.rank, row.ids.join(' + '), row.solutions.join(' + '), row.branches.join(' + '), row.mag.toFixed(4)].join('|')),
+    `the job's ranking is shown as its result answers (${jobRows[0]})`);
+  check(await page.inputValue('#map-of') === 'pair', "the job's result is drawn as the pair's map");
+  const jobMapAnswer = await jobMap;
+  const jobMapBody = jobMapAnswer.request().postDataJSON();
+  check(jobMapBody.arms?.join() === 'left,right' && jobMapBody.candidates.box_faces.spacing === 0.05, "the pair's map is asked for the job's scenario and arms");
+  if (jobMapAnswer.status() === 422 && /answers planar scenarios only/.test(await jobMapAnswer.text())) {
+    console.log("NOTE: POST /v1/map does not answer spatial scenarios yet; the job's map was not checked");
+  } else {
+    const views = await viewsOf(await jobMapAnswer.text());
+    check(views.length === 3 && views.every((v) => v.candidates.length === denseCandidates && v.segments > 0),
+      `the pair's map shows the ${denseCandidates} candidates and the best pairs in each of its three views`);
+  }
 
   // The API documentation under its own CSP: Swagger UI renders the document.
   const docs = await page.goto(new URL('/docs/', base).href);

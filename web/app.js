@@ -8,7 +8,8 @@ import { below, fileName, parseUrdf, proposeBase, proposeTip } from './urdf.js';
 
 const $ = (id) => document.getElementById(id);
 const COLOURS = { positive: '#1f6fb4', negative: '#d2601a', c: '#2a9d8f', d: '#7b4fb8', r: '#c23b5a', mag: '#222222' };
-const JOINTS = ['#1f6fb4', '#d2601a', '#2a9d8f'];
+// A colour per joint (and per spatial branch label), the planar three first.
+const JOINTS = ['#1f6fb4', '#d2601a', '#2a9d8f', '#7b4fb8', '#c23b5a', '#8a6d1a', '#3b7d2e', '#555555'];
 const TERMS = ['c', 'd', 'r', 'mag'];
 const BRANCHES = ['positive', 'negative'];
 const num = (v, digits = 4) => (typeof v === 'number' ? v.toFixed(digits) : '—');
@@ -60,6 +61,8 @@ function fillForm(scenario) {
   }
   fillLimits(scenario);
   fillUrdfArms(scenario);
+  // A spatial map has no planar branch to choose.
+  $('map-branch-choice').hidden = isSpatial(scenario);
 }
 
 // ---- spatial arms: a URDF file from disk fills an arm's `urdf`, its
@@ -506,6 +509,9 @@ function prepare() {
   return state.scenario;
 }
 
+/** Whether an answer is a spatial one (it names its arm's joints). */
+const isSpatialAnswer = (answer) => Array.isArray(answer?.joints);
+
 async function runEvaluate(scenario) {
   $('summary').textContent = 'Evaluating…';
   const reply = await call('POST', '/v1/evaluate', evaluateBody(scenario, { pareto: true }));
@@ -517,15 +523,15 @@ async function runEvaluate(scenario) {
   state.evaluation = reply.data;
   showWarnings(reply.data.warnings);
   showSummary(reply.data);
-  if (reply.data.joints) {
-    // A spatial answer: its solutions listed; the chart and the map are planar only here.
+  if (isSpatialAnswer(reply.data)) {
     showSpatialEvaluation(reply.data);
-    return;
+    showSpatialChart(reply.data);
+  } else {
+    showEvaluation(reply.data);
+    showChart(reply.data);
   }
-  showEvaluation(reply.data);
-  showChart(reply.data);
   showPareto();
-  await showMap();
+  if ($('map-of').value === 'arm') await showMap();
 }
 
 async function runPairs(scenario) {
@@ -540,18 +546,23 @@ async function runPairs(scenario) {
   showWarnings(reply.data.warnings);
   showRanking(reply.data);
   showPareto();
+  if ($('map-of').value === 'pair') await showMap();
 }
 
 // ---- the answers --------------------------------------------------------
 
 function showSummary(answer) {
+  const spatial = isSpatialAnswer(answer);
   const parts = [`Arm ${answer.manipulator}: ${answer.results.length} candidates.`];
-  if (answer.best) parts.push(`Best: candidate ${answer.best.id} on the ${answer.best.branch} branch, MAG ${num(answer.best.mag)}.`);
-  else parts.push('No feasible configuration.');
+  if (spatial) parts.push(`${answer.results.reduce((n, c) => n + c.solutions.length, 0)} IK solutions listed over joints ${answer.joints.join(', ')}.`);
+  if (answer.best) {
+    parts.push(spatial
+      ? `Best: candidate ${answer.best.id}, solution ${answer.best.solution} (branch ${answer.best.branch}), MAG ${num(answer.best.mag)}.`
+      : `Best: candidate ${answer.best.id} on the ${answer.best.branch} branch, MAG ${num(answer.best.mag)}.`);
+  } else parts.push('No feasible configuration.');
   if (answer.recommended_branch) parts.push(`Recommended branch: ${answer.recommended_branch}.`);
-  for (const b of BRANCHES) {
-    const s = answer.branch_summary?.[b];
-    if (s) parts.push(`${b}: ${s.feasible} feasible, mean MAG ${num(s.mean_mag)}, best ${num(s.best_mag)}.`);
+  for (const [b, s] of Object.entries(answer.branch_summary ?? {})) {
+    parts.push(`${b}: ${s.feasible} feasible, mean MAG ${num(s.mean_mag)}, best ${num(s.best_mag)}.`);
   }
   $('summary').textContent = parts.join(' ');
 }
@@ -562,17 +573,25 @@ const PEAK_HEADS = ['rate/limit', 'torque/limit'];
 /** A peak ratio's cell (— where the arm has no such limit). */
 const peakCell = (v) => el('td', { class: typeof v === 'number' && v > 1 ? 'num over' : 'num peak' }, num(v, 3));
 
+/** Makes cell `e` act on a click, Enter or Space (focusable, still a cell). */
+function pickable(e, action) {
+  e.tabIndex = 0;
+  e.addEventListener('click', action);
+  e.addEventListener('keydown', (k) => {
+    if (k.key === 'Enter' || k.key === ' ') { k.preventDefault(); action(); }
+  });
+  return e;
+}
+
 function outcomeCells(outcome, id, branch) {
   const columns = TERMS.length + PEAKS.length;
   if (!outcome) return Array.from({ length: columns }, () => el('td', { class: 'absent' }, ''));
   if (!outcome.feasible) {
     return [el('td', { colspan: columns, class: 'infeasible' }, `infeasible: ${outcome.reason} at t = ${num(outcome.at, 3)} s`)];
   }
-  const terms = ['mag', 'c', 'd', 'r'].map((k) => {
-    const cell = el('td', { class: 'num pick', 'data-id': id, 'data-branch': branch, title: `Time series of ${id}, ${branch}` }, num(outcome[k]));
-    cell.addEventListener('click', () => showSeries(id, branch));
-    return cell;
-  });
+  const terms = ['mag', 'c', 'd', 'r'].map((k) => pickable(
+    el('td', { class: 'num pick', 'data-id': id, 'data-branch': branch, title: `Time series of ${id}, ${branch}` }, num(outcome[k])),
+    () => showSeries(id, { branch })));
   return [...terms, ...PEAKS.map((k) => peakCell(outcome[k]))];
 }
 
@@ -585,40 +604,99 @@ function showEvaluation(answer) {
   const best = answer.best;
   const body = el('tbody', {}, ...answer.results.map((c) => {
     const row = el('tr', { class: best && best.id === c.id ? 'best' : null },
-      el('td', {}, c.id), el('td', { class: 'num' }, c.point.map((v) => v.toFixed(3)).join(', ')),
+      el('td', {}, c.id), el('td', { class: 'num' }, vector(c.point)),
       ...outcomeCells(c.branches.positive, c.id, 'positive'), ...outcomeCells(c.branches.negative, c.id, 'negative'),
       el('td', {}, c.best_branch ?? '—'));
     return row;
   }));
   $('evaluation').replaceChildren(head, body);
+  $('evaluation-tools').hidden = true;
 }
 
-/** A spatial answer: one row per candidate and listed IK solution. */
+/** Numbers to `digits` places, comma-separated. */
+const vector = (values, digits = 3) => values.map((v) => num(v, digits)).join(', ');
+
+/**
+ * A spatial solution's cells: its number, branch and q0, then its terms
+ * (a click or Enter on one plots its time series) and peaks, or why it is
+ * infeasible (a click plots the series up to the failure, when given).
+ */
+function solutionCells(c, s) {
+  const series = () => showSeries(c.id, { solution: s.solution });
+  const title = `Time series of candidate ${c.id}, solution ${s.solution}`;
+  const cells = [el('td', { class: 'num' }, String(s.solution)), el('td', { class: 'branch' }, s.branch), el('td', { class: 'num q0' }, vector(s.q0))];
+  if (!s.feasible) {
+    return [...cells, pickable(el('td', { colspan: TERMS.length + PEAKS.length, class: 'infeasible pick', 'data-id': c.id, 'data-solution': s.solution, title },
+      `infeasible: ${s.reason} at t = ${num(s.at, 3)} s`), series)];
+  }
+  const terms = ['mag', 'c', 'd', 'r'].map((k) => pickable(
+    el('td', { class: 'num pick', 'data-id': c.id, 'data-solution': s.solution, title }, num(s[k])), series));
+  return [...cells, ...terms, ...PEAKS.map((k) => peakCell(s[k]))];
+}
+
+/**
+ * A spatial answer: one row per candidate (its best solution, else its
+ * first), its other solutions folded under it (the ▸ button, or "Show
+ * every solution"), so hundreds of candidates × 8 solutions stay readable.
+ */
 function showSpatialEvaluation(answer) {
-  const head = el('thead', {}, el('tr', {}, ...['id', 'point (m)', 'solution', 'branch', 'q0 (rad)'].map((h) => el('th', {}, h)),
+  const heads = ['', 'id', 'point (m)', 'rpy (rad)', 'solution', 'branch', 'q0 (rad)'];
+  const head = el('thead', {}, el('tr', {}, ...heads.map((h) => el('th', h === 'q0 (rad)' ? { title: answer.joints.join(', ') } : {}, h)),
     ...['MAG', 'C', 'D', 'R', ...PEAK_HEADS].map((t) => el('th', { class: 'num' }, t))));
   const best = answer.best;
-  const rows = answer.results.flatMap((c) => {
-    const where = [el('td', {}, c.id), el('td', { class: 'num' }, c.point.map((v) => v.toFixed(3)).join(', '))];
+  const columns = TERMS.length + PEAKS.length + 3;
+  const bodies = answer.results.map((c) => {
+    const where = [el('td', {}, c.id), el('td', { class: 'num' }, vector(c.point)), el('td', { class: 'num' }, vector(c.rpy))];
+    const body = el('tbody', { 'data-id': c.id });
     if (c.solutions.length === 0) {
-      return [el('tr', {}, ...where, el('td', { colspan: 3 + TERMS.length + PEAKS.length, class: 'infeasible' },
-        c.reason ? `${c.reason} at t = ${num(c.at, 3)} s` : 'no solution on the requested branches'))];
+      body.append(el('tr', {}, el('td', {}), ...where, el('td', { colspan: columns, class: 'infeasible' },
+        c.reason ? `no solution: ${c.reason} at t = ${num(c.at, 3)} s` : 'no solution on the requested branches')));
+      return body;
     }
-    return c.solutions.map((s) => {
-      const cells = s.feasible
-        ? [...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(s[k]))), ...PEAKS.map((k) => peakCell(s[k]))]
-        : [el('td', { colspan: TERMS.length + PEAKS.length, class: 'infeasible' }, `infeasible: ${s.reason} at t = ${num(s.at, 3)} s`)];
-      const isBest = best && best.id === c.id && best.solution === s.solution;
-      return el('tr', { class: isBest ? 'best' : null }, ...where, el('td', {}, s.solution), el('td', {}, s.branch),
-        el('td', { class: 'num' }, s.q0.map((v) => v.toFixed(3)).join(', ')), ...cells);
-    });
+    const first = c.solutions.find((s) => s.solution === c.best_solution) ?? c.solutions[0];
+    const rest = c.solutions.filter((s) => s !== first);
+    const rowOf = (s, lead, cells) => el('tr', {
+      class: [best && best.id === c.id && best.solution === s.solution ? 'best' : '', lead ? '' : 'more'].join(' ').trim() || null,
+      'data-solution': s.solution,
+    }, ...cells, ...solutionCells(c, s));
+    const toggle = el('td', {});
+    if (rest.length) {
+      const button = el('button', { type: 'button', class: 'fold', 'aria-expanded': 'false',
+        'aria-label': `Show the ${c.solutions.length} solutions of candidate ${c.id}` }, `▸ ${c.solutions.length}`);
+      button.addEventListener('click', () => fold(body, button.getAttribute('aria-expanded') !== 'true'));
+      toggle.append(button);
+    }
+    body.append(rowOf(first, true, [toggle, ...where]));
+    for (const s of rest) {
+      const row = rowOf(s, false, [el('td', {}), el('td', { class: 'same' }, c.id), el('td', {}), el('td', {})]);
+      row.hidden = true;
+      body.append(row);
+    }
+    return body;
   });
-  $('evaluation').replaceChildren(head, el('tbody', {}, ...rows));
+  $('evaluation').replaceChildren(head, ...bodies);
+  $('evaluation-tools').hidden = false;
+  $('evaluation-note').textContent = `${answer.results.length} candidates; each row shows a candidate's best solution (else its first), ▸ lists all of them. q0 is over ${answer.joints.join(', ')}.`;
+}
+
+/** Shows (`open`) or folds the other solutions of one candidate's rows. */
+function fold(body, open) {
+  for (const row of body.querySelectorAll('tr.more')) row.hidden = !open;
+  const button = body.querySelector('button.fold');
+  if (!button) return;
+  button.setAttribute('aria-expanded', String(open));
+  button.textContent = `${open ? '▾' : '▸'} ${body.rows.length}`;
+}
+
+/** The candidates' ids as x ticks, thinned to about 24 labels. */
+function candidateTicks(results) {
+  const every = Math.max(1, Math.ceil(results.length / 24));
+  return results.flatMap((c, i) => (i % every === 0 ? [{ at: i, label: c.id }] : []));
 }
 
 function showChart(answer) {
   const x = answer.results.map((_, i) => i);
-  const xTicks = answer.results.map((c, i) => ({ at: i, label: c.id }));
+  const xTicks = candidateTicks(answer.results);
   const value = (c, b, t) => {
     const o = c.branches[b];
     return o && o.feasible ? o[t] : null;
@@ -633,14 +711,38 @@ function showChart(answer) {
   $('chart').replaceChildren(...charts);
 }
 
+/** A spatial answer's chart: per candidate and branch label, its best solution's terms. */
+function showSpatialChart(answer) {
+  const labels = [...new Set(answer.results.flatMap((c) => c.solutions.map((s) => s.branch)))].sort();
+  const x = answer.results.map((_, i) => i);
+  const value = (c, label, t) => {
+    const feasible = c.solutions.filter((s) => s.branch === label && s.feasible);
+    return feasible.length ? feasible.reduce((a, s) => (s.mag > a.mag ? s : a))[t] : null;
+  };
+  const charts = TERMS.map((t) => lineChart({
+    title: `${t === 'mag' ? 'MAG' : t.toUpperCase()} index (best solution per branch)`,
+    x, xTicks: candidateTicks(answer.results), markers: true, height: 170,
+    xLabel: t === 'mag' ? 'candidate' : undefined,
+    series: labels.map((label, i) => ({ name: label, color: JOINTS[i % JOINTS.length], dashed: i % 2 === 1, values: answer.results.map((c) => value(c, label, t)) })),
+  }));
+  $('chart').replaceChildren(...charts);
+}
+
 /** The headers of the MAG, C, D and R columns, aligned as their numbers. */
 function numberHeads() {
   return ['MAG', 'C', 'D', 'R'].map((h) => el('th', { class: 'num' }, h));
 }
 
-function showRanking(answer) {
-  $('ranking-summary').textContent = `Arms ${answer.arms.join(' and ')}: ${answer.feasible} of ${answer.evaluated} configurations feasible; the best ${answer.ranking.length}:`;
-  const head = el('thead', {}, el('tr', {}, ...['rank', 'ids', 'branches'].map((h) => el('th', {}, h)), ...numberHeads(),
+/** A ranking row's arms' solutions (spatial) and branches, as shown. */
+const solutionsText = (row) => (row.solutions ?? []).map((s) => String(s)).join(' + ');
+
+/** A ranking; `paged`: a job's `page` (which rows of how many it holds). */
+function showRanking(answer, paged) {
+  const spatial = answer.ranking.some((row) => Array.isArray(row.solutions));
+  const page = paged ? ` (rows ${paged.offset + 1}–${paged.offset + answer.ranking.length} of ${paged.rows})` : '';
+  $('ranking-summary').textContent = `Arms ${answer.arms.join(' and ')}: ${answer.feasible} of ${answer.evaluated} configurations feasible; the best ${answer.ranking.length}${page}:`;
+  const heads = spatial ? ['rank', 'ids', 'solutions', 'branches'] : ['rank', 'ids', 'branches'];
+  const head = el('thead', {}, el('tr', {}, ...heads.map((h) => el('th', {}, h)), ...numberHeads(),
     ...PEAK_HEADS.map((h) => el('th', { class: 'num' }, h))));
   // A row's peaks per arm, in arm order (— for an arm without such limits).
   const perArm = (values) => {
@@ -649,7 +751,8 @@ function showRanking(answer) {
     return el('td', { class: over ? 'num over' : 'num peak' }, list.map((v) => num(v, 3)).join(' + '));
   };
   const body = el('tbody', {}, ...answer.ranking.map((row) => el('tr', {},
-    el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), el('td', {}, row.branches.join(' + ')),
+    el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), ...(spatial ? [el('td', { class: 'solutions' }, solutionsText(row))] : []),
+    el('td', {}, row.branches.join(' + ')),
     ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))),
     ...PEAKS.map((k) => perArm(row[k])))));
   $('ranking').replaceChildren(head, body);
@@ -659,18 +762,25 @@ function showPareto() {
   const rows = [];
   const points = [];
   const evaluation = state.evaluation;
+  const spatial = isSpatialAnswer(evaluation);
   if (evaluation?.pareto) {
-    const front = new Set(evaluation.pareto.map((p) => `${p.id}/${p.branch}`));
+    const key = (id, choice) => `${id}/${choice}`;
+    const front = new Set(evaluation.pareto.map((p) => key(p.id, spatial ? p.solution : p.branch)));
     for (const c of evaluation.results) {
-      for (const b of BRANCHES) {
-        const o = c.branches[b];
-        if (o?.feasible) points.push({ x: o.c, y: o.r, size: o.d, front: front.has(`${c.id}/${b}`), label: `arm ${evaluation.manipulator}: ${c.id} ${b}: C ${num(o.c)}, D ${num(o.d)}, R ${num(o.r)}` });
+      const outcomes = spatial
+        ? c.solutions.map((s) => [s.solution, `solution ${s.solution} (${s.branch})`, s])
+        : BRANCHES.map((b) => [b, b, c.branches[b]]);
+      for (const [choice, named, o] of outcomes) {
+        if (o?.feasible) points.push({ x: o.c, y: o.r, size: o.d, front: front.has(key(c.id, choice)), label: `arm ${evaluation.manipulator}: ${c.id} ${named}: C ${num(o.c)}, D ${num(o.d)}, R ${num(o.r)}` });
       }
     }
-    rows.push(...evaluation.pareto.map((p) => [`arm ${evaluation.manipulator}`, p.id, p.branch, p]));
+    rows.push(...evaluation.pareto.map((p) => [`arm ${evaluation.manipulator}`, p.id, spatial ? `${p.solution} (${p.branch})` : p.branch, p]));
   }
-  if (state.ranking?.pareto) rows.push(...state.ranking.pareto.map((p) => [`pair ${state.ranking.arms.join('+')}`, p.ids.join(' + '), p.branches.join(' + '), p]));
-  const head = el('thead', {}, el('tr', {}, ...['set', 'ids', 'branches'].map((h) => el('th', {}, h)), ...numberHeads()));
+  if (state.ranking?.pareto) {
+    rows.push(...state.ranking.pareto.map((p) => [`pair ${state.ranking.arms.join('+')}`, p.ids.join(' + '),
+      p.solutions ? p.solutions.map((s, i) => `${s} (${p.branches[i]})`).join(' + ') : p.branches.join(' + '), p]));
+  }
+  const head = el('thead', {}, el('tr', {}, ...['set', 'ids', spatial ? 'solutions (branches)' : 'branches'].map((h) => el('th', {}, h)), ...numberHeads()));
   const body = el('tbody', {}, ...rows.map(([set, ids, branches, p]) => el('tr', {},
     el('td', {}, set), el('td', {}, ids), el('td', {}, branches), ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(p[k]))))));
   $('pareto').replaceChildren(head, body);
@@ -679,9 +789,15 @@ function showPareto() {
     : '');
 }
 
+/**
+ * The map of the last scenario run: of the evaluated arm, or with `arms`
+ * of the ranked pair (its best pairs drawn). A spatial scenario's map is
+ * its three views; it has no planar branch to choose.
+ */
 async function showMap() {
   if (!state.scenario) return;
-  const body = evaluateBody(state.scenario, { term: $('map-term').value, branch: $('map-branch').value });
+  const options = { term: $('map-term').value, branch: isSpatial(state.scenario) ? undefined : $('map-branch').value };
+  const body = $('map-of').value === 'pair' ? pairsBody(state.scenario, options) : evaluateBody(state.scenario, options);
   $('map-error').textContent = 'Drawing the map…';
   const reply = await call('POST', '/v1/map', body, 'image/svg+xml');
   const img = $('map');
@@ -697,54 +813,87 @@ async function showMap() {
   if (state.mapUrl) URL.revokeObjectURL(state.mapUrl);
   state.mapUrl = URL.createObjectURL(blob);
   img.src = state.mapUrl;
+  img.alt = `The Object Grasping Map (${$('map-term').selectedOptions[0]?.textContent ?? ''}) of ${$('map-of').value === 'pair' ? 'the ranked pair' : 'the evaluated arm'}${isSpatial(state.scenario) ? ', in three views' : ''}`;
   img.hidden = false;
   $('map-error').textContent = '';
 }
 
-async function showSeries(id, branch) {
+/** A colour per joint, repeated past eight. */
+const jointColour = (j) => JOINTS[j % JOINTS.length];
+
+/**
+ * A configuration's time series: `choice` is `{branch}` (planar) or
+ * `{solution}` (spatial). Each joint's angle, rate and torque, drawn with
+ * its limits dashed (a range's two ends, a rate's or torque's ±limit),
+ * then power and the terms.
+ */
+async function showSeries(id, choice) {
   if (!state.scenario) return;
-  $('series-title').textContent = `— candidate ${id}, ${branch} branch (loading…)`;
-  const reply = await call('POST', '/v1/evaluate', evaluateBody(state.scenario, { series: [{ id, branch }] }));
+  const what = choice.solution !== undefined ? `solution ${choice.solution}` : `${choice.branch} branch`;
+  $('series-title').textContent = `— candidate ${id}, ${what} (loading…)`;
+  const reply = await call('POST', '/v1/evaluate', evaluateBody(state.scenario, { series: [{ id, ...choice }] }));
   if (!reply.ok) {
     $('series-title').textContent = '';
     showProblem('Time series', reply.problem);
     return;
   }
   const s = reply.data.series?.[0];
-  $('series-title').textContent = `— arm ${reply.data.manipulator}, candidate ${id}, ${branch} branch`;
+  const label = s?.branch && choice.solution !== undefined ? `${what} (branch ${s.branch})` : what;
+  $('series-title').textContent = `— arm ${reply.data.manipulator}, candidate ${id}, ${label}`;
   if (!s) { $('series').textContent = 'No series in the answer.'; return; }
-  if (!s.feasible) {
-    $('series').textContent = `This configuration is infeasible: ${s.reason} at t = ${num(s.at, 3)} s.`;
+  const failed = s.feasible ? '' : `This configuration is infeasible: ${s.reason} at t = ${num(s.at, 3)} s.`;
+  if (!Array.isArray(s.t)) {
+    $('series').textContent = failed;
     return;
   }
-  const joints = (rows, name) => [0, 1, 2].map((j) => ({ name: `${name}${j + 1}`, color: JOINTS[j], values: rows.map((r) => r[j]) }));
-  // Each limited joint's limit as a dashed line at +limit and -limit, in the joint's colour.
-  const arm = (state.scenario.manipulators ?? []).find((m) => m?.name === reply.data.manipulator);
-  const limits = (field, name) => (arm?.links ?? []).flatMap((link, j) => {
-    const limit = link?.[field];
-    if (typeof limit !== 'number') return [];
-    const line = (sign, legend) => ({ name: `${name}${j + 1} limit`, color: JOINTS[j], dashed: true, legend, values: s.t.map(() => sign * limit) });
-    return [line(1, true), line(-1, false)];
-  });
+  const names = reply.data.joints ?? ['1', '2', '3'].map((j) => `joint ${j}`);
+  const limits = s.limits ?? planarLimits(reply.data.manipulator, names.length);
+  const joints = (rows, sym) => names.map((_, j) => ({ name: `${sym}${j + 1}`, color: jointColour(j), values: rows.map((r) => r[j]) }));
+  // A limit as dashed lines in its joint's colour, named once in the legend.
+  const bounds = (list, sym, ends) => {
+    const lines = (list ?? []).flatMap((limit, j) => (limit == null ? [] : ends(limit).map((v) => (
+      { name: `${sym}${j + 1} limit`, color: jointColour(j), dashed: true, legend: false, values: s.t.map(() => v) }))));
+    return lines.length ? [...lines, { name: 'limits', color: '#777777', dashed: true, values: [] }] : [];
+  };
+  const chart = (title, series, yLabel, xLabel) => lineChart({ width: 480, height: 220, title, x: s.t, series, yLabel, xLabel });
+  const caption = el('p', { class: 'joints' }, `${failed} Joints: ${names.map((n, j) => `${j + 1} ${n}`).join(', ')}.`.trim());
   $('series').replaceChildren(
-    lineChart({ width: 480, height: 220, title: 'Joint angles', x: s.t, series: joints(s.q, 'q'), yLabel: 'rad' }),
-    lineChart({ width: 480, height: 220, title: 'Joint rates', x: s.t, series: [...joints(s.qdot, 'q̇'), ...limits('velocity_limit', 'q̇')], yLabel: 'rad/s' }),
-    lineChart({ width: 480, height: 220, title: 'Joint torques', x: s.t, series: [...joints(s.tau, 'τ'), ...limits('torque_limit', 'τ')], yLabel: 'N m' }),
-    lineChart({ width: 480, height: 220, title: 'Actuator power', x: s.t, series: [{ name: 'power', color: COLOURS.mag, values: s.power }], yLabel: 'W' }),
-    lineChart({ width: 480, height: 220, title: 'Terms along the task', x: s.t, xLabel: 't (s)', yLabel: '[0, 1]',
-      series: ['c', 'd', 'r'].map((k) => ({ name: k.toUpperCase(), color: COLOURS[k], values: s[k] })) }),
+    caption,
+    chart('Joint angles', [...joints(s.q, 'q'), ...bounds(limits.position, 'q', (r) => r)], 'rad'),
+    chart('Joint rates', [...joints(s.qdot, 'q̇'), ...bounds(limits.velocity, 'q̇', (v) => [v, -v])], 'rad/s'),
+    chart('Joint torques', [...joints(s.tau, 'τ'), ...bounds(limits.torque, 'τ', (v) => [v, -v])], 'N m'),
+    chart('Actuator power', [{ name: 'power', color: COLOURS.mag, values: s.power }], 'W'),
+    chart('Terms along the task', ['c', 'd', 'r'].map((k) => ({ name: k.toUpperCase(), color: COLOURS[k], values: s[k] })), '[0, 1]', 't (s)'),
   );
+}
+
+/** A planar arm's motor limits from the scenario (its ranges are not drawn). */
+function planarLimits(name, n) {
+  const arm = (state.scenario.manipulators ?? []).find((m) => m?.name === name);
+  const of = (field) => Array.from({ length: n }, (_, j) => (typeof arm?.links?.[j]?.[field] === 'number' ? arm.links[j][field] : null));
+  return { position: [], velocity: of('velocity_limit'), torque: of('torque_limit') };
 }
 
 // ---- jobs: a pair ranking as a job, its progress from server-sent events
 
 function showJob(view) {
-  const { done, total, eta_seconds: eta } = view.progress;
+  const { done, total, eta_seconds: eta, preparation } = view.progress;
   const bar = $('job-progress');
-  bar.max = Math.max(total, 1);
-  bar.value = done;
   const etaText = eta != null && view.status === 'running' ? `, about ${Math.ceil(eta)} s left` : '';
-  $('job-status').textContent = `Job ${view.id}: ${view.status}, ${done} of ${total} configurations${etaText}${view.error ? ` — ${view.error}` : ''}`;
+  let text = `${done} of ${total} configurations${etaText}`;
+  if (preparation && !['succeeded', 'failed', 'cancelled'].includes(view.status)) {
+    bar.max = Math.max(preparation.total, 1);
+    bar.value = preparation.done;
+    const how = state.jobSpatial
+      ? "solving each arm's IK at each candidate and following its solutions, then settling which take part"
+      : 'following each arm configuration along the task, then settling which take part';
+    text = `preparing ${preparation.done} of ${preparation.total} steps (${how})`;
+  } else {
+    bar.max = Math.max(total, 1);
+    bar.value = done;
+  }
+  bar.setAttribute('aria-label', preparation ? 'Job preparation' : 'Job progress');
+  $('job-status').textContent = `Job ${view.id}: ${view.status}, ${text}${view.error ? ` — ${view.error}` : ''}`;
   $('job-cancel').disabled = ['succeeded', 'failed', 'cancelled'].includes(view.status);
 }
 
@@ -752,6 +901,7 @@ async function submitJob() {
   const scenario = prepare();
   if (!scenario) return;
   const { arms, top } = pairsBody(scenario);
+  state.jobSpatial = isSpatial(scenario);
   const reply = await call('POST', '/v1/jobs', { kind: 'pairs', scenario: withoutEndpointFields(scenario), arms, top });
   if (!reply.ok) {
     $('job-status').textContent = `The job was not accepted: ${reply.problem.title ?? ''} ${reply.problem.detail ?? ''}`;
@@ -775,7 +925,11 @@ async function submitJob() {
     if (done.ok && done.data.result) {
       showWarnings(done.data.result.warnings, '/scenario');
       state.ranking = done.data.result;
-      showRanking(done.data.result);
+      showRanking(done.data.result, done.data.page);
+      showPareto();
+      // The job's ranking on the map: its scenario, the pair's map.
+      $('map-of').value = 'pair';
+      await showMap();
     }
   }, (why) => { $('job-status').textContent += ` (${why})`; });
   state.events = events;
@@ -859,6 +1013,13 @@ $('run-pairs').addEventListener('click', () => busy($('run-pairs'), async () => 
 }));
 $('map-term').addEventListener('change', showMap);
 $('map-branch').addEventListener('change', showMap);
+$('map-of').addEventListener('change', showMap);
+$('expand-all').addEventListener('click', () => {
+  const open = $('expand-all').getAttribute('aria-expanded') !== 'true';
+  for (const body of $('evaluation').tBodies) fold(body, open);
+  $('expand-all').setAttribute('aria-expanded', String(open));
+  $('expand-all').textContent = open ? 'Fold the solutions' : 'Show every solution';
+});
 $('job-submit').addEventListener('click', submitJob);
 $('job-cancel').addEventListener('click', cancelJob);
 showKeyState();

@@ -61,15 +61,39 @@ function frame(width, height, m, xs, ys, xScale, yScale, opts) {
 /** The series the legend names (`legend: false` leaves one out). */
 const named = (series) => series.filter((s) => s.legend !== false);
 
-function legend(series, x, y) {
-  const g = svg('g', { class: 'legend' });
-  let at = x;
-  for (const s of named(series)) {
-    g.append(svg('line', { x1: at, x2: at + 16, y1: y, y2: y, stroke: s.color, 'stroke-width': 2.5, class: s.dashed ? 'series dashed' : null }));
-    const label = svg('text', { x: at + 20, y: y + 4 }, s.name);
-    g.append(label);
-    at += 28 + 7 * s.name.length;
+/** The width a legend entry takes, px. */
+const entryWidth = (s) => 28 + 7 * s.name.length;
+
+/**
+ * The legend's rows: on the title's line, right-aligned, when it fits
+ * beside `title`; else in rows of at most `room` px under it.
+ */
+function legendRows(series, title, room) {
+  const entries = named(series);
+  const total = entries.reduce((w, s) => w + entryWidth(s), 0);
+  if (total <= room - 7 * (title ?? '').length - 16) return { inline: true, rows: [entries] };
+  const rows = [[]];
+  let used = 0;
+  for (const s of entries) {
+    if (used + entryWidth(s) > room && rows[rows.length - 1].length) { rows.push([]); used = 0; }
+    rows[rows.length - 1].push(s);
+    used += entryWidth(s);
   }
+  return { inline: false, rows };
+}
+
+/** The legend's rows drawn: inline right-aligned at `right`, else from `left` down. */
+function legend({ inline, rows }, left, right) {
+  const g = svg('g', { class: 'legend' });
+  rows.forEach((row, r) => {
+    let at = inline ? right - row.reduce((w, s) => w + entryWidth(s), 0) : left;
+    const y = inline ? 14 : 30 + 14 * r;
+    for (const s of row) {
+      g.append(svg('line', { x1: at, x2: at + 16, y1: y, y2: y, stroke: s.color, 'stroke-width': 2.5, class: s.dashed ? 'series dashed' : null }));
+      g.append(svg('text', { x: at + 20, y: y + 4 }, s.name));
+      at += entryWidth(s);
+    }
+  });
   return g;
 }
 
@@ -81,6 +105,8 @@ function legend(series, x, y) {
  */
 export function lineChart({ title, x, xTicks, series, xLabel, yLabel, markers = false, width = 640, height = 190, yRange }) {
   const m = { l: 58, r: 12, t: 24, b: xLabel ? 38 : 26 };
+  const rows = legendRows(series, title, width - m.l - m.r);
+  if (!rows.inline) m.t += 14 * rows.rows.length;
   const [x0, x1] = x.length > 1 ? [Math.min(...x), Math.max(...x)] : [x[0] - 1, x[0] + 1];
   const padX = markers ? (x1 - x0) / Math.max(x.length - 1, 1) / 2 : 0;
   const [y0, y1] = yRange ?? extent(series.flatMap((s) => s.values));
@@ -97,7 +123,8 @@ export function lineChart({ title, x, xTicks, series, xLabel, yLabel, markers = 
       d += `${pen ? 'L' : 'M'}${xScale(x[i]).toFixed(1)},${yScale(v).toFixed(1)}`;
       pen = true;
     });
-    root.append(svg('path', { d, class: s.dashed ? 'series dashed' : 'series', stroke: s.color, 'data-series': s.name }));
+    // A legend-only entry (no values) draws no path.
+    if (d) root.append(svg('path', { d, class: s.dashed ? 'series dashed' : 'series', stroke: s.color, 'data-series': s.name }));
     if (!markers) continue;
     s.values.forEach((v, i) => {
       const cx = xScale(x[i]);
@@ -113,7 +140,7 @@ export function lineChart({ title, x, xTicks, series, xLabel, yLabel, markers = 
       }
     });
   }
-  root.append(legend(series, width - m.r - named(series).reduce((w, s) => w + 28 + 7 * s.name.length, 0), 14));
+  root.append(legend(rows, m.l, width - m.r));
   return root;
 }
 

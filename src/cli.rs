@@ -25,8 +25,8 @@ use crate::http::server::{self, Config, DEFAULT_DB_CONNECTIONS};
 use crate::http::{ApiKeys, HttpSettings, OpenRoutes, ServiceLimits};
 use crate::jobs::JobSettings;
 use crate::service::scenario::{
-    parse_json, EvaluateRequest, EvaluateTask, FieldError, Limits, PairsRequest, PairsTask,
-    ParseError, Warning, WireArm,
+    parse_json, EvaluateRequest, EvaluateTask, FieldError, Limits, MapRequest, PairsRequest,
+    PairsTask, ParseError, Warning, WireArm,
 };
 use crate::service::spatial::work::Progress;
 use crate::service::urdf::UrdfLimits;
@@ -35,6 +35,10 @@ use graspmap_engine::compute::Pool;
 
 /// The most ranking rows the command line answers (it has no HTTP limits).
 const CLI_MAX_TOP: usize = 1_000_000;
+
+/// The most configurations a cooperative map of the command line keeps
+/// (it keeps each one to give every candidate its best value).
+const CLI_MAX_MAP: u64 = CLI_MAX_TOP as u64;
 
 /// Grasp planning with the Multiple Aspect Grasp (MAG) index.
 #[derive(Debug, Parser)]
@@ -79,35 +83,43 @@ enum Command {
         /// The picture to write: `map.svg` or `map.png`.
         #[arg(short, long)]
         output: PathBuf,
-        /// The term shown: mag, c, d, r or peak_torque_ratio.
-        #[arg(long, default_value = "mag")]
-        term: crate::service::scenario::Term,
-        /// The branch shown per candidate: best, positive or negative.
-        #[arg(long, default_value = "best")]
-        branch: crate::service::scenario::BranchChoice,
-        /// The arm to evaluate (default: the request's, else the first).
+        /// The term shown: mag, c, d, r or peak_torque_ratio (default: the
+        /// file's `term`, else mag).
+        #[arg(long)]
+        term: Option<crate::service::scenario::Term>,
+        /// The branch shown per candidate: best, positive or negative
+        /// (default: the file's `branch`, else best; a spatial map takes
+        /// best only).
+        #[arg(long)]
+        branch: Option<crate::service::scenario::BranchChoice>,
+        /// The arm to evaluate (default: the file's `manipulator`, else the first).
         #[arg(long)]
         manipulator: Option<String>,
         /// Map the cooperation of two arms instead: each candidate's best
-        /// value over the ranked configurations that use it, the best pairs
-        /// drawn as segments.
+        /// value over the configurations that use it, the best pairs drawn
+        /// as segments (a file with `arms` maps their cooperation too).
         #[arg(long)]
         pairs: bool,
-        /// With `--pairs`: the cooperating arms, comma-separated (default: the first two).
+        /// With `--pairs`: the cooperating arms, comma-separated (default:
+        /// the file's `arms`, else the first two).
         #[arg(long, value_delimiter = ',')]
         arms: Option<Vec<String>>,
-        /// With `--pairs`: how many of the best pairs to draw.
-        #[arg(long, default_value_t = 5)]
-        top: usize,
-        /// The picture's width, px.
-        #[arg(long, default_value_t = crate::service::scenario::MapOptions::default().width)]
-        width: u32,
-        /// The picture's height, px.
-        #[arg(long, default_value_t = crate::service::scenario::MapOptions::default().height)]
-        height: u32,
-        /// Filled bands between the least and the greatest value.
-        #[arg(long, default_value_t = crate::service::scenario::MapOptions::default().bands)]
-        bands: usize,
+        /// How many of the best pairs to draw, 1 to 50 (default: the
+        /// file's `top`, else 5).
+        #[arg(long)]
+        top: Option<u64>,
+        /// The picture's width, px, 200 to 4096 (default: the file's
+        /// `width`, else 800).
+        #[arg(long)]
+        width: Option<u32>,
+        /// The picture's height, px, 200 to 4096 (default: the file's
+        /// `height`, else 560).
+        #[arg(long)]
+        height: Option<u32>,
+        /// Filled bands between the least and the greatest value, 1 to 64
+        /// (default: the file's `bands`, else 10).
+        #[arg(long)]
+        bands: Option<u32>,
         /// CPU threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,
@@ -747,11 +759,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             bands,
             threads,
         } => {
-            use crate::map::{render_png, render_svg, MapInput};
-            use crate::service::scenario::MapOptions;
-            let png = match output.extension().and_then(|e| e.to_str()) {
-                Some("svg") => false,
-                Some("png") => true,
+            use crate::map::work::{draw, Format, MapFailure};
+            let format = match output.extension().and_then(|e| e.to_str()) {
+                Some("svg") => Format::Svg,
+                Some("png") => Format::Png,
                 _ => {
                     return Err(Failure::Other(format!(
                         "{}: the output must end in .svg or .png",
@@ -759,44 +770,37 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     )))
                 }
             };
-            let input = if pairs {
-                let mut req: PairsRequest = read(&file)?;
-                read_urdf_files(&mut req.manipulators, &file, &limits)?;
-                read_urdf_files(&mut req.manipulators, &file, &limits)?;
-                // Every configuration: the field reads each candidate's best.
-                req.top = Some(CLI_MAX_TOP as u64);
-                if arms.is_some() {
-                    req.arms = arms;
-                }
-                let w = req.validate(&limits, CLI_MAX_TOP).map_err(Failure::Input)?;
-                let stop = AtomicBool::new(false);
-                let answer =
-                    work::rank(&pool(threads)?, &w.scenario, &w.arms, w.top, &stop, &|_| {})
-                        .map_err(|e| Failure::Other(e.to_string()))?;
-                MapInput::from_ranking(&w.scenario, &answer, term, branch, top)
-                    .map_err(|e| Failure::Other(e.to_string()))?
-            } else {
-                let mut req: EvaluateRequest = read(&file)?;
-                read_urdf_files(&mut req.manipulators, &file, &limits)?;
-                read_urdf_files(&mut req.manipulators, &file, &limits)?;
-                if manipulator.is_some() {
-                    req.manipulator = manipulator;
-                }
-                let w = req.validate(&limits).map_err(Failure::Input)?;
-                let answer = work::evaluate(&pool(threads)?, &w.scenario, w.arm);
-                MapInput::from_evaluation(&w.scenario, &answer, term, branch)
-            };
-            let options = MapOptions {
-                width,
-                height,
-                bands,
-            };
-            let bytes = if png {
-                render_png(&input, &options)
-            } else {
-                render_svg(&input, &options).map(String::into_bytes)
+            // The body of POST /v1/map, each flag given in place of its field.
+            let mut req: MapRequest = read(&file)?;
+            read_urdf_files(&mut req.manipulators, &file, &limits)?;
+            if pairs {
+                let first_two = || req.manipulators.iter().take(2).map(|a| a.name.clone());
+                req.arms = arms
+                    .or(req.arms.take())
+                    .or_else(|| Some(first_two().collect()));
             }
-            .map_err(|e| Failure::Other(e.to_string()))?;
+            // `or`: the file's value where no flag is given.
+            req.manipulator = manipulator.or(req.manipulator);
+            req.term = term.or(req.term);
+            req.branch = branch.or(req.branch);
+            req.top = top.or(req.top);
+            req.width = width.or(req.width);
+            req.height = height.or(req.height);
+            req.bands = bands.or(req.bands);
+            let task = req.validate_task(&limits).map_err(Failure::Input)?;
+            let bar = progress_bar();
+            let stop = AtomicBool::new(false);
+            let pool = pool(threads)?;
+            let bytes = draw(&task, format, CLI_MAX_MAP, &pool, &stop, &|p| show(&bar, p));
+            bar.finish_and_clear();
+            let bytes = bytes.map_err(|failure| match failure {
+                MapFailure::Engine(e) => other(e),
+                MapFailure::TooManyConfigurations {
+                    configurations,
+                    max,
+                } => Failure::Input(vec![MapFailure::too_many(configurations, max)]),
+                MapFailure::Map(e) => Failure::Other(e.to_string()),
+            })?;
             std::fs::write(&output, bytes)
                 .map_err(|e| Failure::Other(format!("cannot write {}: {e}", output.display())))
         }

@@ -15,13 +15,14 @@ use super::limits::ServiceLimits;
 use super::problem::Problem;
 use super::responses::{BodyProblems, SyncUnavailable};
 use super::state::AppState;
-use crate::map::{render_png, render_svg, MapError, MapInput};
-use crate::service::scenario::{FieldError, MapRequest};
-use crate::service::work;
+use crate::map::work::{draw, Format, MapFailure};
+use crate::map::MapError;
+use crate::service::scenario::{FieldError, MapRequest, MapTask};
+use crate::service::work::Cost;
 use graspmap_engine::compute::Pool;
 
 /// The media types a map is drawn in, the preferred one first (it wins a tie).
-const MAP_MEDIA: [&str; 2] = ["image/svg+xml", "image/png"];
+const MAP_MEDIA: [&str; 2] = [Format::Svg.media(), Format::Png.media()];
 
 /// A media range's weight (RFC 9110 §12.4.2): `0` to `1` with at most three
 /// decimals; `None` when it is not one.
@@ -118,9 +119,17 @@ fn bad_accept(what: &str) -> Problem {
     )
 }
 
-/// The renderer's refusals: a 422 for what the request asked, a 500 for a
-/// broken invariant.
-fn map_problem(error: MapError) -> Problem {
+/// The map's refusals: a 422 for what the request asked, a 500 for a
+/// broken invariant, the engine's as for every endpoint.
+fn map_problem(failure: MapFailure) -> Problem {
+    let error = match failure {
+        MapFailure::Engine(error) => return engine_problem(error),
+        MapFailure::TooManyConfigurations {
+            configurations,
+            max,
+        } => return Problem::invalid(vec![MapFailure::too_many(configurations, max)]),
+        MapFailure::Map(error) => error,
+    };
     match error {
         MapError::TooFewCandidates { .. }
         | MapError::BadSize { .. }
@@ -135,58 +144,26 @@ fn map_problem(error: MapError) -> Problem {
     }
 }
 
-/// The image bytes and their media type.
+/// The image bytes and their media type: the request validated, its cost
+/// checked against the synchronous limits (a spatial one counted with 16
+/// solutions per arm and candidate), then [`draw`]n.
 fn map_job(
     body: &[u8],
     limits: &ServiceLimits,
     pool: &Pool,
     stop: &AtomicBool,
-    png: bool,
-) -> Result<(Vec<u8>, &'static str), Problem> {
+    format: Format,
+) -> Result<Vec<u8>, Problem> {
     let request: MapRequest = parse(body)?;
-    let valid = request
-        .validate_until(&limits.scenario, stop)
+    let task = request
+        .validate_task_until(&limits.scenario, stop)
         .map_err(rejected)?;
-    let cost = limits.check(&valid.scenario, valid.arms.len())?;
-    let input = if valid.arms.len() == 1 {
-        let extras = work::Extras::default();
-        let answer = work::evaluate_until(pool, &valid.scenario, valid.arms[0], &extras, stop)
-            .map_err(engine_problem)?;
-        MapInput::from_evaluation(&valid.scenario, &answer, valid.term, valid.branch)
-    } else {
-        // It keeps every configuration, so it has a tighter limit than pairs.
-        let max = limits.max_map_configurations;
-        if cost.configurations > max {
-            return Err(Problem::invalid(vec![FieldError {
-                pointer: "/candidates".to_owned(),
-                detail: format!(
-                    "a cooperative map scores every configuration: this one has {}, the limit is \
-                     {max}; use fewer candidates or a one-arm map",
-                    cost.configurations
-                ),
-            }]));
-        }
-        let all = usize::try_from(cost.configurations).unwrap_or(usize::MAX);
-        let ranking = work::rank(pool, &valid.scenario, &valid.arms, all, stop, &|_| {})
-            .map_err(engine_problem)?;
-        MapInput::from_ranking(
-            &valid.scenario,
-            &ranking,
-            valid.term,
-            valid.branch,
-            valid.top,
-        )
-        .map_err(map_problem)?
+    match &task {
+        MapTask::Planar(w) => limits.check(&w.scenario, w.arms.len())?,
+        MapTask::Spatial(w) => limits.check_cost(Cost::of_spatial(&w.scenario, w.arms.len()))?,
     };
-    if png {
-        Ok((
-            render_png(&input, &valid.options).map_err(map_problem)?,
-            "image/png",
-        ))
-    } else {
-        let svg = render_svg(&input, &valid.options).map_err(map_problem)?;
-        Ok((svg.into_bytes(), "image/svg+xml"))
-    }
+    let max = limits.max_map_configurations;
+    draw(&task, format, max, pool, stop, &|_| {}).map_err(map_problem)
 }
 
 /// The Object Grasping Map (paper Fig. 5) of a one-arm evaluation or of a
@@ -206,7 +183,7 @@ fn map_job(
         (status = 400, description = "The body is not valid JSON, or an Accept range has a q that is not a number from 0 to 1.", body = Problem, content_type = "application/problem+json"),
         (status = 406, description = "Accept allows neither image/svg+xml nor image/png.", body = Problem, content_type = "application/problem+json"),
         BodyProblems,
-        (status = 422, description = "The request breaks a documented rule, has too few feasible candidates to draw a field, or is too large to answer synchronously; every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "The request breaks a documented rule, has too few feasible candidates to draw a planar map's field, would keep more configurations than a cooperative map may, or is too large to answer synchronously; every problem is listed with its JSON pointer.", body = Problem, content_type = "application/problem+json"),
         SyncUnavailable,
     )
 )]
@@ -215,19 +192,20 @@ pub async fn map(
     headers: HeaderMap,
     JsonBody(body): JsonBody,
 ) -> Response {
-    let png = match negotiate(&headers) {
-        Ok(media) => media == "image/png",
+    let format = match negotiate(&headers) {
+        Ok("image/png") => Format::Png,
+        Ok(_) => Format::Svg,
         Err(problem) => return problem.into_response(),
     };
     let limits = state.settings.limits;
     let outcome = state
         .compute
-        .run(move |pool, stop| map_job(&body, &limits, pool, stop, png))
+        .run(move |pool, stop| map_job(&body, &limits, pool, stop, format))
         .await;
     match outcome {
-        Ok(Ok((bytes, media))) => (
+        Ok(Ok(bytes)) => (
             StatusCode::OK,
-            [(CONTENT_TYPE, HeaderValue::from_static(media))],
+            [(CONTENT_TYPE, HeaderValue::from_static(format.media()))],
             bytes,
         )
             .into_response(),

@@ -15,11 +15,12 @@ use crate::service::answer::{
     CandidateOut, EvaluateResponse, FeasibleOut, Outcome, RankOut, RankingResponse,
 };
 use crate::service::scenario::{BranchChoice, Term, WireBranch};
+use graspmap_engine::cooperate::RANK_TIE;
 use graspmap_engine::model::Scenario;
 
 /// A feasible configuration's value of `term` (none: the peak torque ratio
 /// of an arm without torque limits).
-fn value(term: Term, s: &FeasibleOut) -> Option<f64> {
+pub(super) fn value(term: Term, s: &FeasibleOut) -> Option<f64> {
     match term {
         Term::Mag => Some(s.mag),
         Term::C => Some(s.c),
@@ -29,20 +30,17 @@ fn value(term: Term, s: &FeasibleOut) -> Option<f64> {
     }
 }
 
-/// A ranking row's value of `term`: for the peak torque ratio, its most
-/// loaded arm's.
-fn row_value(term: Term, row: &RankOut) -> Option<f64> {
+/// A ranking row's value of `term` from its scores `[mag, c, d, r]` and its
+/// arms' peak torque ratios: for the peak torque ratio, its most loaded
+/// arm's.
+pub(super) fn row_value(term: Term, scores: [f64; 4], peaks: &[Option<f64>]) -> Option<f64> {
+    let [mag, c, d, r] = scores;
     match term {
-        Term::Mag => Some(row.mag),
-        Term::C => Some(row.c),
-        Term::D => Some(row.d),
-        Term::R => Some(row.r),
-        Term::PeakTorqueRatio => row
-            .peak_torque_ratio
-            .iter()
-            .flatten()
-            .copied()
-            .reduce(f64::max),
+        Term::Mag => Some(mag),
+        Term::C => Some(c),
+        Term::D => Some(d),
+        Term::R => Some(r),
+        Term::PeakTorqueRatio => peaks.iter().flatten().copied().reduce(f64::max),
     }
 }
 
@@ -87,7 +85,7 @@ fn shape(scenario: &Scenario) -> (Vec<Vector2<f64>>, Vec<Vec<Vector2<f64>>>) {
     )
 }
 
-fn feasible(o: Option<&Outcome>) -> Option<&FeasibleOut> {
+pub(super) fn feasible(o: Option<&Outcome>) -> Option<&FeasibleOut> {
     match o {
         Some(Outcome::Feasible(s)) => Some(s),
         Some(Outcome::Infeasible(_)) | None => None,
@@ -101,17 +99,86 @@ fn branch_outcome(c: &CandidateOut, b: WireBranch) -> Option<&Outcome> {
     }
 }
 
-/// The index of the best value by `term` (the first on a tie), if any.
-fn best_point(points: &[MapPoint], term: Term) -> Option<usize> {
-    points
-        .iter()
+/// The index of the best of `values` by `term`, if any: as the answers'
+/// `best`, a later value wins only when it is better by more than
+/// [`RANK_TIE`] (the earlier on a tie).
+pub(super) fn best_value(values: impl Iterator<Item = Option<f64>>, term: Term) -> Option<usize> {
+    let gain = |new: f64, old: f64| {
+        if term.lower_is_better() {
+            old - new
+        } else {
+            new - old
+        }
+    };
+    values
         .enumerate()
-        .filter_map(|(i, p)| p.value.map(|v| (i, v)))
+        .filter_map(|(i, v)| v.map(|v| (i, v)))
         .fold(None, |best: Option<(usize, f64)>, (i, v)| match best {
-            Some((_, b)) if term.better(b, v) == b => best,
+            Some((_, b)) if gain(v, b) <= RANK_TIE => best,
             _ => Some((i, v)),
         })
         .map(|(i, _)| i)
+}
+
+/// What a ranking map draws from the rows kept: each candidate's best value
+/// over the rows that use it, the rows' members as point indices, and the
+/// segments of the best `top_pairs` distinct candidate sets.
+pub(super) struct Ranked {
+    /// Per point, its best value of the term over the rows that use it.
+    pub values: Vec<Option<f64>>,
+    /// The first row's members: the ringed candidates.
+    pub best: Vec<usize>,
+    /// Consecutive arms' candidates of the best distinct sets.
+    pub segments: Vec<(usize, usize)>,
+}
+
+impl Ranked {
+    /// The rows, best first, as their candidate ids (one per arm) and value
+    /// of `term`, over `ids` (the scenario's candidates, in order).
+    pub(super) fn of<'a>(
+        ids: impl Iterator<Item = &'a str>,
+        rows: impl Iterator<Item = (&'a [String], Option<f64>)>,
+        term: Term,
+        top_pairs: usize,
+    ) -> Result<Self, MapError> {
+        let ids: Vec<&str> = ids.collect();
+        let index: HashMap<&str, usize> = ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        let mut values: Vec<Option<f64>> = vec![None; ids.len()];
+        let mut best = None;
+        let mut seen: Vec<Vec<usize>> = Vec::new();
+        let mut segments = Vec::new();
+        for (row, value) in rows {
+            let members = row
+                .iter()
+                .map(|id| {
+                    index
+                        .get(id.as_str())
+                        .copied()
+                        .ok_or_else(|| MapError::UnknownCandidate { id: id.clone() })
+                })
+                .collect::<Result<Vec<usize>, MapError>>()?;
+            if let Some(value) = value {
+                for &m in &members {
+                    let v = &mut values[m];
+                    *v = Some(v.map_or(value, |old: f64| term.better(old, value)));
+                }
+            }
+            if seen.len() < top_pairs {
+                let mut set = members.clone();
+                set.sort_unstable();
+                if !seen.contains(&set) {
+                    seen.push(set);
+                    segments.extend(members.windows(2).map(|w| (w[0], w[1])));
+                }
+            }
+            best.get_or_insert(members);
+        }
+        Ok(Self {
+            values,
+            best: best.unwrap_or_default(),
+            segments,
+        })
+    }
 }
 
 impl MapInput {
@@ -150,7 +217,9 @@ impl MapInput {
         Self {
             outline,
             holes,
-            best: best_point(&points, term).into_iter().collect(),
+            best: best_value(points.iter().map(|p| p.value), term)
+                .into_iter()
+                .collect(),
             points,
             segments: Vec::new(),
             title: format!(
@@ -178,22 +247,6 @@ impl MapInput {
         branch: BranchChoice,
         top_pairs: usize,
     ) -> Result<Self, MapError> {
-        let index: HashMap<&str, usize> = scenario
-            .candidates()
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (c.id(), i))
-            .collect();
-        let mut points: Vec<MapPoint> = scenario
-            .candidates()
-            .iter()
-            .map(|c| MapPoint {
-                id: c.id().to_owned(),
-                point: c.point_in_object(),
-                value: None,
-            })
-            .collect();
-        let mut rows: Vec<Vec<usize>> = Vec::with_capacity(answer.ranking.len());
         let kept = |row: &&RankOut| {
             let on = |wanted: WireBranch| row.branches.iter().all(|&b| b == wanted);
             match branch {
@@ -202,39 +255,24 @@ impl MapInput {
                 BranchChoice::Negative => on(WireBranch::Negative),
             }
         };
-        for row in answer.ranking.iter().filter(kept) {
-            let members = row
-                .ids
-                .iter()
-                .map(|id| {
-                    index
-                        .get(id.as_str())
-                        .copied()
-                        .ok_or_else(|| MapError::UnknownCandidate { id: id.clone() })
-                })
-                .collect::<Result<Vec<usize>, MapError>>()?;
-            if let Some(value) = row_value(term, row) {
-                for &m in &members {
-                    let v = &mut points[m].value;
-                    *v = Some(v.map_or(value, |old: f64| term.better(old, value)));
-                }
-            }
-            rows.push(members);
-        }
-        let mut seen: Vec<Vec<usize>> = Vec::new();
-        let mut segments = Vec::new();
-        for members in &rows {
-            if seen.len() >= top_pairs {
-                break;
-            }
-            let mut set = members.clone();
-            set.sort_unstable();
-            if seen.contains(&set) {
-                continue;
-            }
-            seen.push(set);
-            segments.extend(members.windows(2).map(|w| (w[0], w[1])));
-        }
+        let rows = answer.ranking.iter().filter(kept).map(|row| {
+            let scores = [row.mag, row.c, row.d, row.r];
+            (
+                &row.ids[..],
+                row_value(term, scores, &row.peak_torque_ratio),
+            )
+        });
+        let cands = scenario.candidates();
+        let ranked = Ranked::of(cands.iter().map(|c| c.id()), rows, term, top_pairs)?;
+        let points = cands
+            .iter()
+            .zip(ranked.values)
+            .map(|(c, value)| MapPoint {
+                id: c.id().to_owned(),
+                point: c.point_in_object(),
+                value,
+            })
+            .collect();
         let (outline, holes) = shape(scenario);
         let which = match branch {
             BranchChoice::Best => String::new(),
@@ -243,9 +281,9 @@ impl MapInput {
         Ok(Self {
             outline,
             holes,
-            best: rows.first().cloned().unwrap_or_default(),
+            best: ranked.best,
             points,
-            segments,
+            segments: ranked.segments,
             title: format!(
                 "Object Grasping Map: {} of arms {}, each candidate's best configuration{which}",
                 term.label(),

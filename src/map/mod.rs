@@ -11,11 +11,15 @@
 //!
 //! A spatial scenario's map is three orthographic views of the object
 //! frame with the candidates as coloured markers ([`SpatialMapInput`],
-//! [`render_spatial_svg`]); it has no field, so it needs no triangle.
+//! [`render_spatial_svg`]); it has no field, so it needs no triangle, and a
+//! set with nothing feasible is still drawn (every marker open).
+//!
+//! [`work::draw`] is the one path from a validated request of either form
+//! to the picture's bytes, which HTTP and the command line share.
 //!
 //! Reading order: [`input`] (what is drawn), [`triangulate`] (where the
 //! field lives), [`field`] (interpolation and bands), [`colour`], [`svg`],
-//! [`png`]; [`spatial`] and [`views`] for the spatial map.
+//! [`png`]; [`spatial`] and [`views`] for the spatial map; [`work`].
 
 pub mod colour;
 pub mod field;
@@ -25,6 +29,7 @@ pub mod spatial;
 pub mod svg;
 pub mod triangulate;
 pub mod views;
+pub mod work;
 
 pub use input::{MapInput, MapPoint};
 pub use spatial::{ArmBase, SpatialMapInput, SpatialPoint};

@@ -244,7 +244,9 @@ scenario_struct! {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub term: Option<Term>,
         /// The branch shown per candidate: a one-arm map's, or with `arms` the
-        /// configurations with every arm on it (`best`: any). Absent: `best`.
+        /// configurations with every arm on it (`best`: any). A spatial
+        /// scenario takes `best` only (its arms' `branches` choose the labels
+        /// evaluated). Absent: `best`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         pub branch: Option<BranchChoice>,
         /// Image width, px, 200 to 4096. Absent: 800.

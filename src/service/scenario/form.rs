@@ -249,7 +249,8 @@ pub(super) fn misplaced(report: &mut Report, fields: &Fields<'_>, form: Form, ba
 }
 
 /// The refusal of a valid spatial scenario by a call that answers planar
-/// scenarios only (the map, until it draws spatial ones).
+/// scenarios only (the planar-only `validate` of the request bodies, for
+/// callers that take the planar work alone).
 pub(super) fn planar_only(base: &str) -> FieldError {
     FieldError {
         pointer: format!("{base}/manipulators"),

@@ -43,8 +43,9 @@ pub use form::{Form, Place, FORM_FIELDS};
 pub use map_fields::{BranchChoice, MapOptions, Term, UnknownChoice, MAX_BANDS, SIZE_RANGE};
 pub use parse::{map_only, parse_json, ParseError};
 pub use select::{
-    select_arms, select_manipulator, select_top, EvaluateTask, EvaluateWork, MapWork, PairsTask,
-    PairsWork, SpatialEvaluateWork, SpatialPairsWork, DEFAULT_TOP, MAX_MAP_PAIRS,
+    select_arms, select_manipulator, select_top, EvaluateTask, EvaluateWork, MapTask, MapWork,
+    PairsTask, PairsWork, SpatialEvaluateWork, SpatialMapWork, SpatialPairsWork, DEFAULT_TOP,
+    MAX_MAP_PAIRS,
 };
 pub use warnings::{Warning, MAX_PLAUSIBLE_ANGLE};
 pub use wire::{

@@ -15,7 +15,7 @@ use super::body::WireSeriesRequest;
 use super::body::{EvaluateRequest, Fields, MapRequest, PairsRequest};
 use super::map_fields::{BranchChoice, MapOptions, Term, MAX_BANDS, SIZE_RANGE};
 use super::spatial::SpatialScenario;
-use super::validate::{validate_any, validate_fields, MAX_NAME_CHARS};
+use super::validate::{validate_any, MAX_NAME_CHARS};
 use super::warnings::{self, Warning};
 use super::wire::WireArm;
 use super::{form, FieldError, Limits, Rejected, Validated};
@@ -88,19 +88,6 @@ pub enum PairsTask {
     Planar(Box<PairsWork>),
     /// Arms from URDF in space.
     Spatial(Box<SpatialPairsWork>),
-}
-
-/// The scenario's validation at the top of a body, its cancellation apart.
-fn scenario(
-    fields: &Fields<'_>,
-    limits: &Limits,
-    stop: &AtomicBool,
-) -> Result<Result<Scenario, Vec<FieldError>>, Rejected> {
-    match validate_fields(fields, limits, "", stop) {
-        Ok(scenario) => Ok(Ok(scenario)),
-        Err(Rejected::Invalid(errors)) => Ok(Err(errors)),
-        Err(Rejected::Cancelled) => Err(Rejected::Cancelled),
-    }
 }
 
 /// The scenario of either form at the top of a body, its cancellation apart.
@@ -479,33 +466,55 @@ pub fn select_series(
     }
 }
 
-/// A valid `/v1/map` request.
+/// A valid `/v1/map` request, of a planar scenario (`S`: [`Scenario`]) or a
+/// spatial one ([`SpatialMapWork`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct MapWork {
+pub struct MapWork<S = Scenario> {
     /// The scenario.
-    pub scenario: Scenario,
+    pub scenario: S,
     /// One arm (a one-arm map) or the cooperating arms, scenario indices.
     pub arms: Vec<usize>,
     /// A cooperative map's pairs to draw.
     pub top: usize,
     pub term: Term,
+    /// The branch shown: always [`BranchChoice::Best`] for a spatial
+    /// scenario (its arms' own `branches` choose the labels evaluated).
     pub branch: BranchChoice,
     pub options: MapOptions,
+}
+
+/// A valid `/v1/map` request for a spatial scenario.
+pub type SpatialMapWork = MapWork<SpatialScenario>;
+
+/// A valid `/v1/map` request of either form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MapTask {
+    /// Three-link arms in the plane: the field over the outline.
+    Planar(Box<MapWork>),
+    /// Arms from URDF in space: the three orthographic views.
+    Spatial(Box<SpatialMapWork>),
 }
 
 /// The most pairs a cooperative map draws.
 pub const MAX_MAP_PAIRS: usize = 50;
 
 impl MapRequest {
-    /// Validates the scenario and the map's own fields, every problem at once.
-    pub fn validate(&self, limits: &Limits) -> Result<MapWork, Vec<FieldError>> {
-        Rejected::never_stopped(|stop| self.validate_until(limits, stop))
+    /// Validates the scenario of either form and the map's own fields,
+    /// every problem at once.
+    pub fn validate_task(&self, limits: &Limits) -> Result<MapTask, Vec<FieldError>> {
+        Rejected::never_stopped(|stop| self.validate_task_until(limits, stop))
     }
 
-    /// As [`MapRequest::validate`], polling `stop` (see
-    /// [`WireScenario::validate_until`](super::WireScenario::validate_until)).
-    pub fn validate_until(&self, limits: &Limits, stop: &AtomicBool) -> Result<MapWork, Rejected> {
-        let scenario = scenario(&self.fields(), limits, stop)?;
+    /// As [`MapRequest::validate_task`], polling `stop`. A spatial
+    /// scenario's map shows each candidate's best solution (or best
+    /// configuration): `branch` is `best` or absent there, else a problem
+    /// at `/branch`.
+    pub fn validate_task_until(
+        &self,
+        limits: &Limits,
+        stop: &AtomicBool,
+    ) -> Result<MapTask, Rejected> {
+        let scenario = any_scenario(&self.fields(), limits, stop)?;
         let mut errors = vec![];
         let arms = match &self.arms {
             Some(names) => select_arms(&self.manipulators, Some(names), "/arms"),
@@ -547,18 +556,42 @@ impl MapRequest {
                 defaults.bands
             }
         };
+        let branch = self.branch.unwrap_or_default();
+        if matches!(scenario, Ok(Validated::Spatial(_))) && branch != BranchChoice::Best {
+            errors.push(FieldError {
+                pointer: "/branch".to_owned(),
+                detail: format!(
+                    "must be \"best\" or absent for a spatial scenario (got {:?}): its map shows \
+                     each candidate's best solution on the branches its arms evaluate; choose \
+                     those with the arm's own `branches`",
+                    branch.to_string()
+                ),
+            });
+        }
+        let options = MapOptions {
+            width,
+            height,
+            bands,
+        };
+        let term = self.term.unwrap_or_default();
         match (scenario, arms, top) {
-            (Ok(scenario), Ok(arms), Ok(top)) if errors.is_empty() => Ok(MapWork {
-                scenario,
-                arms,
-                top,
-                term: self.term.unwrap_or_default(),
-                branch: self.branch.unwrap_or_default(),
-                options: MapOptions {
-                    width,
-                    height,
-                    bands,
-                },
+            (Ok(scenario), Ok(arms), Ok(top)) if errors.is_empty() => Ok(match scenario {
+                Validated::Planar(scenario) => MapTask::Planar(Box::new(MapWork {
+                    scenario: *scenario,
+                    arms,
+                    top,
+                    term,
+                    branch,
+                    options,
+                })),
+                Validated::Spatial(scenario) => MapTask::Spatial(Box::new(MapWork {
+                    scenario: *scenario,
+                    arms,
+                    top,
+                    term,
+                    branch,
+                    options,
+                })),
             }),
             (scenario, arms, top) => {
                 let mut all = errors_of(scenario.err(), arms.err());

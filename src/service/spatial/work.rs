@@ -117,6 +117,62 @@ pub fn prepare<T>(
     Ok(then(set))
 }
 
+/// The one-arm answer for arm `arm` of `scenario` (without warnings), with
+/// the Pareto front when `pareto` is set. Polls `stop` and reports the
+/// preparation's steps.
+pub fn evaluate(
+    pool: &Pool,
+    scenario: &SpatialScenario,
+    arm: usize,
+    pareto: bool,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SpatialEvaluateResponse, Error> {
+    let steps = |p| progress(Progress::Preparing(p));
+    prepare(pool, scenario, &[arm], stop, &steps, |set| {
+        SpatialEvaluateResponse::new(scenario, arm, &evaluation(&set), pareto)
+    })
+}
+
+/// The ranking of the cooperation of the arms `arms` (scenario indices) of
+/// `scenario` (without warnings), with the Pareto front when `pareto` is
+/// set. `keep` says how many rows to keep, or refuses, from the set's count
+/// of configurations: known once the IK has run, before the sweep. Polls
+/// `stop` (per (arm, candidate), then per chunk) and reports progress.
+pub fn rank<E: From<Error>>(
+    pool: &Pool,
+    scenario: &SpatialScenario,
+    arms: &[usize],
+    pareto: bool,
+    keep: impl FnOnce(u64) -> Result<usize, E>,
+    stop: &AtomicBool,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<SpatialRankingResponse, E> {
+    let steps = |p| progress(Progress::Preparing(p));
+    prepare(pool, scenario, arms, stop, &steps, |set| {
+        let sweep = SpatialSweep::new(set)?;
+        let total = sweep.evaluated();
+        let top = keep(total)?;
+        let empty = if pareto {
+            Partial::with_pareto(top)
+        } else {
+            Partial::new(top)
+        };
+        let swept = |done| progress(Progress::Sweeping { done, total });
+        let partial = pool.sweep_into(&sweep, &empty, stop, &swept)?;
+        let counts = (partial.evaluated, partial.feasible);
+        let (rows, front) = partial.into_ranking_and_front();
+        Ok(SpatialRankingResponse::new(
+            scenario,
+            arms,
+            &sweep,
+            counts,
+            &rows,
+            front.as_deref(),
+        ))
+    })?
+}
+
 impl SpatialEvaluateWork {
     /// The answer to this validated request: the body of `POST
     /// /v1/evaluate` for a spatial scenario, which `graspmap evaluate`
@@ -127,12 +183,8 @@ impl SpatialEvaluateWork {
         stop: &AtomicBool,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<SpatialEvaluateResponse, Error> {
-        let steps = |p| progress(Progress::Preparing(p));
-        prepare(pool, &self.scenario, &[self.arm], stop, &steps, |set| {
-            let ev = evaluation(&set);
-            SpatialEvaluateResponse::new(&self.scenario, self.arm, &ev, self.pareto)
-                .warned(&self.warnings, "")
-        })
+        evaluate(pool, &self.scenario, self.arm, self.pareto, stop, progress)
+            .map(|answer| answer.warned(&self.warnings, ""))
     }
 }
 
@@ -146,32 +198,17 @@ impl SpatialPairsWork {
         stop: &AtomicBool,
         progress: &(dyn Fn(Progress) + Sync),
     ) -> Result<SpatialRankingResponse, Error> {
-        let steps = |p| progress(Progress::Preparing(p));
-        let sc = &self.scenario;
-        prepare(pool, sc, &self.arms, stop, &steps, |set| {
-            let sweep = SpatialSweep::new(set)?;
-            let empty = if self.pareto {
-                Partial::with_pareto(self.top)
-            } else {
-                Partial::new(self.top)
-            };
-            let total = sweep.evaluated();
-            let swept = |done| progress(Progress::Sweeping { done, total });
-            let partial = pool.sweep_into(&sweep, &empty, stop, &swept)?;
-            let counts = (partial.evaluated, partial.feasible);
-            let (rows, front) = partial.into_ranking_and_front();
-            Ok(
-                SpatialRankingResponse::new(
-                    sc,
-                    &self.arms,
-                    &sweep,
-                    counts,
-                    &rows,
-                    front.as_deref(),
-                )
-                .warned(&self.warnings, ""),
-            )
-        })?
+        let keep = |_| Ok::<_, Error>(self.top);
+        rank(
+            pool,
+            &self.scenario,
+            &self.arms,
+            self.pareto,
+            keep,
+            stop,
+            progress,
+        )
+        .map(|answer| answer.warned(&self.warnings, ""))
     }
 }
 

@@ -1,6 +1,6 @@
 //! The real binary as a user and an operator run it, in one test binary
 //! (each test binary links the whole service): the command line (`cli.rs`,
-//! `map.rs`), the server's faults (`faults.rs`) and the answers' warnings
+//! `map.rs`, the spatial answers and maps in `spatial.rs`, `spatial_map.rs`), the server's faults (`faults.rs`) and the answers' warnings
 //! (`warnings.rs`), through the shared process harness (`tests/common`).
 
 #[path = "../common/mod.rs"]
@@ -11,6 +11,7 @@ mod cli;
 mod faults;
 mod map;
 mod spatial;
+mod spatial_map;
 mod warnings;
 
 /// `graspmap serve` on a database in `scratch`, logging to `log` there, with

@@ -93,7 +93,7 @@ fn gap(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
 
 /// A scenario file in `scratch` whose arms read `examples/urdf/...` by
 /// absolute path (a path relative to the scenario file is tested in cli.rs).
-fn write(scratch: &Scratch, name: &str, mut doc: Value) -> String {
+pub(crate) fn write(scratch: &Scratch, name: &str, mut doc: Value) -> String {
     for arm in doc["manipulators"].as_array_mut().expect("arms") {
         if let Some(file) = arm.get("urdf_file").and_then(Value::as_str) {
             arm["urdf_file"] = json!(format!("{ROOT}/examples/{file}"));
@@ -104,14 +104,14 @@ fn write(scratch: &Scratch, name: &str, mut doc: Value) -> String {
     path.to_str().expect("utf-8").to_owned()
 }
 
-fn example(name: &str) -> Value {
+pub(crate) fn example(name: &str) -> Value {
     let text = std::fs::read_to_string(format!("{ROOT}/examples/{name}")).expect("example");
     serde_json::from_str(&text).expect("JSON")
 }
 
 /// The example with each `urdf_file` replaced by the file's text, as HTTP
 /// takes it.
-fn inline(mut doc: Value) -> Value {
+pub(crate) fn inline(mut doc: Value) -> Value {
     for arm in doc["manipulators"].as_array_mut().expect("arms") {
         let file = arm
             .as_object_mut()
@@ -125,7 +125,7 @@ fn inline(mut doc: Value) -> Value {
 }
 
 /// Runs `graspmap args`, which must succeed, and reads its JSON.
-fn answer(args: &[&str]) -> Value {
+pub(crate) fn answer(args: &[&str]) -> Value {
     let out = graspmap(args);
     assert!(
         out.status.success(),
@@ -133,6 +133,28 @@ fn answer(args: &[&str]) -> Value {
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+/// `problem` is the refusal of a synchronous request of `count`
+/// configurations, counted with 16 solutions per arm and candidate, that
+/// points to jobs.
+pub(crate) fn too_large_for_sync(problem: &Value, count: u64) {
+    assert_eq!(
+        problem["type"]
+            .as_str()
+            .map(|t| t.ends_with("too-large-for-sync")),
+        Some(true),
+        "{problem}"
+    );
+    let detail = problem["errors"][0]["detail"].as_str().expect("detail");
+    assert!(
+        detail.contains(&count.to_string()) && detail.contains("16 solutions"),
+        "{detail}"
+    );
+    assert!(problem["detail"]
+        .as_str()
+        .expect("d")
+        .contains("POST /v1/jobs"));
 }
 
 /// `C` of a UR5 grasp with one contact at distance `rho` (m, length scale 1).
@@ -165,7 +187,7 @@ fn rpy_of(r: &Matrix3<f64>) -> [f64; 3] {
 
 /// One UR5 at the world's origin and a still object at the origin, so a
 /// contact frame is the pose the tool must reach.
-fn one_ur5(candidates: Value) -> Value {
+pub(crate) fn one_ur5(candidates: Value) -> Value {
     json!({
         "object": { "mass": 0.2, "inertia": { "ixx": 1e-4, "iyy": 1e-4, "izz": 1e-4 } },
         "manipulators": [{ "name": "ur5", "urdf_file": "urdf/ur5.urdf", "tip_link": "tool0",
@@ -541,22 +563,7 @@ fn http_answers_spatial_scenarios_as_the_command_line_does() {
     pairs["top"] = json!(30);
     let reply = server.call("POST", "/v1/pairs", Some(&pairs.to_string()));
     assert_eq!(reply.status, 422, "{}", reply.text());
-    let problem = reply.json();
-    assert_eq!(
-        problem["type"]
-            .as_str()
-            .map(|t| t.ends_with("too-large-for-sync")),
-        Some(true)
-    );
-    let detail = problem["errors"][0]["detail"].as_str().expect("detail");
-    assert!(
-        detail.contains("71808") && detail.contains("16 solutions"),
-        "{detail}"
-    );
-    assert!(problem["detail"]
-        .as_str()
-        .expect("d")
-        .contains("POST /v1/jobs"));
+    too_large_for_sync(&reply.json(), 71808);
     drop(server);
     let server = Server::start(&scratch.path("jobs2.db"), scratch.path("log2"), &[]);
     let reply = server.call("POST", "/v1/pairs", Some(&pairs.to_string()));
@@ -609,7 +616,7 @@ fn a_client_that_leaves_during_the_ik_frees_its_pool_thread() {
     let mut body = inline(example("ur5-pair.json"));
     body["candidates"]["box_faces"]["spacing"] = json!(0.02);
     body["trajectory"]["samples"] = json!(1001);
-    for path in ["/v1/evaluate", "/v1/pairs"] {
+    for path in ["/v1/evaluate", "/v1/pairs", "/v1/map"] {
         let mut stream =
             std::net::TcpStream::connect(("127.0.0.1", server.port)).expect("connects");
         crate::common::send(&mut stream, "POST", path, Some(&body.to_string())).expect("sends");

@@ -10,8 +10,11 @@
 //! counts), so the same code serves one thread, many threads and many
 //! machines.
 
+mod pairs;
+
 use std::ops::Range;
 
+use self::pairs::PairBounds;
 use super::assignment;
 use super::mag::{ConfigSet, Scores};
 use super::model::Branch;
@@ -165,6 +168,12 @@ impl Partial {
     #[inline]
     pub fn push(&mut self, row: Row) {
         self.feasible += 1;
+        self.offer(row);
+    }
+
+    /// [`Partial::push`] of a row counted already.
+    #[inline]
+    fn offer(&mut self, row: Row) {
         // Most rows of a large sweep: below the floor, no front kept.
         if self.pareto.is_none() && (self.keep == 0 || row.scores.mag < self.floor) {
             return;
@@ -288,6 +297,8 @@ pub struct Sweep<'s> {
     k: usize,
     combos: u32,
     assignments: u64,
+    /// A two-arm set's bounds (its fast path, [`pairs`]).
+    pairs: Option<PairBounds>,
 }
 
 impl<'s> Sweep<'s> {
@@ -302,6 +313,7 @@ impl<'s> Sweep<'s> {
             .checked_mul(u64::from(combos))
             .ok_or(Error::TooLarge)?;
         Ok(Self {
+            pairs: (n == 2).then(|| PairBounds::new(&set)),
             set,
             k,
             combos,
@@ -357,8 +369,25 @@ impl<'s> Sweep<'s> {
     }
 
     /// Scores the assignments in `range` into `out` (an empty result, e.g.
-    /// one that keeps the Pareto front too).
+    /// one that keeps the Pareto front too). Two arms without a front take
+    /// the path that skips what cannot rank ([`pairs`]); the same ranking,
+    /// scores and counts as [`Sweep::fill_each`].
     pub fn fill(&self, range: Range<u64>, mut out: Partial) -> Partial {
+        match &self.pairs {
+            Some(bounds) if out.pareto.is_none() => {
+                out.evaluated += (range.end - range.start) * u64::from(self.combos);
+                if !range.is_empty() {
+                    bounds.fill(&self.set, range, &mut out);
+                }
+                out
+            }
+            _ => self.fill_each(range, out),
+        }
+    }
+
+    /// [`Sweep::fill`] the straightforward way, every assignment and branch
+    /// combination in turn: the reference of the two-arm path.
+    pub fn fill_each(&self, range: Range<u64>, mut out: Partial) -> Partial {
         let n = self.set.slots();
         let nb = self.set.branches().len();
         let mut cands = vec![0; n];

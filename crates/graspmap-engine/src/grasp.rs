@@ -62,6 +62,25 @@ pub fn invariants_in_place(r: &mut [Vector2<f64>]) -> GraspInvariants {
     }
 }
 
+/// [`invariants`] of two contacts at `a` and `b`, without the copy and the
+/// sort: each of its sums then has two terms, and neither a sum of two
+/// terms nor `|a − b|²` depends on their order, so these are
+/// [`invariants`]'s bits (the planar pair sweep calls it once per pair it
+/// scores).
+pub fn pair_invariants(a: Vector2<f64>, b: Vector2<f64>) -> GraspInvariants {
+    let n = 2.0;
+    let s = a + b;
+    let rho2 = a.norm_squared() + b.norm_squared();
+    let spread = (a - b).norm_squared();
+    let det2 = n * n + spread;
+    let half_gap = 0.5 * rho2;
+    let lambda_max = n + half_gap + (half_gap * half_gap + s.norm_squared()).sqrt();
+    GraspInvariants {
+        inverse_condition: det2.sqrt() / lambda_max,
+        gram_determinant: n * det2,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,7 +151,25 @@ mod tests {
         assert_eq!(a.gram_determinant.to_bits(), b.gram_determinant.to_bits());
     }
 
+    /// A coordinate: drawn, or one of the values that could tell an order
+    /// of the sums apart (signed zeros, a repeat).
+    fn coordinate() -> impl Strategy<Value = f64> {
+        prop_oneof![-2.0f64..2.0, Just(0.0), Just(-0.0), Just(0.31), Just(-0.31)]
+    }
+
     proptest! {
+        #[test]
+        fn two_contacts_give_the_general_forms_bits_in_either_order(
+            (ax, ay, bx, by) in (coordinate(), coordinate(), coordinate(), coordinate()),
+        ) {
+            let (a, b) = (Vector2::new(ax, ay), Vector2::new(bx, by));
+            let general = invariants(&[a, b]);
+            for pair in [pair_invariants(a, b), pair_invariants(b, a)] {
+                prop_assert_eq!(pair.inverse_condition.to_bits(), general.inverse_condition.to_bits());
+                prop_assert_eq!(pair.gram_determinant.to_bits(), general.gram_determinant.to_bits());
+            }
+        }
+
         #[test]
         fn closed_forms_equal_the_svd_of_the_literal_grasp_matrix(
             pts in prop::collection::vec((-2.0f64..2.0, -2.0f64..2.0), 1..5),

@@ -348,9 +348,9 @@ impl<'s> ConfigSet<'s> {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct GraspTerms {
     /// The grasp factor `g` (1 with `dexterity: contact`).
-    factor: f64,
+    pub(crate) factor: f64,
     /// The `C` term (`C` times the weights' sum).
-    c: f64,
+    pub(crate) c: f64,
 }
 
 /// One sample of a configuration's time series.

@@ -4,11 +4,13 @@
 //! three-arm sweeps and the time series with it in every mode, and checks
 //! chunking and candidate order; `limits.rs` does the same with actuator
 //! limits and checks their peaks; `dynamics.rs` checks the mass matrix
-//! against the model's closed form.
+//! against the model's closed form; `pairs.rs` compares the two-arm sweep
+//! that skips what cannot rank with the one that scores everything.
 
 mod direct;
 mod dynamics;
 mod limits;
+mod pairs;
 mod sweeps;
 
 use nalgebra::Vector2;
@@ -82,6 +84,20 @@ pub fn scenario_with_actuators(
     actuators: &[Actuators],
     checks: LimitChecks,
 ) -> Scenario {
+    let points: Vec<(f64, f64)> = which.iter().map(|&j| POINTS[j]).collect();
+    let both = [Branch::Positive, Branch::Negative];
+    scenario_at(modes, &points, &both, actuators, checks)
+}
+
+/// [`scenario_with_actuators`] with the candidates at `points` (object
+/// frame, m) and the branches `branches`.
+pub fn scenario_at(
+    modes: &Modes,
+    points: &[(f64, f64)],
+    branches: &[Branch],
+    actuators: &[Actuators],
+    checks: LimitChecks,
+) -> Scenario {
     let limit = |min: f64, max: f64| JointLimit::new(min..=max).expect("a valid limit");
     let links = |i: usize| -> Vec<Link> {
         let Some(limits) = actuators.get(i) else {
@@ -131,11 +147,10 @@ pub fn scenario_with_actuators(
             None,
         ),
     ];
-    let candidates = which
+    let candidates = points
         .iter()
         .enumerate()
-        .map(|(i, &j)| {
-            let (x, y) = POINTS[j];
+        .map(|(i, &(x, y))| {
             Candidate::new((i + 1).to_string(), Vector2::new(x, y)).expect("a valid candidate")
         })
         .collect();
@@ -167,7 +182,7 @@ pub fn scenario_with_actuators(
         power: modes.power,
         length_scale: 0.7,
         gravity: Vector2::new(0.0, -9.81),
-        branches: vec![Branch::Positive, Branch::Negative],
+        branches: branches.to_vec(),
         limits: checks,
     })
     .expect("valid settings");

@@ -1,0 +1,115 @@
+//! The two-arm sweep's fast path (`Sweep::fill`, which skips the rows that
+//! cannot rank) against the straightforward one (`Sweep::fill_each`, every
+//! assignment and branch combination scored and offered) on random
+//! scenarios: random candidates (some out of reach, some repeated so that
+//! whole rows tie exactly), weights (`c` alone makes `(a, b)` and `(b, a)`
+//! and all their branch combinations tie), modes, branches, ranking lengths
+//! (0, small, larger than the feasible rows) and chunkings. The counts and
+//! the ranking must be the same, every score bit for bit.
+
+use graspmap_engine::cooperate::{Partial, Row, Sweep};
+use graspmap_engine::mag::ConfigSet;
+use graspmap_engine::model::{
+    Branch, Dexterity, LimitChecks, Normalization, Power, Weights, WeightsSpec,
+};
+use proptest::prelude::*;
+
+use super::{scenario_at, Modes, POINTS};
+
+/// A candidate: one of [`POINTS`] (the last is out of every arm's reach),
+/// a point drawn in the object's box, or a repeat of an earlier candidate.
+#[derive(Debug, Clone, Copy)]
+enum Point {
+    Listed(usize),
+    Drawn(f64, f64),
+    Repeat(usize),
+}
+
+fn point() -> impl Strategy<Value = Point> {
+    prop_oneof![
+        (0..POINTS.len()).prop_map(Point::Listed),
+        (-0.44f64..0.31, -0.18f64..0.22).prop_map(|(x, y)| Point::Drawn(x, y)),
+        (0usize..64).prop_map(Point::Repeat),
+    ]
+}
+
+fn place(points: &[Point]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(points.len());
+    for p in points {
+        let at = match *p {
+            Point::Listed(i) => POINTS[i],
+            Point::Drawn(x, y) => (x, y),
+            Point::Repeat(i) if out.is_empty() => POINTS[i % POINTS.len()],
+            Point::Repeat(i) => out[i % out.len()],
+        };
+        out.push(at);
+    }
+    out
+}
+
+const WEIGHTS: [(f64, f64, f64); 6] = [
+    (1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0),
+    (1.0, 0.0, 0.0),
+    (0.0, 1.0, 0.0),
+    (0.0, 0.0, 1.0),
+    (0.2, 0.5, 0.3),
+    (0.0, 0.5, 0.5),
+];
+
+const BRANCHES: [&[Branch]; 3] = [
+    &[Branch::Positive, Branch::Negative],
+    &[Branch::Negative],
+    &[Branch::Positive],
+];
+
+/// Rows as bits: keys and every score.
+fn bits(rows: &[Row]) -> Vec<(u64, u32, [u64; 4])> {
+    rows.iter()
+        .map(|r| {
+            let s = r.scores;
+            (
+                r.assignment,
+                r.combo,
+                [s.mag, s.c, s.d, s.r].map(f64::to_bits),
+            )
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    #[test]
+    fn the_pair_path_that_skips_rows_ranks_and_counts_as_scoring_every_row(
+        points in prop::collection::vec(point(), 2..40),
+        weights in 0..WEIGHTS.len(),
+        normalization in prop_oneof![Just(Normalization::Global), Just(Normalization::PerInstant)],
+        dexterity in prop_oneof![Just(Dexterity::Contact), Just(Dexterity::Grasp)],
+        power in prop_oneof![Just(Power::Net), Just(Power::Absolute)],
+        branches in 0..BRANCHES.len(),
+        keep in prop_oneof![Just(0usize), 1usize..12, Just(10_000usize)],
+        chunk in 1u64..200,
+        arms in prop_oneof![Just([0usize, 1]), Just([1, 0]), Just([2, 0])],
+    ) {
+        let (c, d, r) = WEIGHTS[weights];
+        let modes = Modes {
+            normalization,
+            dexterity,
+            power,
+            weights: Weights::new(WeightsSpec { c, d, r }).expect("valid weights"),
+        };
+        let sc = scenario_at(&modes, &place(&points), BRANCHES[branches], &[], LimitChecks::ALL);
+        let sweep = Sweep::new(ConfigSet::new(&sc, &arms)).expect("small");
+        let every = sweep.fill_each(0..sweep.assignments(), Partial::new(keep));
+        let whole = sweep.fill(0..sweep.assignments(), Partial::new(keep));
+        let merged = sweep
+            .chunks(chunk)
+            .map(|range| sweep.fill(range, Partial::new(keep)))
+            .fold(Partial::new(keep), Partial::merge);
+        for fast in [whole, merged] {
+            prop_assert_eq!(fast.evaluated, every.evaluated);
+            prop_assert_eq!(fast.feasible, every.feasible);
+            prop_assert_eq!(bits(&fast.into_ranking()), bits(&every.clone().into_ranking()));
+        }
+    }
+}

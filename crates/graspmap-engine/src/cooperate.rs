@@ -370,8 +370,8 @@ impl<'s> Sweep<'s> {
 
     /// Scores the assignments in `range` into `out` (an empty result, e.g.
     /// one that keeps the Pareto front too). Two arms without a front take
-    /// the path that skips what cannot rank ([`pairs`]); the same ranking,
-    /// scores and counts as [`Sweep::fill_each`].
+    /// the path that skips what cannot rank (by bounds on each row's
+    /// scores); the same ranking, scores and counts as [`Sweep::fill_each`].
     pub fn fill(&self, range: Range<u64>, mut out: Partial) -> Partial {
         match &self.pairs {
             Some(bounds) if out.pareto.is_none() => {

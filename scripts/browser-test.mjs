@@ -319,6 +319,23 @@ try {
     && rankRows[i].slice(0, 5).join('|') === [row.rank, row.ids.join(' + '), row.solutions.join(' + '), row.branches.join(' + '), row.mag.toFixed(4)].join('|')),
   `the ranking shows the ${pairs.ranking.length} best pairs as answered (first: ${rankRows[0]?.slice(0, 5).join(' | ')})`);
 
+  // The 3-D view: every candidate, the best candidate's and the top pair's frames, turned by the keyboard.
+  check(await page.isVisible('#view3d'), 'a spatial evaluation shows the 3-D view');
+  const drawn = await page.$eval('#view3d', (c) => ({ candidates: c.dataset.candidates, frames: c.dataset.frames }));
+  check(drawn.candidates === String(evaluation.results.length) && drawn.frames === [...new Set([evaluation.best.id, ...pairs.ranking[0].ids])].join(' '),
+    `the 3-D view draws the ${drawn.candidates} candidates and the frames of the best (${evaluation.best.id}) and the top pair (${pairs.ranking[0].ids.join(' + ')})`);
+  const picture = () => page.$eval('#view3d', (c) => c.toDataURL());
+  const before = await picture();
+  const inked = await page.$eval('#view3d', (c) => {
+    const { data } = c.getContext('2d').getImageData(0, 0, c.width, c.height);
+    let n = 0;
+    for (let i = 3; i < data.length; i += 4) if (data[i] > 0) n++;
+    return n / (c.width * c.height);
+  });
+  await page.focus('#view3d');
+  await page.keyboard.press('ArrowLeft');
+  check(inked > 0.005 && await picture() !== before, `the 3-D view is drawn (${(100 * inked).toFixed(1)} % of its pixels) and turns with the arrow keys`);
+
   // The map: three views, a marker for every candidate in each, the best ringed.
   check(await page.isHidden('#map-branch-choice'), 'a spatial map offers no planar branch');
   const shownMap = await mapAnswer;

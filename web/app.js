@@ -5,6 +5,7 @@
 import { lineChart, scatter } from './charts.js';
 import { find, lineOf } from './pointer.js';
 import { below, fileName, parseUrdf, proposeBase, proposeTip } from './urdf.js';
+import { view3d } from './view3d.js';
 
 const $ = (id) => document.getElementById(id);
 const COLOURS = { positive: '#1f6fb4', negative: '#d2601a', c: '#2a9d8f', d: '#7b4fb8', r: '#c23b5a', mag: '#222222' };
@@ -523,10 +524,13 @@ async function runEvaluate(scenario) {
   state.evaluation = reply.data;
   showWarnings(reply.data.warnings);
   showSummary(reply.data);
+  state.evaluationOf = scenario;
   if (isSpatialAnswer(reply.data)) {
     showSpatialEvaluation(reply.data);
     showSpatialChart(reply.data);
+    showView3d();
   } else {
+    $('view3d-panel').hidden = true;
     showEvaluation(reply.data);
     showChart(reply.data);
   }
@@ -543,9 +547,11 @@ async function runPairs(scenario) {
     return;
   }
   state.ranking = reply.data;
+  state.rankingOf = scenario;
   showWarnings(reply.data.warnings);
   showRanking(reply.data);
   showPareto();
+  showView3d();
   if ($('map-of').value === 'pair') await showMap();
 }
 
@@ -818,6 +824,41 @@ async function showMap() {
   $('map-error').textContent = '';
 }
 
+/**
+ * The 3-D view of the last spatial evaluation: its candidates by their best
+ * MAG (scaled over the values shown), the best candidate's contact frame,
+ * and the top pair's when the ranking is of the same run.
+ */
+function showView3d() {
+  const answer = state.evaluation;
+  if (!isSpatialAnswer(answer)) return;
+  const best = (c) => Math.max(...c.solutions.filter((s) => s.feasible).map((s) => s.mag));
+  const values = answer.results.map((c) => (c.best_solution == null ? null : best(c)));
+  const finite = values.filter((v) => v != null);
+  const [lo, hi] = [Math.min(...finite), Math.max(...finite)];
+  const points = answer.results.map((c, i) => ({ id: c.id, point: c.point, value: values[i] == null ? null : (hi > lo ? (values[i] - lo) / (hi - lo) : 1) }));
+  const byId = new Map(answer.results.map((c) => [c.id, c]));
+  const frames = [];
+  if (answer.best) frames.push({ ...byId.get(answer.best.id), label: `${answer.best.id}: best for ${answer.manipulator}` });
+  const top = state.ranking?.ranking?.[0];
+  if (top && state.rankingOf === state.evaluationOf && top.ids.every((id) => byId.has(id))) {
+    top.ids.forEach((id, k) => {
+      const label = `top pair, ${state.ranking.arms[k]}`;
+      const same = frames.find((f) => f.id === id);
+      if (same) same.label += `; ${label}`;
+      else frames.push({ ...byId.get(id), label: `${id}: ${label}` });
+    });
+  }
+  $('view3d-panel').hidden = false;
+  const canvas = $('view3d');
+  canvas.dataset.candidates = String(points.length);
+  canvas.dataset.frames = frames.map((f) => f.id).join(' ');
+  view3d(canvas, { box: state.evaluationOf?.object?.box?.size ?? null, points, frames });
+  $('view3d-note').textContent = finite.length
+    ? `${points.length} candidates, MAG ${num(lo)} (dark) to ${num(hi)} (yellow); frames: ${frames.map((f) => f.label).join('; ')}.`
+    : `${points.length} candidates, none feasible.`;
+}
+
 /** A colour per joint, repeated past eight. */
 const jointColour = (j) => JOINTS[j % JOINTS.length];
 
@@ -925,7 +966,9 @@ async function submitJob() {
     if (done.ok && done.data.result) {
       showWarnings(done.data.result.warnings, '/scenario');
       state.ranking = done.data.result;
+      state.rankingOf = scenario;
       showRanking(done.data.result, done.data.page);
+      showView3d();
       showPareto();
       // The job's ranking on the map: its scenario, the pair's map.
       $('map-of').value = 'pair';

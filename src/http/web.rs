@@ -24,7 +24,7 @@ pub const CONTENT_SECURITY_POLICY_VALUE: &str = "default-src 'none'; script-src 
      form-action 'self'; frame-ancestors 'none'";
 
 /// The page's files: path, media type, contents.
-const FILES: [(&str, &str, &str); 10] = [
+const FILES: [(&str, &str, &str); 11] = [
     ("/", HTML, include_str!("../../web/index.html")),
     ("/app.js", JAVASCRIPT, include_str!("../../web/app.js")),
     (
@@ -38,6 +38,11 @@ const FILES: [(&str, &str, &str); 10] = [
         include_str!("../../web/pointer.js"),
     ),
     ("/urdf.js", JAVASCRIPT, include_str!("../../web/urdf.js")),
+    (
+        "/view3d.js",
+        JAVASCRIPT,
+        include_str!("../../web/view3d.js"),
+    ),
     ("/style.css", CSS, include_str!("../../web/style.css")),
     ("/favicon.svg", SVG, include_str!("../../web/favicon.svg")),
     (

@@ -47,6 +47,7 @@ async fn the_page_files_answer_with_their_media_types() {
         ("/charts.js", "text/javascript; charset=utf-8"),
         ("/pointer.js", "text/javascript; charset=utf-8"),
         ("/urdf.js", "text/javascript; charset=utf-8"),
+        ("/view3d.js", "text/javascript; charset=utf-8"),
         ("/style.css", "text/css; charset=utf-8"),
         ("/favicon.svg", "image/svg+xml"),
         ("/examples/ur5-pair.json", "application/json"),
@@ -97,6 +98,7 @@ async fn no_page_script_requests_another_origin() {
         "/charts.js",
         "/pointer.js",
         "/urdf.js",
+        "/view3d.js",
         "/style.css",
     ] {
         let text = String::from_utf8(app.get(path).await.body.to_vec()).expect("UTF-8");

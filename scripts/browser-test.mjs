@@ -335,6 +335,14 @@ try {
   await page.focus('#view3d');
   await page.keyboard.press('ArrowLeft');
   check(inked > 0.005 && await picture() !== before, `the 3-D view is drawn (${(100 * inked).toFixed(1)} % of its pixels) and turns with the arrow keys`);
+  // A ranking row chosen with the keyboard: its pair's frames.
+  const other = pairs.ranking.findIndex((row) => row.ids.join() !== pairs.ranking[0].ids.join());
+  const chosen = pairs.ranking[other];
+  await page.focus(`#ranking tbody tr:nth-child(${other + 1})`);
+  await page.keyboard.press('Enter');
+  check(other > 0 && await page.$eval('#view3d', (c) => c.dataset.frames) === [...new Set([evaluation.best.id, ...chosen.ids])].join(' ')
+    && await page.$$eval('#ranking tbody tr.selected', (r) => r.map((x) => x.cells[0].textContent).join()) === String(chosen.rank),
+  `Enter on the ranking's row ${chosen.rank} shows its pair (${chosen.ids.join(' + ')}) in the 3-D view`);
 
   // The map: three views, a marker for every candidate in each, the best ringed.
   check(await page.isHidden('#map-branch-choice'), 'a spatial map offers no planar branch');

@@ -756,11 +756,23 @@ function showRanking(answer, paged) {
     const over = list.some((v) => typeof v === 'number' && v > 1);
     return el('td', { class: over ? 'num over' : 'num peak' }, list.map((v) => num(v, 3)).join(' + '));
   };
-  const body = el('tbody', {}, ...answer.ranking.map((row) => el('tr', {},
-    el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), ...(spatial ? [el('td', { class: 'solutions' }, solutionsText(row))] : []),
-    el('td', {}, row.branches.join(' + ')),
-    ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))),
-    ...PEAKS.map((k) => perArm(row[k])))));
+  state.rankRow = answer.ranking[0] ?? null;
+  const body = el('tbody', {}, ...answer.ranking.map((row) => {
+    const tr = el('tr', {},
+      el('td', {}, row.rank), el('td', {}, row.ids.join(' + ')), ...(spatial ? [el('td', { class: 'solutions' }, solutionsText(row))] : []),
+      el('td', {}, row.branches.join(' + ')),
+      ...['mag', 'c', 'd', 'r'].map((k) => el('td', { class: 'num' }, num(row[k]))),
+      ...PEAKS.map((k) => perArm(row[k])));
+    if (!spatial) return tr;
+    // A spatial row, clicked or with Enter: its pair's frames in the 3-D view.
+    tr.title = 'Show this pair in the 3-D view';
+    if (row === state.rankRow) tr.classList.add('selected');
+    return pickable(tr, () => {
+      for (const other of tr.parentElement.rows) other.classList.toggle('selected', other === tr);
+      state.rankRow = row;
+      showView3d();
+    });
+  }));
   $('ranking').replaceChildren(head, body);
 }
 
@@ -827,7 +839,8 @@ async function showMap() {
 /**
  * The 3-D view of the last spatial evaluation: its candidates by their best
  * MAG (scaled over the values shown), the best candidate's contact frame,
- * and the top pair's when the ranking is of the same run.
+ * and the selected ranking row's (the first at first) when the ranking is
+ * of the same run.
  */
 function showView3d() {
   const answer = state.evaluation;
@@ -840,10 +853,10 @@ function showView3d() {
   const byId = new Map(answer.results.map((c) => [c.id, c]));
   const frames = [];
   if (answer.best) frames.push({ ...byId.get(answer.best.id), label: `${answer.best.id}: best for ${answer.manipulator}` });
-  const top = state.ranking?.ranking?.[0];
+  const top = state.rankRow;
   if (top && state.rankingOf === state.evaluationOf && top.ids.every((id) => byId.has(id))) {
     top.ids.forEach((id, k) => {
-      const label = `top pair, ${state.ranking.arms[k]}`;
+      const label = `pair of rank ${top.rank}, ${state.ranking.arms[k]}`;
       const same = frames.find((f) => f.id === id);
       if (same) same.label += `; ${label}`;
       else frames.push({ ...byId.get(id), label: `${id}: ${label}` });

@@ -47,6 +47,9 @@ function canonical(value) {
   return JSON.stringify(sort(value));
 }
 
+/** `value` without the fields `names`. */
+const withoutFields = (value, names) => Object.fromEntries(Object.entries(value).filter(([k]) => !names.includes(k)));
+
 /** The (x, y) points of an SVG path made of M and L commands. */
 const points = (d) => [...(d ?? '').matchAll(/[ML](-?[\d.]+),(-?[\d.]+)/g)].map((m) => [+m[1], +m[2]]);
 
@@ -261,7 +264,28 @@ try {
     m.urdf = urdfText;
     delete m.urdf_file;
   }
-  const mapAnswer = page.waitForResponse((r) => r.url().endsWith('/v1/map') && r.request().method() === 'POST');
+  // The maps the page is given from here on, tapped on their way (the
+  // browser keeps no body of an answer the page reads as a blob).
+  const mapWaiters = [];
+  await page.route('**/v1/map', async (route) => {
+    const response = await route.fetch();
+    const body = await response.body();
+    const headers = withoutFields(response.headers(), ['content-encoding', 'content-length']);
+    const entry = { request: route.request().postDataJSON(), status: response.status(), type: headers['content-type'] ?? '', text: body.toString('utf8') };
+    for (const w of mapWaiters.filter((x) => x.match(entry))) {
+      mapWaiters.splice(mapWaiters.indexOf(w), 1);
+      w.resolve(entry);
+    }
+    await route.fulfill({ status: response.status(), headers, body });
+  });
+  const nextMap = (match) => new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error('no such map was asked for')), 240_000);
+    mapWaiters.push({ match, resolve: (entry) => { clearTimeout(timer); resolve(entry); } });
+  });
+  // The map this run asks for: MAG, of the evaluated arm (the steps above left R and the pair's chosen).
+  await page.selectOption('#map-term', 'mag');
+  await page.selectOption('#map-of', 'arm');
+  const mapAnswer = nextMap((m) => canonical(withoutFields(m.request, ['manipulator', 'term'])) === canonical(spatial));
   await page.click('#run');
   await page.waitForFunction(() => /Arm left: \d+ candidates/.test(document.getElementById('summary').textContent)
     && /Arms left and right/.test(document.getElementById('ranking-summary').textContent));
@@ -347,22 +371,25 @@ try {
   // The map: three views, a marker for every candidate in each, the best ringed.
   check(await page.isHidden('#map-branch-choice'), 'a spatial map offers no planar branch');
   const shownMap = await mapAnswer;
-  if (shownMap.status() === 422 && /answers planar scenarios only/.test(await shownMap.text())) {
-    // Until POST /v1/map answers spatial scenarios, the page must say so in place of the map.
-    check(await page.isHidden('#map') && /No map/.test(await page.textContent('#map-error')), 'the page degrades without the spatial map');
-    console.log('NOTE: POST /v1/map does not answer spatial scenarios yet; the three views were not checked');
-  } else {
-    const views = await viewsOf(await shownMap.text());
-    const ids = evaluation.results.map((c) => c.id).sort().join();
-    check(views.length === 3 && views.map((v) => v.id).join() === 'view-top,view-front,view-side', `the map has its three views (${views.map((v) => v.id).join(', ')})`);
-    check(views.every((v) => v.candidates.sort().join() === ids), `each view marks all ${evaluation.results.length} candidates`);
-    check(views.every((v) => v.best.join() === evaluation.best.id), `each view rings the best candidate (${evaluation.best.id})`);
-    const open = evaluation.results.filter((c) => c.best_solution === null).map((c) => c.id);
-    check(open.length > 0 && views.every((v) => evaluation.results.every((c) => (v.fills[c.id] === 'white') === open.includes(c.id))),
-      `each view leaves open exactly the ${open.length} candidates without a feasible solution, the others coloured`);
-    await page.waitForFunction(() => { const img = document.getElementById('map'); return !img.hidden && img.complete && img.naturalWidth > 0; });
-    check(true, 'the spatial map is shown');
-  }
+  check(shownMap.status === 200 && /image\/svg\+xml/.test(shownMap.type), `the map is answered as SVG (${shownMap.status})`);
+  const views = await viewsOf(shownMap.text);
+  const ids = evaluation.results.map((c) => c.id).sort().join();
+  check(views.map((v) => v.id).join() === 'view-top,view-front,view-side', `the map has its three views (${views.map((v) => v.id).join(', ')})`);
+  check(shownMap.request.manipulator === 'left' && shownMap.request.arms === undefined && shownMap.request.term === 'mag', "the map is of the evaluated arm's MAG");
+  check(views.every((v) => v.candidates.sort().join() === ids), `each view marks all ${evaluation.results.length} candidates`);
+  check(views.every((v) => v.best.join() === evaluation.best.id), `each view rings the best candidate (${evaluation.best.id})`);
+  const open = evaluation.results.filter((c) => c.best_solution === null).map((c) => c.id);
+  check(open.length > 0 && views.every((v) => evaluation.results.every((c) => (v.fills[c.id] === 'white') === open.includes(c.id))),
+    `each view leaves open exactly the ${open.length} candidates without a feasible solution, the others coloured`);
+  await page.waitForFunction(() => { const img = document.getElementById('map'); return !img.hidden && img.complete && img.naturalWidth > 0; });
+  const mapSrc = await page.$eval('#map', (img) => img.src);
+  check(mapSrc.startsWith('blob:') && await page.textContent('#map-error') === '', 'the spatial map is shown');
+  const redrawn = nextMap(() => true);
+  await page.selectOption('#map-term', 'd');
+  const dMap = await redrawn;
+  check(dMap.request.term === 'd' && dMap.request.branch === undefined, 'the map is asked again for D (no planar branch)');
+  await page.waitForFunction((before) => { const img = document.getElementById('map'); return img.src !== before && img.complete && img.naturalWidth > 0; }, mapSrc);
+  check((await viewsOf(dMap.text)).length === 3, 'the map is redrawn for D in three views');
 
   // The time series of the best solution: every joint's angle, rate and
   // torque drawn from the answer, the limits dashed at their values.
@@ -399,47 +426,67 @@ try {
     }
   }
 
-  // A job: a denser grid of frames at more samples, its preparation (the
-  // IK phase) seen, then the ranking and the pair's map from its result.
-  const dense = structuredClone(spatial);
-  dense.candidates.box_faces.spacing = 0.05;
-  dense.trajectory.samples = 101;
-  await page.evaluate((text) => { document.getElementById('editor').value = text; }, JSON.stringify(dense, null, 2));
-  await page.fill('#samples', '101');
+  // Jobs. Each is run from the editor's scenario; what the page showed of
+  // its status is recorded, then checked against the job fetched here.
+  await page.selectOption('#map-term', 'mag');
   await page.evaluate(() => {
     window.jobTexts = [];
     new MutationObserver(() => window.jobTexts.push(document.getElementById('job-status').textContent))
       .observe(document.getElementById('job-status'), { childList: true, characterData: true, subtree: true });
   });
-  const jobMap = page.waitForResponse((r) => r.url().endsWith('/v1/map') && r.request().method() === 'POST', { timeout: 240_000 });
-  await page.click('#job-submit');
-  await page.waitForFunction(() => /: (succeeded|failed|cancelled),/.test(document.getElementById('job-status').textContent), null, { timeout: 240_000 });
-  const jobId = /Job ([0-9a-f-]+):/.exec(await page.textContent('#job-status'))[1];
-  const jobView = (await (await fetch(new URL(`/v1/jobs/${jobId}`, base))).json());
+  const runJob = async (scenario) => {
+    await page.evaluate((text) => { document.getElementById('editor').value = text; window.jobTexts = []; }, JSON.stringify(scenario, null, 2));
+    await page.fill('#samples', String(scenario.trajectory.samples));
+    const before = /Job ([0-9a-f-]+):/.exec(await page.textContent('#job-status'))?.[1];
+    await page.click('#job-submit');
+    await page.waitForFunction((old) => {
+      const text = document.getElementById('job-status').textContent;
+      return /: (succeeded|failed|cancelled),/.test(text) && /Job ([0-9a-f-]+):/.exec(text)?.[1] !== old;
+    }, before, { timeout: 240_000 });
+    const id = /Job ([0-9a-f-]+):/.exec(await page.textContent('#job-status'))[1];
+    const view = await (await fetch(new URL(`/v1/jobs/${id}`, base))).json();
+    const bar = await page.$eval('#job-progress', (p) => [p.value, p.max]);
+    check(view.status === 'succeeded' && bar[0] === view.progress.total && bar[1] === view.progress.total && view.progress.done === view.progress.total,
+      `the spatial job ran to the end (${bar[0]} of ${view.progress.total} configurations)`);
+    await page.waitForFunction((n) => document.querySelectorAll('#ranking tbody tr').length === n
+      && /Arms left and right: \d+ of \d+ configurations feasible; the best \d+ \(rows/.test(document.getElementById('ranking-summary').textContent), view.result.ranking.length);
+    const rows = await page.$$eval('#ranking tbody tr', (r) => r.map((x) => [...x.cells].slice(0, 5).map((c) => c.textContent).join('|')));
+    check(view.result.ranking.length > 0 && view.result.ranking.every((row, i) => rows[i] === [row.rank, row.ids.join(' + '), row.solutions.join(' + '), row.branches.join(' + '), row.mag.toFixed(4)].join('|')),
+      `the job's ranking is shown as its result answers (${rows[0]})`);
+    return { view, texts: await page.evaluate(() => window.jobTexts) };
+  };
+
+  // The example as a job: its ranking, and the pair's map with the best pairs.
+  const pairMap = nextMap((m) => m.request.arms !== undefined);
+  const small = await runJob(spatial);
+  const pairDrawn = await pairMap;
+  check(canonical(withoutFields(pairDrawn.request, ['arms', 'top', 'term'])) === canonical(spatial) && pairDrawn.request.arms.join() === 'left,right'
+    && await page.inputValue('#map-of') === 'pair', "the job's result is drawn as the pair's map of its scenario and arms");
+  const pairViews = await viewsOf(pairDrawn.text);
+  const firstPair = small.view.result.ranking[0].ids;
+  check(pairDrawn.status === 200 && pairViews.length === 3 && pairViews.every((v) => v.candidates.length === evaluation.results.length
+    && v.segments === small.view.result.ranking.length && v.best.sort().join() === [...firstPair].sort().join()),
+  `the pair's map shows the ${evaluation.results.length} candidates, the ${small.view.result.ranking.length} best pairs and the best pair ringed (${firstPair.join(' + ')}) in each view`);
+
+  // A denser grid of frames at more samples: its preparation (the IK phase)
+  // seen as it runs; the pair's map refused (too many configurations to
+  // draw at once), the evaluated arm's map of the job's scenario shown.
+  const dense = structuredClone(spatial);
+  dense.candidates.box_faces.spacing = 0.05;
+  dense.trajectory.samples = 101;
+  const denseMaps = [nextMap((m) => m.request.arms !== undefined), nextMap((m) => m.request.arms === undefined && m.request.trajectory.samples === 101)];
+  const big = await runJob(dense);
   const denseCandidates = (await post('/v1/evaluate', { ...dense, manipulator: 'left' })).results.length;
-  const texts = await page.evaluate(() => window.jobTexts);
-  const preparing = texts.map((t) => /: (?:queued|running), preparing (\d+) of (\d+) steps \(solving each arm's IK/.exec(t)).filter(Boolean);
+  const preparing = big.texts.map((t) => /: (?:queued|running), preparing (\d+) of (\d+) steps \(solving each arm's IK/.exec(t)).filter(Boolean);
   check(preparing.length > 0 && preparing.every((p) => +p[2] === 2 * 2 * denseCandidates && +p[1] <= +p[2]),
     `the job's IK phase was shown as it ran (${preparing.length} updates, ${preparing.map((p) => p[1]).join(' ')} of ${2 * 2 * denseCandidates} steps: two per arm and candidate)`);
-  const jobBar = await page.$eval('#job-progress', (p) => [p.value, p.max]);
-  check(jobView.status === 'succeeded' && jobBar[0] === jobView.progress.total && jobBar[1] === jobView.progress.total && jobView.progress.done === jobView.progress.total,
-    `the spatial job ran to the end (${jobBar[0]} of ${jobView.progress.total} configurations)`);
-  await page.waitForFunction((n) => document.querySelectorAll('#ranking tbody tr').length === n
-    && /Arms left and right: \d+ of \d+ configurations feasible; the best \d+ \(rows/.test(document.getElementById('ranking-summary').textContent), jobView.result.ranking.length);
-  const jobRows = await page.$$eval('#ranking tbody tr', (rows) => rows.map((r) => [...r.cells].slice(0, 5).map((c) => c.textContent).join('|')));
-  check(jobView.result.ranking.length > 0 && jobView.result.ranking.every((row, i) => jobRows[i] === [row.rank, row.ids.join(' + '), row.solutions.join(' + '), row.branches.join(' + '), row.mag.toFixed(4)].join('|')),
-    `the job's ranking is shown as its result answers (${jobRows[0]})`);
-  check(await page.inputValue('#map-of') === 'pair', "the job's result is drawn as the pair's map");
-  const jobMapAnswer = await jobMap;
-  const jobMapBody = jobMapAnswer.request().postDataJSON();
-  check(jobMapBody.arms?.join() === 'left,right' && jobMapBody.candidates.box_faces.spacing === 0.05, "the pair's map is asked for the job's scenario and arms");
-  if (jobMapAnswer.status() === 422 && /answers planar scenarios only/.test(await jobMapAnswer.text())) {
-    console.log("NOTE: POST /v1/map does not answer spatial scenarios yet; the job's map was not checked");
-  } else {
-    const views = await viewsOf(await jobMapAnswer.text());
-    check(views.length === 3 && views.every((v) => v.candidates.length === denseCandidates && v.segments > 0),
-      `the pair's map shows the ${denseCandidates} candidates and the best pairs in each of its three views`);
-  }
+  const [refused, armMap] = await Promise.all(denseMaps);
+  check(refused.status === 422 && armMap.status === 200 && armMap.request.manipulator === 'left' && await page.inputValue('#map-of') === 'arm'
+    && /The pair's map was refused \(.*\/candidates: /.test(await page.textContent('#map-error')),
+  `the dense job's pair map is refused and said so (${await page.textContent('#map-error')})`);
+  const armViews = await viewsOf(armMap.text);
+  check(armViews.length === 3 && armViews.every((v) => v.candidates.length === denseCandidates) && await page.isVisible('#map'),
+    `the evaluated arm's map of the job's ${denseCandidates} candidates is shown instead`);
 
   // The API documentation under its own CSP: Swagger UI renders the document.
   const docs = await page.goto(new URL('/docs/', base).href);

@@ -812,8 +812,8 @@ function showPareto() {
  * of the ranked pair (its best pairs drawn). A spatial scenario's map is
  * its three views; it has no planar branch to choose.
  */
-async function showMap() {
-  if (!state.scenario) return;
+async function showMap({ quiet = false } = {}) {
+  if (!state.scenario) return false;
   const options = { term: $('map-term').value, branch: isSpatial(state.scenario) ? undefined : $('map-branch').value };
   const body = $('map-of').value === 'pair' ? pairsBody(state.scenario, options) : evaluateBody(state.scenario, options);
   $('map-error').textContent = 'Drawing the map…';
@@ -824,8 +824,8 @@ async function showMap() {
     const p = reply.problem ?? { title: 'Not an image', detail: '' };
     const pointers = (p.errors ?? []).map((e) => `${e.pointer}: ${e.detail}`).join('; ');
     $('map-error').textContent = `No map: ${p.title ?? ''} (${reply.status}) ${p.detail ?? ''}${pointers ? ` — ${pointers}` : ''}`;
-    if (reply.status !== 404) showProblem('Map', p);
-    return;
+    if (reply.status !== 404 && !quiet) showProblem('Map', p);
+    return false;
   }
   const blob = await reply.response.blob();
   if (state.mapUrl) URL.revokeObjectURL(state.mapUrl);
@@ -834,6 +834,7 @@ async function showMap() {
   img.alt = `The Object Grasping Map (${$('map-term').selectedOptions[0]?.textContent ?? ''}) of ${$('map-of').value === 'pair' ? 'the ranked pair' : 'the evaluated arm'}${isSpatial(state.scenario) ? ', in three views' : ''}`;
   img.hidden = false;
   $('map-error').textContent = '';
+  return true;
 }
 
 /**
@@ -983,9 +984,15 @@ async function submitJob() {
       showRanking(done.data.result, done.data.page);
       showView3d();
       showPareto();
-      // The job's ranking on the map: its scenario, the pair's map.
+      // The job's ranking on the map: its scenario, the pair's map, or the
+      // evaluated arm's when the pair's is refused (too many configurations
+      // to draw at once, the size a job is for).
       $('map-of').value = 'pair';
-      await showMap();
+      if (!(await showMap({ quiet: true }))) {
+        const why = $('map-error').textContent.replace(/^No map: /, '');
+        $('map-of').value = 'arm';
+        if (await showMap()) $('map-error').textContent = `The pair's map was refused (${why}); this is the evaluated arm's map of the job's scenario.`;
+      }
     }
   }, (why) => { $('job-status').textContent += ` (${why})`; });
   state.events = events;

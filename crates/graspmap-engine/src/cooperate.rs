@@ -60,7 +60,8 @@ pub struct Partial {
     pub feasible: u64,
     keep: usize,
     /// No row below this can reach the top `keep` (the K-th best seen so
-    /// far, less twice the tie tolerance: see [`Partial::prune`]).
+    /// far or, for two arms, of a sample of the sweep, less twice the tie
+    /// tolerance: see [`Partial::prune`]).
     floor: f64,
     rows: Vec<Row>,
     /// When asked for: a superset of the Pareto front of the rows pushed

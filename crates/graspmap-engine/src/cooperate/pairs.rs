@@ -23,7 +23,9 @@
 //! `W1 ĉ(a) + share_0(a)`, each row's partners by decreasing `share_1(b)`:
 //! once the bound of a partner falls below the result's floor (the K-th best
 //! held, less twice the tie tolerance: nothing below it can rank, see
-//! [`Partial::prune`]) so does every later one's, and the row stops. A
+//! [`Partial::prune`]) so does every later one's, and the row stops. (The
+//! short part of a row that a chunk starts or ends in, when there are many
+//! candidates, checks its partners one by one in index order instead.) A
 //! partner that passes has its grasp computed (in closed form,
 //! [`pair_invariants`], the bits of the general form), the pair's bound
 //! with its own `c` checked, and only then its branch combinations scored,
@@ -34,6 +36,15 @@
 //! within the first row. The feasible count is each row's in closed form:
 //! its feasible branches times the sum of its partners'.
 //!
+//! Every chunk's floor starts at the K-th best score of a sample of the
+//! sweep's own configurations (the best candidates by bound with the best
+//! partners by share, scored once per sweep), less twice the tie
+//! tolerance: the sweep's K-th best is at least the sample's, so nothing
+//! below can rank, in any chunk. So a chunk that holds one row, or part of
+//! one (many candidates), skips as much as one that holds many; and the
+//! floor, the same in every chunk and every chunking, keeps the merge
+//! exact.
+//!
 //! The bounds are computed in another order than the scores, so each is
 //! compared with a slack far above their rounding (see [`BOUND_SLACK`]). A
 //! chunk's work stays bounded by its assignments (the pool polls the stop
@@ -43,7 +54,7 @@ use std::ops::Range;
 
 use nalgebra::Vector2;
 
-use super::{Partial, Row};
+use super::{Partial, Row, RANK_TIE};
 use crate::grasp::pair_invariants;
 use crate::mag::{grasp_factor, ConfigSet};
 
@@ -61,6 +72,21 @@ const PAIR_GRAM_MIN: f64 = 8.0;
 /// ranking's length (so that its floor rises early; doubled after each
 /// prune that keeps more, so ties cannot make pruning quadratic).
 const EARLY_PRUNE: usize = 16;
+
+/// A part of a row shorter than the partner list by this factor takes its
+/// partners in index order: a chunk holds at most two such parts, and they
+/// then cost their length, not the list's.
+const SHORT_ROW: usize = 4;
+
+/// The sample that seeds every chunk's floor: the configurations of the
+/// first this many candidates of slot 0 by bound with the first this many
+/// partners by share (at most `4 · 32²` configurations, scored once per
+/// sweep: a ranking of up to about 4,000 rows starts every chunk at it).
+const SAMPLE_SIDE: usize = 32;
+
+/// The sample is drawn when the sweep has at least this many times its
+/// pairs (`k ≥ 363`): in a smaller one its sort costs more than it saves.
+const SAMPLE_WORTH: usize = 128;
 
 /// What the two-arm path precomputes for a sweep: per slot and candidate,
 /// the number of feasible branches and the largest share; slot 1's
@@ -80,6 +106,9 @@ pub(super) struct PairBounds {
     partners: Vec<usize>,
     /// [`BOUND_SLACK`] times the largest magnitude of a score's terms.
     slack: f64,
+    /// The scores of a sample of the sweep's feasible configurations
+    /// ([`SAMPLE_SIDE`]), best first.
+    sample: Vec<f64>,
 }
 
 impl PairBounds {
@@ -108,13 +137,43 @@ impl PairBounds {
                 Some(*sum)
             }))
             .collect();
-        let grasp_bound = set
+        let grasp_bound: Vec<f64> = set
             .offsets
             .iter()
             .map(|r: &Vector2<f64>| w.c * set.weight_sum / (1.0 + 0.5 * r.norm_squared()).sqrt())
             .collect();
         let mut partners: Vec<usize> = (0..k).filter(|&b| feasible[1][b] > 0).collect();
         partners.sort_by(|&x, &y| share[1][y].total_cmp(&share[1][x]));
+        let mut firsts: Vec<usize> = (0..k).filter(|&a| feasible[0][a] > 0).collect();
+        let head = |a: usize| grasp_bound[a] + share[0][a];
+        firsts.sort_by(|&x, &y| head(y).total_cmp(&head(x)));
+        // Worth it only in a sweep far larger than the sample.
+        let side = if k * k.saturating_sub(1) >= SAMPLE_WORTH * SAMPLE_SIDE * SAMPLE_SIDE {
+            SAMPLE_SIDE
+        } else {
+            0
+        };
+        let mut sample: Vec<f64> = firsts
+            .iter()
+            .take(side)
+            .flat_map(|&a| {
+                partners
+                    .iter()
+                    .take(side)
+                    .filter(move |&&b| b != a)
+                    .map(move |&b| (a, b))
+            })
+            .flat_map(|(a, b)| {
+                let grasp = set.grasp_terms(&pair_invariants(set.offsets[a], set.offsets[b]));
+                let arm_b = set.branch_terms(1, b);
+                set.branch_terms(0, a)
+                    .iter()
+                    .flat_map(move |ta| arm_b.iter().map(move |tb| (ta, tb)))
+                    .filter_map(move |(ta, tb)| set.score_terms(&grasp, 2, [ta, tb]).ok())
+            })
+            .map(|scores| scores.mag)
+            .collect();
+        sample.sort_unstable_by(|x, y| y.total_cmp(x));
         Self {
             k,
             feasible,
@@ -123,6 +182,7 @@ impl PairBounds {
             grasp_bound,
             partners,
             slack: BOUND_SLACK * magnitude,
+            sample,
         }
     }
 
@@ -136,47 +196,76 @@ impl PairBounds {
         if out.keep == 0 {
             return;
         }
+        // The sweep's K-th best is at least the sample's: nothing of the
+        // sweep more than twice the tie tolerance below it can rank.
+        if let Some(kth) = self.sample.get(out.keep - 1) {
+            out.floor = out.floor.max(kth - 2.0 * RANK_TIE);
+        }
         let head = |a: usize| self.grasp_bound[a] + self.share[0][a];
         let mut order: Vec<&(usize, Range<usize>)> = rows
             .iter()
             .filter(|(a, _)| self.feasible[0][*a] > 0)
             .collect();
         order.sort_by(|x, y| head(y.0).total_cmp(&head(x.0)));
-        let w_c = set.scenario.settings.weights.c;
-        let nb = set.branches().len();
-        let k1 = (self.k - 1) as u64;
         let mut limit = out.keep.saturating_mul(2).saturating_add(EARLY_PRUNE);
         for &(a, ref range) in order {
             let head = head(a);
+            let below = |b: usize, out: &Partial| head + self.share[1][b] + self.slack < out.floor;
+            if range.len() * SHORT_ROW < self.partners.len() {
+                // A short part of a row: its partners in index order, each
+                // checked (walking the whole list for them would cost k).
+                for b in range.clone() {
+                    if b != a && self.feasible[1][b] > 0 && !below(b, out) {
+                        self.score_pair(set, (a, b), out, &mut limit);
+                    }
+                }
+                continue;
+            }
             for &b in &self.partners {
-                if head + self.share[1][b] + self.slack < out.floor {
+                if below(b, out) {
                     break; // and every later partner, whose share is smaller
                 }
-                if b == a || !range.contains(&b) {
-                    continue;
+                if b != a && range.contains(&b) {
+                    self.score_pair(set, (a, b), out, &mut limit);
                 }
-                let grasp = set.grasp_terms(&pair_invariants(set.offsets[a], set.offsets[b]));
-                let bound = w_c * grasp.c + self.share[0][a] + self.share[1][b];
-                if bound + self.slack < out.floor {
+            }
+        }
+    }
+
+    /// Offers the feasible configurations of the pair `(a, b)` unless the
+    /// bound with its own `C` is below the floor; prunes `out` when it holds
+    /// `limit` rows (then twice what it kept, if more). Inlined into both
+    /// loops: called, it costs a fifth more instructions.
+    #[inline(always)]
+    fn score_pair(
+        &self,
+        set: &ConfigSet<'_>,
+        (a, b): (usize, usize),
+        out: &mut Partial,
+        limit: &mut usize,
+    ) {
+        let grasp = set.grasp_terms(&pair_invariants(set.offsets[a], set.offsets[b]));
+        let w_c = set.scenario.settings.weights.c;
+        let bound = w_c * grasp.c + self.share[0][a] + self.share[1][b];
+        if bound + self.slack < out.floor {
+            return;
+        }
+        let nb = set.branches().len();
+        let assignment = a as u64 * (self.k - 1) as u64 + (b - usize::from(b > a)) as u64;
+        let arm_b = set.branch_terms(1, b);
+        for (ba, ta) in set.branch_terms(0, a).iter().enumerate() {
+            for (bb, tb) in arm_b.iter().enumerate() {
+                let Ok(scores) = set.score_terms(&grasp, 2, [ta, tb]) else {
                     continue;
-                }
-                let assignment = a as u64 * k1 + (b - usize::from(b > a)) as u64;
-                let arm_b = set.branch_terms(1, b);
-                for (ba, ta) in set.branch_terms(0, a).iter().enumerate() {
-                    for (bb, tb) in arm_b.iter().enumerate() {
-                        let Ok(scores) = set.score_terms(&grasp, 2, [ta, tb]) else {
-                            continue;
-                        };
-                        out.offer(Row {
-                            scores,
-                            assignment,
-                            combo: (ba * nb + bb) as u32,
-                        });
-                        if out.rows.len() >= limit {
-                            out.prune();
-                            limit = limit.max(out.rows.len().saturating_mul(2));
-                        }
-                    }
+                };
+                out.offer(Row {
+                    scores,
+                    assignment,
+                    combo: (ba * nb + bb) as u32,
+                });
+                if out.rows.len() >= *limit {
+                    out.prune();
+                    *limit = (*limit).max(out.rows.len().saturating_mul(2));
                 }
             }
         }

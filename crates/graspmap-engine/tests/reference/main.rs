@@ -46,6 +46,7 @@ pub fn paper_links() -> Vec<Link> {
 
 /// The settings of a case: its modes and weights, a length scale of 0.7 m,
 /// gravity `(0, -9.81)` m/s², both branches.
+#[derive(Debug, Clone, Copy)]
 pub struct Modes {
     pub normalization: Normalization,
     pub dexterity: Dexterity,

@@ -424,6 +424,13 @@ try {
         && lines.every((l, k) => l.name === `${sym}${bounds[k][0] + 1} limit`) && fit.b < 0 && worst < 0.2,
       `joint ${what}: ${n} joints × ${s.t.length} samples and ${bounds.length} limit lines drawn at the answered values (worst ${worst.toFixed(3)} px)`);
     }
+    // An infeasible solution's series: its reason and time, as answered.
+    const failing = evaluation.results.flatMap((c) => c.solutions.filter((x) => !x.feasible).map((x) => [c.id, x]))[0];
+    const failed = (await post('/v1/evaluate', { ...spatial, manipulator: 'left', series: [{ id: failing[0], solution: failing[1].solution }] })).series[0];
+    await page.click(`#evaluation td.pick[data-id="${failing[0]}"][data-solution="${failing[1].solution}"]`);
+    await page.waitForFunction((text) => document.getElementById('series').textContent === text,
+      `This configuration is infeasible: ${failed.reason} at t = ${failed.at.toFixed(3)} s.`);
+    check(!failed.feasible && failed.t.length === 0, `an infeasible solution's series (${failing[0]}, solution ${failing[1].solution}) says why and when: ${failed.reason} at ${failed.at} s`);
   }
 
   // Jobs. Each is run from the editor's scenario; what the page showed of

@@ -897,8 +897,9 @@ async function showSeries(id, choice) {
   $('series-title').textContent = `— arm ${reply.data.manipulator}, candidate ${id}, ${label}`;
   if (!s) { $('series').textContent = 'No series in the answer.'; return; }
   const failed = s.feasible ? '' : `This configuration is infeasible: ${s.reason} at t = ${num(s.at, 3)} s.`;
-  if (!Array.isArray(s.t)) {
-    $('series').textContent = failed;
+  // An infeasible configuration's columns are absent (planar) or empty (spatial).
+  if (!Array.isArray(s.t) || s.t.length === 0) {
+    $('series').textContent = failed || 'The answer has no samples.';
     return;
   }
   const names = reply.data.joints ?? ['1', '2', '3'].map((j) => `joint ${j}`);

@@ -422,7 +422,7 @@ pub(crate) struct SlotNorm {
 }
 
 /// `x / max`, zero when the maximum is zero (docs/model.md §3).
-fn ratio(x: f64, max: f64) -> f64 {
+pub(crate) fn ratio(x: f64, max: f64) -> f64 {
     if max > 0.0 {
         x / max
     } else {
@@ -472,7 +472,7 @@ impl SlotNorm {
     }
 
     /// `(D_max, P_max)` in force at sample `k`.
-    fn maxima_at(&self, k: usize) -> (f64, f64) {
+    pub(crate) fn maxima_at(&self, k: usize) -> (f64, f64) {
         match &self.maxima {
             Maxima::Global { dex, pow } => (*dex, *pow),
             Maxima::PerInstant { dex, pow } => (dex[k], pow[k]),

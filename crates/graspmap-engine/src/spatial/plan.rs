@@ -65,11 +65,26 @@ pub struct SetSpec<'a> {
     pub length_scale: f64,
 }
 
-impl SetSpec<'_> {
+impl<'a> SetSpec<'a> {
     /// Whether the tracks keep every sample's `D` and `P` (per-instant
     /// normalisation needs them).
     fn keep_series(&self) -> bool {
         self.normalization == Normalization::PerInstant
+    }
+
+    /// What arm slot `slot` at candidate `cand` follows its solutions with:
+    /// its chain, the contact frame and its share `m/n` of the object.
+    pub fn arm_config(&self, slot: usize, cand: usize) -> ArmConfig<'a> {
+        ArmConfig::new(
+            &self.arms[slot].chain,
+            self.candidates[cand],
+            &self.object,
+            self.arms.len(),
+            self.gravity,
+            self.power,
+            self.angular_rates,
+            self.limits,
+        )
     }
 }
 
@@ -151,16 +166,7 @@ impl Work<'_, '_> {
             Solutions::Unreachable => return none(Reason::Unreachable),
             Solutions::Singular => return none(Reason::Singular),
         };
-        let cfg = ArmConfig::new(
-            &arm.chain,
-            contact,
-            &spec.object,
-            spec.arms.len(),
-            spec.gravity,
-            spec.power,
-            spec.angular_rates,
-            spec.limits,
-        );
+        let cfg = spec.arm_config(slot, cand);
         let listed = found
             .into_iter()
             .enumerate()

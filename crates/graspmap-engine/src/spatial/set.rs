@@ -54,8 +54,8 @@ use nalgebra::Vector3;
 
 use super::grasp::{euler_gram, gram, gram_determinant, inverse_condition};
 use super::plan::{ArmCandidate, Configuration, SetSpec};
-use super::track::AngularRates;
-use crate::mag::{grasp_factor, ArmTerms, Scores, SlotNorm};
+use super::track::{follow, AngularRates, SampleState};
+use crate::mag::{grasp_factor, ratio, ArmTerms, Scores, SlotNorm};
 use crate::participation::Participation;
 use crate::track::{Infeasible, Peaks, Track};
 
@@ -94,6 +94,8 @@ pub struct SpatialSet<'a> {
     spec: SetSpec<'a>,
     /// `[slot * k + candidate]`.
     cells: Vec<Cell>,
+    /// Each slot's maxima.
+    norms: Vec<SlotNorm>,
     /// The candidates' positions in the object frame divided by the length
     /// scale.
     offsets: Vec<Vector3<f64>>,
@@ -159,6 +161,7 @@ impl<'a> SpatialSet<'a> {
         let weights = spec.trajectory.trapezoid_weights();
         let weight_sum: f64 = weights.iter().sum();
         let mut out = Vec::with_capacity(cells.len() * k);
+        let mut norms = Vec::with_capacity(cells.len());
         for (slot, row) in cells.into_iter().enumerate() {
             // The arm configurations that take part, with their best factor.
             let members: Vec<(&Track, f64)> = row
@@ -187,6 +190,7 @@ impl<'a> SpatialSet<'a> {
                     feasible,
                 });
             }
+            norms.push(norm);
         }
         let attitudes = match spec.angular_rates {
             AngularRates::Velocity => Attitudes::Velocity,
@@ -208,6 +212,7 @@ impl<'a> SpatialSet<'a> {
             offsets: Self::offsets_of(&spec),
             spec,
             cells: out,
+            norms,
             attitudes,
             weight_sum,
         }
@@ -315,5 +320,75 @@ impl<'a> SpatialSet<'a> {
             r += t.power;
         }
         Ok(Scores::combine(self.spec.weights, grasp.c, d, r, n))
+    }
+}
+
+/// One sample of a spatial arm configuration's time series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialSeriesSample {
+    /// Time, s.
+    pub t: f64,
+    /// The tracked joints, their rates, accelerations and torques (as the
+    /// limit checks see them: the tracked values, not wrapped).
+    pub state: SampleState,
+    /// The arm's power `P`, W.
+    pub power: f64,
+    /// The grasp's `C` at this sample, in `[0, 1]`.
+    pub c: f64,
+    /// The dexterity term `g(σ) D / D_max` at this sample, in `[0, 1]`.
+    pub d: f64,
+    /// The power term `1 − P / P_max` at this sample, in `[0, 1]`.
+    pub r: f64,
+}
+
+impl SpatialSet<'_> {
+    /// The time series of the listed solution at `position` of candidate
+    /// `cand` in a one-slot set (slot 0): every sample's state and terms
+    /// under this set's normalisation, whose trapezoid means are the
+    /// solution's `c`, `d` and `r`; or why it is infeasible. The solution
+    /// is followed again by the same tracking, with its states observed
+    /// (the set keeps only the sums the scores need).
+    pub fn series(
+        &self,
+        cand: usize,
+        position: usize,
+    ) -> Result<Vec<SpatialSeriesSample>, Infeasible> {
+        let listed = &self.listed(0, cand)[position];
+        if let Err(why) = &listed.outcome {
+            return Err(*why);
+        }
+        let spec = &self.spec;
+        let samples = spec.trajectory.all_samples();
+        let weights = spec.trajectory.trapezoid_weights();
+        let cfg = spec.arm_config(0, cand);
+        let mut states = Vec::with_capacity(samples.len());
+        let track = follow(&cfg, &listed.solution, &samples, &weights, true, |s| {
+            states.push(*s)
+        })?;
+        let grasp = self.grasp(&[cand]);
+        let g = gram(&[self.offsets[cand]]);
+        let dexterity = track.dexterity.series.unwrap_or_default();
+        let power = track.power.series.unwrap_or_default();
+        let norm = &self.norms[0];
+        Ok(samples
+            .iter()
+            .zip(states)
+            .enumerate()
+            .map(|(k, (s, state))| {
+                let (dmax, pmax) = norm.maxima_at(k);
+                let c = match self.attitudes {
+                    Attitudes::Velocity => inverse_condition(&g),
+                    Attitudes::Euler(_) => inverse_condition(&euler_gram(&g, &s.eta)),
+                };
+                SpatialSeriesSample {
+                    t: s.t,
+                    state,
+                    power: power[k],
+                    c,
+                    d: grasp.factor * ratio(dexterity[k], dmax),
+                    r: 1.0 - ratio(power[k], pmax),
+                }
+            })
+            .collect())
     }
 }

@@ -28,7 +28,7 @@ use crate::service::scenario::{
     parse_json, EvaluateRequest, EvaluateTask, FieldError, Limits, MapRequest, PairsRequest,
     PairsTask, ParseError, Warning, WireArm,
 };
-use crate::service::spatial::work::Progress;
+use crate::service::spatial::work::{Progress, Unanswered};
 use crate::service::urdf::UrdfLimits;
 use crate::service::work;
 use graspmap_engine::compute::Pool;
@@ -698,7 +698,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     let bar = progress_bar();
                     let answer = w.answer(&pool(threads)?, &stop, &|p| show(&bar, p));
                     bar.finish_and_clear();
-                    let answer = answer.map_err(other)?;
+                    let answer = answer.map_err(|e| match e {
+                        Unanswered::Engine(e) => other(e),
+                        Unanswered::Invalid(errors) => Failure::Input(errors),
+                    })?;
                     warn(&answer.warnings);
                     print(&answer)
                 }

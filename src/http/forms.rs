@@ -55,10 +55,15 @@ const PARTS: &[(&str, Place, &[&str], &[&str])] = &[
 /// that belong to the planar form only.
 const REQUESTS: &[(&str, &[&str])] = &[
     ("WireScenario", &[]),
-    ("EvaluateRequest", &["series"]),
+    ("EvaluateRequest", &[]),
     ("PairsRequest", &[]),
     ("MapRequest", &[]),
 ];
+
+/// An evaluation's `series` entry: its planar field (`branch`) and its
+/// spatial one (`solution`), each required in its form and refused in the
+/// other (docs/scenario.md).
+const SERIES: (&str, &str, &str) = ("WireSeriesRequest", "branch", "solution");
 
 /// The name of the form's copy of schema `name`.
 fn named(form: Form, name: &str) -> String {
@@ -130,7 +135,7 @@ fn copy(schema: &Value, form: Form, others: &[&str], required: &[&str]) -> Value
 }
 
 /// Every schema that gets a copy per form.
-const ALL_SPLIT: [&str; 7] = [
+const ALL_SPLIT: [&str; 8] = [
     "WireArm",
     "WireObject",
     "WireInertia",
@@ -138,6 +143,7 @@ const ALL_SPLIT: [&str; 7] = [
     "WireCandidate",
     "WireCandidates",
     "WireGenerator",
+    SERIES.0,
 ];
 
 /// The fields of `place` that belong to the other form than `form`.
@@ -176,6 +182,23 @@ fn split(schemas: &mut Map<String, Value>) {
                 });
             }
             schemas.insert(named(form, "WireGenerator"), Value::Object(out));
+        }
+        if let Some(schema) = schemas.get(SERIES.0) {
+            let (name, planar, spatial) = SERIES;
+            let (own, other) = match form {
+                Form::Planar => (planar, spatial),
+                Form::Spatial => (spatial, planar),
+            };
+            let mut out = copy(schema, form, &[other], &[own]);
+            // The form's own field is required: not null either.
+            if let Some(field) = out.pointer_mut(&format!("/properties/{own}")) {
+                if let Some(Value::Array(choices)) = field.get("oneOf").cloned() {
+                    *field = choices[0].clone();
+                } else if let Some(Value::Array(kinds)) = field.get("type").cloned() {
+                    field["type"] = kinds[0].clone();
+                }
+            }
+            schemas.insert(named(form, name), out);
         }
         if let Some(schema) = schemas.get("WireCandidates").cloned() {
             let mut out = schema;

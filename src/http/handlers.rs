@@ -17,13 +17,14 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::forms::{EvaluateAnswer, RankingAnswer};
-use super::limits::ServiceLimits;
+use super::limits::{series_numbers, ServiceLimits, PLANAR_SAMPLE_NUMBERS};
 use super::problem::Problem;
 use super::responses::{BodyProblems, MalformedJson, SyncUnavailable};
 use super::state::AppState;
 use crate::service::scenario::{
     parse_json, EvaluateRequest, EvaluateTask, PairsRequest, PairsTask, ParseError, Rejected,
 };
+use crate::service::spatial::work::Unanswered;
 use crate::service::work::Cost;
 use graspmap_engine as engine;
 use graspmap_engine::compute::Pool;
@@ -161,13 +162,20 @@ fn evaluate_job(
     let (body, configurations) = match task {
         EvaluateTask::Planar(valid) => {
             let cost = limits.check(&valid.scenario, 1)?;
-            limits.check_series(valid.series.len(), valid.scenario.trajectory().samples())?;
+            let samples = valid.scenario.trajectory().samples();
+            limits.check_series(valid.series.len(), samples, PLANAR_SAMPLE_NUMBERS)?;
             let answer = valid.answer(pool, stop).map_err(engine_problem)?;
             (to_json(&answer)?, cost.configurations)
         }
         EvaluateTask::Spatial(valid) => {
             limits.check_cost(Cost::of_spatial(&valid.scenario, 1))?;
-            let answer = valid.answer(pool, stop, &|_| {}).map_err(engine_problem)?;
+            let joints = valid.scenario.arms[valid.arm].joints.len();
+            let samples = valid.scenario.trajectory.samples;
+            limits.check_series(valid.series.len(), samples, series_numbers(joints))?;
+            let answer = valid.answer(pool, stop, &|_| {}).map_err(|e| match e {
+                Unanswered::Engine(e) => engine_problem(e),
+                Unanswered::Invalid(errors) => Problem::invalid(errors),
+            })?;
             (to_json(&answer)?, answer.solutions())
         }
     };

@@ -381,6 +381,7 @@ impl Worker {
             scenario: work.scenario.clone(),
             arm: work.arms[0],
             pareto: work.pareto,
+            series: vec![],
             warnings: vec![],
         };
         let steps = self.preparation(job.id);

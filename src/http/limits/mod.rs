@@ -110,24 +110,45 @@ impl ServiceLimits {
 
 impl ServiceLimits {
     /// The size of an evaluation's time series, `series` of `samples`
-    /// each, checked against [`ServiceLimits::max_series_samples`] before
-    /// any work: they are most of the answer, which is built whole.
-    pub fn check_series(&self, series: usize, samples: usize) -> Result<(), Problem> {
-        let total = (series as u64).saturating_mul(samples as u64);
-        if total <= self.max_series_samples {
+    /// samples of `numbers` numbers each ([`series_numbers`]), checked
+    /// against [`ServiceLimits::max_series_samples`] before any work: they
+    /// are most of the answer, which is built whole. The limit counts
+    /// samples of a planar arm's [`PLANAR_SAMPLE_NUMBERS`] numbers, so a
+    /// spatial sample, with more joints, counts for more of it.
+    pub fn check_series(&self, series: usize, samples: usize, numbers: u64) -> Result<(), Problem> {
+        let total = (series as u64)
+            .saturating_mul(samples as u64)
+            .saturating_mul(numbers);
+        let limit = self
+            .max_series_samples
+            .saturating_mul(PLANAR_SAMPLE_NUMBERS);
+        if total <= limit {
             return Ok(());
         }
         Err(Problem::invalid(vec![FieldError {
             pointer: "/series".to_owned(),
             detail: format!(
-                "asks for {series} series of {samples} samples each ({total} samples), more than \
-                 the limit of {} samples of time series in one answer; ask for fewer series or \
-                 fewer trajectory samples",
+                "asks for {series} series of {samples} samples each ({} samples of {numbers} \
+                 numbers, {total} numbers), more than the limit of {} samples of \
+                 {PLANAR_SAMPLE_NUMBERS} numbers ({limit} numbers) of time series in one \
+                 answer; ask for fewer series or fewer trajectory samples",
+                (series as u64).saturating_mul(samples as u64),
                 self.max_series_samples
             ),
         }]))
     }
 }
+
+/// The numbers of one sample of a time series of an arm with `joints`
+/// joints: `t`, `power`, `c`, `d`, `r`, and `q`, `qdot`, `qddot`, `tau` per
+/// joint.
+pub const fn series_numbers(joints: usize) -> u64 {
+    4 * joints as u64 + 5
+}
+
+/// The numbers of one sample of a planar (three-joint) series, the unit
+/// of [`ServiceLimits::max_series_samples`].
+pub const PLANAR_SAMPLE_NUMBERS: u64 = series_numbers(3);
 
 /// The 422 for a request too large to answer synchronously.
 fn too_large(errors: Vec<FieldError>) -> Problem {

@@ -150,8 +150,9 @@ pub const SERIES: Limit = Limit {
 
 /// Samples of the time series of one evaluation together.
 pub const SERIES_SAMPLES: Limit = Limit {
-    what: "samples of an evaluation's time series together (`series` × trajectory samples; \
-           each sample is 17 numbers, about 330 bytes of the answer)",
+    what: "samples of an evaluation's time series together, counted as planar samples of 17 \
+           numbers, about 330 bytes of the answer each (`series` × trajectory samples × the \
+           numbers of a sample ÷ 17: a spatial sample is 29 numbers, 29/17 of a planar one)",
     flag: "max-series-samples",
     variable: "GRASPMAP_MAX_SERIES_SAMPLES",
     default: 100_001,

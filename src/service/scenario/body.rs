@@ -166,14 +166,26 @@ macro_rules! scenario_struct {
     };
 }
 
-/// One configuration of a one-arm evaluation whose time series to answer.
+/// One configuration of a one-arm evaluation whose time series to answer:
+/// a candidate and, in a planar scenario, its `branch`, in a spatial one
+/// its IK `solution` (each form refuses the other's field).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct WireSeriesRequest {
     /// The candidate's id.
     pub id: String,
-    /// The branch: one of the requested branches.
-    pub branch: WireBranch,
+    /// Planar scenarios: the branch, one of the requested branches
+    /// (required).
+    // Read as text, so that a spatial scenario's refusal says what to give
+    // instead whatever label a client wrote.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<WireBranch>)]
+    pub branch: Option<String>,
+    /// Spatial scenarios: the solution's number in the full order, as in
+    /// `results[].solutions[].solution` (required): one listed for the
+    /// candidate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solution: Option<usize>,
 }
 
 scenario_struct! {
@@ -195,7 +207,8 @@ scenario_struct! {
         pub pareto: Option<bool>,
         /// Configurations whose time series to add to the answer (at most the
         /// service's documented limit, 16 by default; each a candidate id and a
-        /// requested branch). Absent: none.
+        /// requested branch, or in a spatial scenario a listed solution's
+        /// number). Absent: none.
         #[serde(default, deserialize_with = "option_vec_of_maps", skip_serializing_if = "Option::is_none")]
         pub series: Option<Vec<WireSeriesRequest>>,
     }

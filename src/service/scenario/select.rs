@@ -65,6 +65,10 @@ pub struct SpatialEvaluateWork {
     pub arm: usize,
     /// Whether to answer the Pareto front.
     pub pareto: bool,
+    /// The configurations (candidate index, solution number) whose time
+    /// series to answer; each number is checked against the listed
+    /// solutions once the IK has run.
+    pub series: Vec<(usize, usize)>,
     /// The scenario's implausible values, pointers from the top of the body.
     pub warnings: Vec<Warning>,
 }
@@ -144,18 +148,18 @@ impl EvaluateRequest {
         );
         let requested = self.series.as_deref().unwrap_or_default();
         let series = match &scenario {
-            Ok(Validated::Planar(sc)) => select_series(sc, requested, limits.max_series, "/series"),
-            Ok(Validated::Spatial(_)) if !requested.is_empty() => Err(vec![FieldError {
-                pointer: "/series".to_owned(),
-                detail: "is answered for planar scenarios only; this scenario is spatial (its \
-                         manipulators carry `urdf`)"
-                    .to_owned(),
-            }]),
-            Ok(Validated::Spatial(_)) | Err(_) => Ok(vec![]),
+            Ok(Validated::Planar(sc)) => {
+                select_series(sc, requested, limits.max_series, "/series").map(Series::Planar)
+            }
+            Ok(Validated::Spatial(sc)) => {
+                select_spatial_series(sc, requested, limits.max_series, "/series")
+                    .map(Series::Spatial)
+            }
+            Err(_) => Ok(Series::Planar(vec![])),
         };
         let pareto = self.pareto.unwrap_or(false);
         match (scenario, arm, series) {
-            (Ok(Validated::Planar(scenario)), Ok(arm), Ok(series)) => {
+            (Ok(Validated::Planar(scenario)), Ok(arm), Ok(Series::Planar(series))) => {
                 Ok(EvaluateTask::Planar(Box::new(EvaluateWork {
                     warnings: warnings::planar(&self.fields(), &scenario, ""),
                     scenario: *scenario,
@@ -164,12 +168,13 @@ impl EvaluateRequest {
                     series,
                 })))
             }
-            (Ok(Validated::Spatial(scenario)), Ok(arm), Ok(_)) => {
+            (Ok(Validated::Spatial(scenario)), Ok(arm), Ok(Series::Spatial(series))) => {
                 Ok(EvaluateTask::Spatial(Box::new(SpatialEvaluateWork {
                     warnings: warnings::spatial(&self.fields(), &scenario, ""),
                     scenario: *scenario,
                     arm,
                     pareto,
+                    series,
                 })))
             }
             (scenario, arm, series) => {
@@ -409,9 +414,48 @@ fn names(manipulators: &[WireArm]) -> String {
     text
 }
 
+/// The time series an evaluation asks for, as its scenario's form names
+/// a configuration.
+enum Series {
+    /// (candidate index, branch).
+    Planar(Vec<(usize, Branch)>),
+    /// (candidate index, solution number).
+    Spatial(Vec<(usize, usize)>),
+}
+
+/// The checks both forms make of `series`: at most `max` entries (else
+/// the error), each id naming one of the candidates `ids` (in order). Gives
+/// each entry's candidate index, or the error at its `id`.
+fn series_candidates<'a>(
+    ids: impl Iterator<Item = &'a str>,
+    wire: &[WireSeriesRequest],
+    max: usize,
+    pointer: &str,
+) -> Result<Vec<Result<usize, FieldError>>, Vec<FieldError>> {
+    if wire.len() > max {
+        return Err(vec![FieldError {
+            pointer: pointer.to_owned(),
+            detail: format!(
+                "must list at most {max} configurations, the service's limit (got {})",
+                wire.len()
+            ),
+        }]);
+    }
+    let index: HashMap<&str, usize> = ids.enumerate().map(|(i, id)| (id, i)).collect();
+    let found = wire.iter().enumerate().map(|(i, s)| {
+        index.get(s.id.as_str()).copied().ok_or_else(|| FieldError {
+            pointer: format!("{pointer}/{i}/id"),
+            detail: too_long(&s.id)
+                .unwrap_or_else(|| format!("names no candidate (got {:?})", s.id)),
+        })
+    });
+    Ok(found.collect())
+}
+
 /// The configurations of `wire` as (candidate index, branch): each id must
-/// name a candidate of the valid `scenario` and each branch must be one of
-/// its requested branches; at most `max`.
+/// name a candidate of the valid planar `scenario` and each branch must be
+/// one of its requested branches (a `solution` is the spatial form's); at
+/// most `max`.
 pub fn select_series(
     scenario: &Scenario,
     wire: &[WireSeriesRequest],
@@ -419,44 +463,99 @@ pub fn select_series(
     pointer: &str,
 ) -> Result<Vec<(usize, Branch)>, Vec<FieldError>> {
     let mut errors = vec![];
-    if wire.len() > max {
-        errors.push(FieldError {
-            pointer: pointer.to_owned(),
-            detail: format!(
-                "must list at most {max} configurations, the service's limit (got {})",
-                wire.len()
-            ),
-        });
-        return Err(errors);
-    }
-    let index: HashMap<&str, usize> = scenario
-        .candidates()
-        .iter()
-        .enumerate()
-        .map(|(i, c)| (c.id(), i))
-        .collect();
+    let ids = scenario.candidates().iter().map(|c| c.id());
+    let cands = series_candidates(ids, wire, max, pointer)?;
     let mut out = vec![];
-    for (i, s) in wire.iter().enumerate() {
-        let branch = Branch::from(s.branch);
-        let cand = index.get(s.id.as_str()).copied();
-        if cand.is_none() {
+    for (i, (s, cand)) in wire.iter().zip(cands).enumerate() {
+        let cand = cand.map_err(|e| errors.push(e)).ok();
+        let at = |field: &str| format!("{pointer}/{i}/{field}");
+        if s.solution.is_some() {
             errors.push(FieldError {
-                pointer: format!("{pointer}/{i}/id"),
-                detail: too_long(&s.id)
-                    .unwrap_or_else(|| format!("names no candidate (got {:?})", s.id)),
+                pointer: at("solution"),
+                detail: "is a field of spatial scenarios (an IK solution's number); this \
+                         scenario is planar (its manipulators carry no `urdf`): name the \
+                         `branch`"
+                    .to_owned(),
             });
         }
-        if !scenario.settings().branches().contains(&branch) {
+        let branch = match s.branch.as_deref() {
+            None => {
+                errors.push(FieldError {
+                    pointer: at("branch"),
+                    detail: "is required but missing (`positive` or `negative`)".to_owned(),
+                });
+                None
+            }
+            Some("positive") => Some(Branch::Positive),
+            Some("negative") => Some(Branch::Negative),
+            Some(other) => {
+                errors.push(FieldError {
+                    pointer: at("branch"),
+                    detail: too_long(other).unwrap_or_else(|| {
+                        format!("must be `positive` or `negative` (got {other:?})")
+                    }),
+                });
+                None
+            }
+        };
+        if let Some(b) = branch {
+            if !scenario.settings().branches().contains(&b) {
+                errors.push(FieldError {
+                    pointer: at("branch"),
+                    detail: format!(
+                        "must be one of the requested branches (got {:?})",
+                        b.as_str()
+                    ),
+                });
+            }
+        }
+        if let (Some(c), Some(b)) = (cand, branch) {
+            out.push((c, b));
+        }
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
+}
+
+/// The configurations of `wire` as (candidate index, solution number):
+/// each id must name a candidate of the valid spatial `scenario`, each
+/// entry name a `solution` (a `branch` is the planar form's; a spatial
+/// solution's label follows from its number); at most `max`. Whether the
+/// number is listed for its candidate is known once the IK has run.
+pub fn select_spatial_series(
+    scenario: &SpatialScenario,
+    wire: &[WireSeriesRequest],
+    max: usize,
+    pointer: &str,
+) -> Result<Vec<(usize, usize)>, Vec<FieldError>> {
+    let mut errors = vec![];
+    let ids = scenario.candidates.iter().map(|c| c.id.as_str());
+    let cands = series_candidates(ids, wire, max, pointer)?;
+    let mut out = vec![];
+    for (i, (s, cand)) in wire.iter().zip(cands).enumerate() {
+        let cand = cand.map_err(|e| errors.push(e)).ok();
+        if s.branch.is_some() {
             errors.push(FieldError {
                 pointer: format!("{pointer}/{i}/branch"),
-                detail: format!(
-                    "must be one of the requested branches (got {:?})",
-                    branch.as_str()
-                ),
+                detail: "is a field of planar scenarios; this scenario is spatial (its \
+                         manipulators carry `urdf`): name the IK `solution` by its number, as \
+                         in `results[].solutions[].solution` (its branch label follows from it)"
+                    .to_owned(),
             });
         }
-        if let Some(c) = cand {
-            out.push((c, branch));
+        if s.solution.is_none() {
+            errors.push(FieldError {
+                pointer: format!("{pointer}/{i}/solution"),
+                detail: "is required but missing: the number of one of the candidate's listed \
+                         solutions, as in `results[].solutions[].solution`"
+                    .to_owned(),
+            });
+        }
+        if let (Some(c), Some(n)) = (cand, s.solution) {
+            out.push((c, n));
         }
     }
     if errors.is_empty() {

@@ -29,8 +29,12 @@ use crate::service::scenario::spatial::{
 use crate::service::scenario::{Warning, WireDexterity, WireNormalization, WirePower, WireWeights};
 use graspmap_engine::cooperate::Row;
 use graspmap_engine::spatial::evaluate::{Best, Evaluation, SolutionResult};
+use graspmap_engine::spatial::kinematics::Joints;
+use graspmap_engine::spatial::plan::Configuration;
+use graspmap_engine::spatial::set::SpatialSeriesSample;
 use graspmap_engine::spatial::sweep::SpatialSweep;
-use graspmap_engine::spatial::track::AngularRates;
+use graspmap_engine::spatial::track::{AngularRates, LimitChecks};
+use graspmap_engine::track::Infeasible;
 
 impl From<AngularRates> for WireAngularRates {
     fn from(a: AngularRates) -> Self {
@@ -266,11 +270,148 @@ pub struct SpatialEvaluateResponse {
     /// beats on all of `c`, `d`, `r`, `mag` descending.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pareto: Option<Vec<SpatialParetoOut>>,
+    /// With `series`: the requested solutions' time series, in the order
+    /// asked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series: Option<Vec<SpatialSeriesOut>>,
     /// The request's values that are valid but probably not what was meant,
     /// each at its pointer (docs/scenario.md, *Warnings*); absent when there
     /// are none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<Warning>,
+}
+
+/// The limits a spatial time series is checked against, per active joint
+/// in the answer's `joints` order: the URDF's, each null where the joint
+/// has none or its check is switched off (`settings.limits`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SeriesLimitsOut {
+    /// `[lower, upper]` of each joint's value (rad, m for a prismatic
+    /// joint; a tracked value fails beyond either by more than 1e-9); null
+    /// for a continuous joint.
+    pub position: Vec<Option<[f64; 2]>>,
+    /// Each joint's largest `|qdot_j|`, rad/s (m/s).
+    pub velocity: Vec<Option<f64>>,
+    /// Each joint's largest `|tau_j|`, N·m (N), the object's share
+    /// included.
+    pub torque: Vec<Option<f64>>,
+}
+
+impl SeriesLimitsOut {
+    /// The limits of `arm`'s active joints under the checks `checks`.
+    pub fn new(arm: &SpatialArm, checks: LimitChecks) -> Self {
+        let joints = arm.chain.joints();
+        let on = |check: bool, v: Option<f64>| v.filter(|_| check);
+        Self {
+            position: joints
+                .iter()
+                .map(|j| j.motion.bounds().filter(|_| checks.position))
+                .map(|b| b.map(|(lo, hi)| [lo, hi]))
+                .collect(),
+            velocity: joints
+                .iter()
+                .map(|j| on(checks.velocity, j.velocity_limit))
+                .collect(),
+            torque: joints
+                .iter()
+                .map(|j| on(checks.torque, j.torque_limit))
+                .collect(),
+        }
+    }
+}
+
+/// One IK solution's time series along the task, one entry per sample in
+/// each column (the joint columns per sample an array over the active
+/// joints, in `joints` order); an infeasible solution has `reason` and
+/// `at` and empty columns, as a planar series does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SpatialSeriesOut {
+    pub id: String,
+    /// The solution's number in the full order of the candidate's solutions.
+    pub solution: usize,
+    /// The solution's branch label.
+    pub branch: String,
+    /// Whether the solution follows the whole task; when not, `reason` and
+    /// `at` say why and the columns are empty.
+    pub feasible: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<WireReason>,
+    /// The first failing sample's time, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub at: Option<f64>,
+    /// Sample times, s.
+    pub t: Vec<f64>,
+    /// The joints as the tracking follows them (the values the limit check
+    /// sees, not wrapped), rad (m for a prismatic joint).
+    pub q: Vec<Vec<f64>>,
+    /// Joint rates `J⁻¹ V_c`, rad/s (m/s).
+    pub qdot: Vec<Vec<f64>>,
+    /// Joint accelerations `J⁻¹ (A_c − J̇ q̇)`, rad/s² (m/s²).
+    pub qddot: Vec<Vec<f64>>,
+    /// Joint torques (forces) by inverse dynamics with the object's share,
+    /// N·m (N).
+    pub tau: Vec<Vec<f64>>,
+    /// The arm's power `P` (net or absolute, as requested), W.
+    pub power: Vec<f64>,
+    /// The grasp's `C` at each sample, in `[0, 1]`.
+    pub c: Vec<f64>,
+    /// The normalised dexterity `D / D_max` at each sample, in `[0, 1]`.
+    pub d: Vec<f64>,
+    /// `1 − P / P_max` at each sample, in `[0, 1]`.
+    pub r: Vec<f64>,
+    /// The limits the checks compare the columns with.
+    pub limits: SeriesLimitsOut,
+}
+
+impl SpatialSeriesOut {
+    /// The series of the listed solution `conf` of candidate `id`, or why
+    /// it has none; `limits` those of its arm.
+    pub fn new(
+        id: &str,
+        conf: &Configuration,
+        series: Result<Vec<SpatialSeriesSample>, Infeasible>,
+        limits: SeriesLimitsOut,
+    ) -> Self {
+        let mut out = Self {
+            id: id.to_owned(),
+            solution: conf.number,
+            branch: conf.solution.branch.clone(),
+            feasible: series.is_ok(),
+            reason: None,
+            at: None,
+            t: vec![],
+            q: vec![],
+            qdot: vec![],
+            qddot: vec![],
+            tau: vec![],
+            power: vec![],
+            c: vec![],
+            d: vec![],
+            r: vec![],
+            limits,
+        };
+        match series {
+            Err(e) => {
+                out.reason = Some(e.reason.into());
+                out.at = Some(e.at);
+            }
+            Ok(samples) => {
+                let list = |v: &Joints| v.iter().copied().collect::<Vec<f64>>();
+                for s in samples {
+                    out.t.push(s.t);
+                    out.q.push(list(&s.state.q));
+                    out.qdot.push(list(&s.state.qdot));
+                    out.qddot.push(list(&s.state.qddot));
+                    out.tau.push(list(&s.state.tau));
+                    out.power.push(s.power);
+                    out.c.push(s.c);
+                    out.d.push(s.d);
+                    out.r.push(s.r);
+                }
+            }
+        }
+        out
+    }
 }
 
 /// A candidate's id, point and frame as the answers echo them.
@@ -359,6 +500,7 @@ impl SpatialEvaluateResponse {
                     })
                     .collect()
             }),
+            series: None,
             warnings: Vec::new(),
         }
     }

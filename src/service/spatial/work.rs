@@ -11,8 +11,12 @@ use std::sync::atomic::AtomicBool;
 
 use nalgebra::IsometryMatrix3;
 
-use super::answer::{SpatialEvaluateResponse, SpatialRankingResponse};
+use super::answer::{
+    SeriesLimitsOut, SpatialEvaluateResponse, SpatialRankingResponse, SpatialSeriesOut,
+};
+use crate::service::answer::WireReason;
 use crate::service::scenario::spatial::SpatialScenario;
+use crate::service::scenario::FieldError;
 use crate::service::scenario::{Form, SpatialEvaluateWork, SpatialPairsWork};
 use crate::service::work::Cost;
 use graspmap_engine::assignment;
@@ -20,9 +24,10 @@ use graspmap_engine::compute::{Pool, Prepared};
 use graspmap_engine::cooperate::Partial;
 use graspmap_engine::spatial::evaluate::evaluation;
 use graspmap_engine::spatial::ik::MAX_SOLUTIONS;
-use graspmap_engine::spatial::plan::{SetSpec, SpatialArm};
+use graspmap_engine::spatial::plan::{Configuration, SetSpec, SpatialArm};
 use graspmap_engine::spatial::set::SpatialSet;
 use graspmap_engine::spatial::sweep::SpatialSweep;
+use graspmap_engine::track::Infeasible;
 use graspmap_engine::Error;
 
 /// How far a spatial request is.
@@ -173,19 +178,95 @@ pub fn rank<E: From<Error>>(
     })?
 }
 
+/// Why a spatial evaluation gave no answer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Unanswered {
+    /// The engine's refusal (cancelled).
+    Engine(Error),
+    /// A requested `series` names a solution the candidate does not list,
+    /// which is known once the IK has run: each at its pointer.
+    Invalid(Vec<FieldError>),
+}
+
 impl SpatialEvaluateWork {
     /// The answer to this validated request: the body of `POST
     /// /v1/evaluate` for a spatial scenario, which `graspmap evaluate`
-    /// prints too. Polls `stop` and reports the preparation's steps.
+    /// prints too (with its time series when asked for). Polls `stop` and
+    /// reports the preparation's steps.
     pub fn answer(
         &self,
         pool: &Pool,
         stop: &AtomicBool,
         progress: &(dyn Fn(Progress) + Sync),
-    ) -> Result<SpatialEvaluateResponse, Error> {
-        evaluate(pool, &self.scenario, self.arm, self.pareto, stop, progress)
-            .map(|answer| answer.warned(&self.warnings, ""))
+    ) -> Result<SpatialEvaluateResponse, Unanswered> {
+        let steps = |p| progress(Progress::Preparing(p));
+        prepare(pool, &self.scenario, &[self.arm], stop, &steps, |set| {
+            let series = self.series(&set, "/series")?;
+            let ev = evaluation(&set);
+            let mut answer =
+                SpatialEvaluateResponse::new(&self.scenario, self.arm, &ev, self.pareto);
+            answer.series = (!self.series.is_empty()).then_some(series);
+            Ok(answer.warned(&self.warnings, ""))
+        })
+        .map_err(Unanswered::Engine)?
+        .map_err(Unanswered::Invalid)
     }
+
+    /// The requested series of the prepared one-arm `set`, or, at
+    /// `{pointer}/i/solution`, each that names a solution its candidate
+    /// does not list (with the numbers it lists, or why it lists none).
+    fn series(
+        &self,
+        set: &SpatialSet<'_>,
+        pointer: &str,
+    ) -> Result<Vec<SpatialSeriesOut>, Vec<FieldError>> {
+        let arm = &self.scenario.arms[self.arm];
+        let limits = SeriesLimitsOut::new(arm, self.scenario.settings.limits);
+        let mut out = Vec::with_capacity(self.series.len());
+        let mut errors = vec![];
+        for (i, &(cand, number)) in self.series.iter().enumerate() {
+            let id = &self.scenario.candidates[cand].id;
+            let listed = set.listed(0, cand);
+            match listed.iter().position(|c| c.number == number) {
+                Some(p) => out.push(SpatialSeriesOut::new(
+                    id,
+                    &listed[p],
+                    set.series(cand, p),
+                    limits.clone(),
+                )),
+                None => errors.push(FieldError {
+                    pointer: format!("{pointer}/{i}/solution"),
+                    detail: unlisted(id, number, listed, set.unlisted(0, cand)),
+                }),
+            }
+        }
+        if errors.is_empty() {
+            Ok(out)
+        } else {
+            Err(errors)
+        }
+    }
+}
+
+/// Why candidate `id` has no listed solution `number`, naming what it has.
+fn unlisted(id: &str, number: usize, listed: &[Configuration], none: Option<Infeasible>) -> String {
+    let what = match none {
+        Some(why) => format!(
+            "it has no solution at t0 ({})",
+            WireReason::from(why.reason).as_str()
+        ),
+        None if listed.is_empty() => {
+            "its solutions all lie on branches the arm's `branches` does not request".to_owned()
+        }
+        None => {
+            let numbers: Vec<String> = listed.iter().map(|c| c.number.to_string()).collect();
+            format!(
+                "its listed solutions (on the requested branches) are {}",
+                numbers.join(", ")
+            )
+        }
+    };
+    format!("names no solution listed for candidate {id:?} (got {number}): {what}")
 }
 
 impl SpatialPairsWork {

@@ -1,7 +1,9 @@
 //! The real binary as a user and an operator run it, in one test binary
 //! (each test binary links the whole service): the command line (`cli.rs`,
-//! `map.rs`, the spatial answers and maps in `spatial.rs`, `spatial_map.rs`), the server's faults (`faults.rs`) and the answers' warnings
-//! (`warnings.rs`), through the shared process harness (`tests/common`).
+//! `map.rs`, the spatial answers, their time series and maps in
+//! `spatial.rs`, `spatial_series.rs`, `spatial_map.rs`), the server's faults
+//! (`faults.rs`) and the answers' warnings (`warnings.rs`), through the shared
+//! process harness (`tests/common`).
 
 #[path = "../common/mod.rs"]
 #[expect(dead_code, reason = "the faults stop the server step by step")]
@@ -12,6 +14,7 @@ mod faults;
 mod map;
 mod spatial;
 mod spatial_map;
+mod spatial_series;
 mod warnings;
 
 /// `graspmap serve` on a database in `scratch`, logging to `log` there, with

@@ -27,7 +27,7 @@ const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 const TIE: f64 = 1e-12;
 
 /// `Rz(yaw) Ry(pitch) Rx(roll)`, from the elementary rotations.
-fn zyx(rpy: [f64; 3]) -> Matrix3<f64> {
+pub(crate) fn zyx(rpy: [f64; 3]) -> Matrix3<f64> {
     let [r, p, y] = rpy;
     let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, r.cos(), -r.sin(), 0.0, r.sin(), r.cos());
     let ry = Matrix3::new(p.cos(), 0.0, p.sin(), 0.0, 1.0, 0.0, -p.sin(), 0.0, p.cos());
@@ -36,7 +36,7 @@ fn zyx(rpy: [f64; 3]) -> Matrix3<f64> {
 }
 
 /// The homogeneous transform of a URDF origin (xyz, then rpy).
-fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> Matrix4<f64> {
+pub(crate) fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> Matrix4<f64> {
     let mut t = Matrix4::<f64>::identity();
     t.fixed_view_mut::<3, 3>(0, 0).copy_from(&zyx(rpy));
     t.fixed_view_mut::<3, 1>(0, 3)
@@ -55,7 +55,7 @@ fn turn(axis: char, q: f64) -> Matrix4<f64> {
 
 /// `base_link_from_tool0` of examples/urdf/ur5.urdf at `q`: each joint's
 /// origin then its rotation, the numbers as the file writes them.
-fn ur5_fk(q: &[f64]) -> Matrix4<f64> {
+pub(crate) fn ur5_fk(q: &[f64]) -> Matrix4<f64> {
     #[expect(clippy::approx_constant, reason = "the URDF's own digits, not π/2")]
     let h = 1.57079632679;
     let joints: [([f64; 3], [f64; 3], char); 6] = [
@@ -73,12 +73,12 @@ fn ur5_fk(q: &[f64]) -> Matrix4<f64> {
     t * origin([0.0, 0.0823, 0.0], [-h, 0.0, 0.0])
 }
 
-fn triple(v: &Value) -> [f64; 3] {
+pub(crate) fn triple(v: &Value) -> [f64; 3] {
     let a = v.as_array().expect("three numbers");
     [0, 1, 2].map(|k| a[k].as_f64().expect("a number"))
 }
 
-fn numbers(v: &Value) -> Vec<f64> {
+pub(crate) fn numbers(v: &Value) -> Vec<f64> {
     v.as_array()
         .expect("numbers")
         .iter()
@@ -87,7 +87,7 @@ fn numbers(v: &Value) -> Vec<f64> {
 }
 
 /// The largest entry of `a - b` in magnitude.
-fn gap(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
+pub(crate) fn gap(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
     (a - b).abs().max()
 }
 
@@ -158,7 +158,7 @@ pub(crate) fn too_large_for_sync(problem: &Value, count: u64) {
 }
 
 /// `C` of a UR5 grasp with one contact at distance `rho` (m, length scale 1).
-fn one_contact_c(rho: f64) -> f64 {
+pub(crate) fn one_contact_c(rho: f64) -> f64 {
     (2.0 + rho * rho - rho * (rho * rho + 4.0).sqrt()) / 2.0
 }
 

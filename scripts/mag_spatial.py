@@ -618,6 +618,7 @@ class Track:
         out = {"fail": fail}
         if fail is None:
             qd = self.qd
+            out["q"], out["qd"], out["qdd"], out["tau"] = self.q, qd, self.qdd, tau
             out["D"] = self.detJ**2
             out["P"] = np.abs(np.sum(qd * tau, -1)) if power == "net" else np.sum(np.abs(qd * tau), -1)
             vr = [np.max(np.abs(qd[:, j])) / lim for j, lim in enumerate(arm.vel_limit) if lim is not None]
@@ -826,7 +827,19 @@ def better(x, best):
     return best is None or x > best + 1e-12
 
 
-def evaluate(sc, name):
+def series_limits(sc, arm):
+    """The limits a series is checked against, per active joint: null where none or its check is off."""
+    on = sc.checks
+    return {
+        "position": [[float(arm.lower[j]), float(arm.upper[j])] if arm.limited[j] and on["position"] else None
+                     for j in range(6)],
+        "velocity": [v if on["velocity"] else None for v in arm.vel_limit],
+        "torque": [t if on["torque"] else None for t in arm.tor_limit],
+    }
+
+
+def evaluate(sc, name, series=()):
+    """The one-arm answer; with `series` [(candidate id, solution number)], their time series."""
     arm = sc.arm(name)
     sols, requested = sc.solutions(name)
     cfg = sc.configs(name, 1)
@@ -887,8 +900,23 @@ def evaluate(sc, name):
                 recommended, rm_best = label, m
     for r in results:
         del r["_branch_mag"]
-    return {"manipulator": name, "joints": list(arm.active), "results": results, "best": best,
-            "recommended_branch": recommended, "branch_summary": summary}
+    out = {"manipulator": name, "joints": list(arm.active), "results": results, "best": best,
+           "recommended_branch": recommended, "branch_summary": summary}
+    if series:
+        out["series"] = []
+        for cid, number in series:
+            ci = [c["id"] for c in sc.cands].index(cid)
+            v = cfg[(ci, number)]
+            e = {"id": cid, "solution": number, "branch": v["label"], "feasible": v["fail"] is None}
+            if v["fail"] is None:
+                C, _ = sc.c_and_detg([ci])
+                e.update(t=task.t, q=v["q"], qdot=v["qd"], qddot=v["qdd"], tau=v["tau"], power=v["P"], c=C,
+                         d=ratio(Dser[(ci, number)], dmax), r=1 - ratio(v["P"], pmax))
+            else:
+                e["reason"], e["at"] = reason_of(v["fail"], task)
+            e["limits"] = series_limits(sc, arm)
+            out["series"].append(e)
+    return out
 
 
 def pairs(sc, names, top):

@@ -21,7 +21,12 @@ pairs` on each and compares every field of the answers:
   values are within 1e-9 of each other may come in either order, as a tie
   can fall either way at rounding);
 - to 1e-6 absolute: q0 (rad), mag, c, d, r, the summary's means and bests
-  (all in [0, 1]); to 1e-6 relative: the peak ratios.
+  (all in [0, 1]); to 1e-6 relative: the peak ratios;
+- the time series of the evaluated arm's first three feasible solutions and
+  its first infeasible one (`series`, asked for in a second run): their
+  labels, feasibility, reasons and the limits exactly, `t` to 1e-12 s, the
+  joints, rates, accelerations, torques (Pinocchio's RNEA with the object's
+  share) and power to 1e-6 relative, c, d and r to 1e-6 absolute.
 
 Prints every difference and exits 1 if there is one.
 """
@@ -263,6 +268,39 @@ def compare_evaluate(ref, got, diff, tag):
         diff.num(tag, f"branch_summary {label} best_mag", s["best_mag"], t.get("best_mag"))
 
 
+def pick_series(ref):
+    """The first three feasible listed solutions and the first infeasible one, by (id, number)."""
+    feasible, infeasible = [], []
+    for r in ref["results"]:
+        for s in r["solutions"]:
+            (feasible if s["feasible"] else infeasible).append((r["id"], s["solution"]))
+    return feasible[:3] + infeasible[:1]
+
+
+def compare_series(ref, got, diff, tag):
+    gs = got.get("series") or []
+    diff.same(tag, "series (id, solution)", [(e["id"], e["solution"]) for e in ref["series"]],
+              [(e.get("id"), e.get("solution")) for e in gs])
+    for x, y in zip(ref["series"], gs):
+        w = f"{tag} series {x['id']} solution {x['solution']}"
+        for key in ("branch", "feasible", "limits"):
+            diff.same(w, key, x[key], y.get(key))
+        if not x["feasible"]:
+            diff.same(w, "reason", x["reason"], y.get("reason"))
+            diff.at(w, x["at"], y.get("at"))
+            for key in ("t", "q", "qdot", "qddot", "tau", "power", "c", "d", "r"):
+                diff.same(w, key, [], y.get(key))
+            continue
+        t = [float(v) for v in x["t"]]
+        if len(t) != len(y.get("t", [])) or any(abs(a - b) > 1e-12 for a, b in zip(t, y["t"])):
+            diff.lines.append(f"{w}: t reference {t[:3]}... graspmap {y.get('t', [])[:3]}...")
+        for key in ("q", "qdot", "qddot", "tau", "power"):
+            diff.num(w, key, [mag_spatial.clean(list(v)) if hasattr(v, "__len__") else float(v) for v in x[key]],
+                     y.get(key), rel=True)
+        for key in ("c", "d", "r"):
+            diff.num(w, key, [float(v) for v in x[key]], y.get(key))
+
+
 def fmt(e):
     return json.dumps({k: v for k, v in e.items() if k != "q0"})
 
@@ -306,7 +344,7 @@ def main():
     seed = int(sys.argv[3]) if len(sys.argv) > 3 else 14
     rng = random.Random(seed)
     diff = Diff()
-    stats = {"scenarios": 0, "solutions": 0, "feasible": 0, "reasons": {}, "ranked": 0, "reference_s": 0.0,
+    stats = {"scenarios": 0, "series": 0, "solutions": 0, "feasible": 0, "reasons": {}, "ranked": 0, "reference_s": 0.0,
              "graspmap_s": 0.0}
     with tempfile.TemporaryDirectory() as tmp:
         for n in range(count):
@@ -332,6 +370,17 @@ def main():
                 diff.lines.append(f"{tag}: evaluate refused: {err_e[:400]}")
             else:
                 compare_evaluate(ref_e, got_e, diff, f"{tag} evaluate {one}")
+            asked = pick_series(ref_e)
+            if asked and not err_e:
+                with open(path, "w") as f:
+                    json.dump(dict(doc, series=[{"id": i, "solution": n} for i, n in asked]), f)
+                got_s, err_s = run(binary, "evaluate", path, ["--manipulator", one])
+                ref_s = mag_spatial.clean(mag_spatial.evaluate(sc, one, asked))
+                if err_s:
+                    diff.lines.append(f"{tag}: evaluate with series refused: {err_s[:400]}")
+                else:
+                    compare_series(ref_s, got_s, diff, f"{tag} evaluate {one}")
+                    stats["series"] += len(asked)
             if err_p:
                 diff.lines.append(f"{tag}: pairs refused: {err_p[:400]}")
             else:

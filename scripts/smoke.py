@@ -71,7 +71,18 @@ def main(base_url, scenario_path, binary):
     assert isinstance(r.parsed, SpatialEvaluateResponse), r.parsed
     assert json.loads(r.content) == cli(binary, "evaluate", ur5_path), "spatial evaluate differs from the CLI"
     print(f"spatial evaluate: best {r.parsed.best.id} (solution {r.parsed.best.solution}) mag {r.parsed.best.mag:.4f}")
-    print("smoke: 4 passed, 0 failed")
+    # The best solution's time series, read by the generated client.
+    ur5["series"] = [{"id": r.parsed.best.id, "solution": r.parsed.best.solution}]
+    r = evaluate.sync_detailed(client=client, body=SpatialEvaluateRequest.from_dict(ur5))
+    assert r.status_code == 200, (r.status_code, r.content)
+    assert isinstance(r.parsed, SpatialEvaluateResponse), r.parsed
+    series = r.parsed.series[0]
+    samples = ur5["trajectory"]["samples"]
+    assert series.feasible and len(series.t) == samples and len(series.tau[0]) == 6, series
+    assert len(series.limits.velocity) == 6, series.limits
+    print(f"spatial series: {len(series.t)} samples of {len(series.q[0])} joints, peak |tau| "
+          f"{max(abs(x) for row in series.tau for x in row):.2f} N m")
+    print("smoke: 5 passed, 0 failed")
 
 
 if __name__ == "__main__":

@@ -298,7 +298,7 @@ pub struct SeriesOut {
     pub id: String,
     pub branch: WireBranch,
     /// Whether the configuration follows the whole task; when not, `reason`
-    /// and `at` say why and the columns are absent.
+    /// and `at` say why and the columns are empty arrays.
     pub feasible: bool,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reason: Option<WireReason>,

@@ -395,43 +395,38 @@ try {
   // torque drawn from the answer, the limits dashed at their values.
   const seriesAnswer = await post('/v1/evaluate', { ...spatial, manipulator: 'left', series: [{ id: evaluation.best.id, solution: evaluation.best.solution }] }, true);
   await page.click(`#evaluation td.pick[data-id="${evaluation.best.id}"][data-solution="${evaluation.best.solution}"]`);
-  if (seriesAnswer.status === 422 && seriesAnswer.body.errors?.some((e) => e.pointer.startsWith('/series'))) {
-    await page.waitForSelector('#errors li.field[data-pointer^="/series"]');
-    check(true, `the page shows the refusal of a spatial series (${seriesAnswer.body.errors[0].detail})`);
-    console.log('NOTE: the spatial evaluation does not answer series yet; the time series were not checked');
-  } else {
-    const s = seriesAnswer.body.series[0];
-    await page.waitForFunction((title) => document.getElementById('series-title').textContent.startsWith(title)
-      && !/loading/.test(document.getElementById('series-title').textContent), `— arm left, candidate ${evaluation.best.id}, solution ${evaluation.best.solution} `);
-    check(await page.$$eval('#series svg', (svgs) => svgs.length) === 5, 'the series is drawn in five charts');
-    check(s.feasible && s.solution === evaluation.best.solution && s.q.length === s.t.length, `the series of candidate ${evaluation.best.id}, solution ${s.solution} is answered with ${s.t.length} samples`);
-    const charts = await page.$$eval('#series svg', (svgs) => svgs.map((g) => [...g.querySelectorAll('path.series')]
-      .map((p) => ({ name: p.dataset.series, dashed: p.classList.contains('dashed'), d: p.getAttribute('d') }))));
-    const n = seriesAnswer.body.joints.length;
-    const cases = [['angles', 0, 'q', s.q, s.limits.position, (l) => l], ['rates', 1, 'q̇', s.qdot, s.limits.velocity, (l) => [l, -l]],
-      ['torques', 2, 'τ', s.tau, s.limits.torque, (l) => [l, -l]]];
-    for (const [what, at, sym, rows, limits, ends] of cases) {
-      const paths = charts[at];
-      const curves = Array.from({ length: n }, (_, j) => paths.find((p) => p.name === `${sym}${j + 1}` && !p.dashed));
-      const bounds = limits.flatMap((l, j) => (l == null ? [] : ends(l).map((v) => [j, v])));
-      const lines = paths.filter((p) => p.dashed && p.name.endsWith(' limit'));
-      // y = a + b·value must hold for every drawn point of every curve and limit line (one scale).
-      const pairs = [...curves.flatMap((c, j) => points(c?.d).map(([, y], i) => [rows[i]?.[j], y])),
-        ...lines.flatMap((l, k) => points(l.d).map(([, y]) => [bounds[k]?.[1], y]))];
-      const fit = line(pairs);
-      const worst = Math.max(...pairs.map(([v, y]) => Math.abs(fit.a + fit.b * v - y)));
-      check(curves.every((c) => c && points(c.d).length === s.t.length) && bounds.length > 0 && lines.length === bounds.length
-        && lines.every((l, k) => l.name === `${sym}${bounds[k][0] + 1} limit`) && fit.b < 0 && worst < 0.2,
-      `joint ${what}: ${n} joints × ${s.t.length} samples and ${bounds.length} limit lines drawn at the answered values (worst ${worst.toFixed(3)} px)`);
-    }
-    // An infeasible solution's series: its reason and time, as answered.
-    const failing = evaluation.results.flatMap((c) => c.solutions.filter((x) => !x.feasible).map((x) => [c.id, x]))[0];
-    const failed = (await post('/v1/evaluate', { ...spatial, manipulator: 'left', series: [{ id: failing[0], solution: failing[1].solution }] })).series[0];
-    await page.click(`#evaluation td.pick[data-id="${failing[0]}"][data-solution="${failing[1].solution}"]`);
-    await page.waitForFunction((text) => document.getElementById('series').textContent === text,
-      `This configuration is infeasible: ${failed.reason} at t = ${failed.at.toFixed(3)} s.`);
-    check(!failed.feasible && failed.t.length === 0, `an infeasible solution's series (${failing[0]}, solution ${failing[1].solution}) says why and when: ${failed.reason} at ${failed.at} s`);
+  check(seriesAnswer.status === 200, `the spatial series is answered (${seriesAnswer.status})`);
+  const s = seriesAnswer.body.series[0];
+  await page.waitForFunction((title) => document.getElementById('series-title').textContent.startsWith(title)
+    && !/loading/.test(document.getElementById('series-title').textContent), `— arm left, candidate ${evaluation.best.id}, solution ${evaluation.best.solution} `);
+  check(await page.$$eval('#series svg', (svgs) => svgs.length) === 5, 'the series is drawn in five charts');
+  check(s.feasible && s.solution === evaluation.best.solution && s.q.length === s.t.length, `the series of candidate ${evaluation.best.id}, solution ${s.solution} is answered with ${s.t.length} samples`);
+  const charts = await page.$$eval('#series svg', (svgs) => svgs.map((g) => [...g.querySelectorAll('path.series')]
+    .map((p) => ({ name: p.dataset.series, dashed: p.classList.contains('dashed'), d: p.getAttribute('d') }))));
+  const n = seriesAnswer.body.joints.length;
+  const cases = [['angles', 0, 'q', s.q, s.limits.position, (l) => l], ['rates', 1, 'q̇', s.qdot, s.limits.velocity, (l) => [l, -l]],
+    ['torques', 2, 'τ', s.tau, s.limits.torque, (l) => [l, -l]]];
+  for (const [what, at, sym, rows, limits, ends] of cases) {
+    const paths = charts[at];
+    const curves = Array.from({ length: n }, (_, j) => paths.find((p) => p.name === `${sym}${j + 1}` && !p.dashed));
+    const bounds = limits.flatMap((l, j) => (l == null ? [] : ends(l).map((v) => [j, v])));
+    const lines = paths.filter((p) => p.dashed && p.name.endsWith(' limit'));
+    // y = a + b·value must hold for every drawn point of every curve and limit line (one scale).
+    const pairs = [...curves.flatMap((c, j) => points(c?.d).map(([, y], i) => [rows[i]?.[j], y])),
+      ...lines.flatMap((l, k) => points(l.d).map(([, y]) => [bounds[k]?.[1], y]))];
+    const fit = line(pairs);
+    const worst = Math.max(...pairs.map(([v, y]) => Math.abs(fit.a + fit.b * v - y)));
+    check(curves.every((c) => c && points(c.d).length === s.t.length) && bounds.length > 0 && lines.length === bounds.length
+      && lines.every((l, k) => l.name === `${sym}${bounds[k][0] + 1} limit`) && fit.b < 0 && worst < 0.2,
+    `joint ${what}: ${n} joints × ${s.t.length} samples and ${bounds.length} limit lines drawn at the answered values (worst ${worst.toFixed(3)} px)`);
   }
+  // An infeasible solution's series: its reason and time, as answered.
+  const failing = evaluation.results.flatMap((c) => c.solutions.filter((x) => !x.feasible).map((x) => [c.id, x]))[0];
+  const failed = (await post('/v1/evaluate', { ...spatial, manipulator: 'left', series: [{ id: failing[0], solution: failing[1].solution }] })).series[0];
+  await page.click(`#evaluation td.pick[data-id="${failing[0]}"][data-solution="${failing[1].solution}"]`);
+  await page.waitForFunction((text) => document.getElementById('series').textContent === text,
+    `This configuration is infeasible: ${failed.reason} at t = ${failed.at.toFixed(3)} s.`);
+  check(!failed.feasible && failed.t.length === 0, `an infeasible solution's series (${failing[0]}, solution ${failing[1].solution}) says why and when: ${failed.reason} at ${failed.at} s`);
 
   // Jobs. Each is run from the editor's scenario; what the page showed of
   // its status is recorded, then checked against the job fetched here.

@@ -483,6 +483,7 @@ try {
   check(preparing.length > 0 && preparing.every((p) => +p[2] === 2 * 2 * denseCandidates && +p[1] <= +p[2]),
     `the job's IK phase was shown as it ran (${preparing.length} updates, ${preparing.map((p) => p[1]).join(' ')} of ${2 * 2 * denseCandidates} steps: two per arm and candidate)`);
   const [refused, armMap] = await Promise.all(denseMaps);
+  await page.waitForFunction(() => /The pair's map was refused/.test(document.getElementById('map-error').textContent));
   check(refused.status === 422 && armMap.status === 200 && armMap.request.manipulator === 'left' && await page.inputValue('#map-of') === 'arm'
     && /The pair's map was refused \(.*\/candidates: /.test(await page.textContent('#map-error')),
   `the dense job's pair map is refused and said so (${await page.textContent('#map-error')})`);

@@ -192,6 +192,22 @@ struct Worker {
     busy: Arc<Mutex<Vec<Uuid>>>,
 }
 
+/// Marks job `id` as held by the calling worker, unless another local
+/// worker holds it: the check and the mark under one lock, so that two
+/// workers that both read `busy` before either took the job do not both
+/// prepare and run it. True when the caller now holds it (also when the
+/// lock is poisoned: the store's leases still keep chunks apart).
+fn hold(busy: &Mutex<Vec<Uuid>>, id: Uuid) -> bool {
+    match busy.lock() {
+        Ok(held) if held.contains(&id) => false,
+        Ok(mut held) => {
+            held.push(id);
+            true
+        }
+        Err(_) => true,
+    }
+}
+
 /// A job's whole answer from its stop flag: its text and the
 /// configurations it scored, or `None` when the flag was raised.
 type Whole<'a> = dyn Fn(&AtomicBool) -> Option<serde_json::Result<(String, u64)>> + Sync + 'a;
@@ -227,8 +243,10 @@ impl Worker {
             match self.handle.block_on(self.jobs.store().next_job(skip)) {
                 Ok(Some(job)) => {
                     let id = job.id;
-                    if let Ok(mut busy) = self.busy.lock() {
-                        busy.push(id);
+                    if !hold(&self.busy, id) {
+                        // Another worker here took it since `skip` was read:
+                        // look again, past it.
+                        continue;
                     }
                     let ran = self.run_job(&job);
                     if let Ok(mut busy) = self.busy.lock() {
@@ -735,4 +753,46 @@ fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
         .map(|s| (*s).to_owned())
         .or_else(|| panic.downcast_ref::<String>().cloned())
         .unwrap_or_else(|| "a non-string panic".to_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_job_is_held_by_one_local_worker_at_a_time() {
+        let busy = Mutex::default();
+        let (a, b) = (Uuid::new_v4(), Uuid::new_v4());
+        assert!(hold(&busy, a));
+        assert!(!hold(&busy, a), "a second worker took a held job");
+        assert!(hold(&busy, b));
+        busy.lock().unwrap().retain(|held| *held != a);
+        assert!(hold(&busy, a), "a released job could not be taken again");
+    }
+
+    #[test]
+    fn workers_that_all_found_the_same_job_take_it_once() {
+        // Every idle worker wakes on a submission and may be answered the
+        // same oldest job; exactly one of them may run it.
+        for _ in 0..50 {
+            let busy = Mutex::default();
+            let id = Uuid::new_v4();
+            let start = std::sync::Barrier::new(8);
+            let taken: usize = std::thread::scope(|scope| {
+                let takers: Vec<_> = (0..8)
+                    .map(|_| {
+                        scope.spawn(|| {
+                            start.wait();
+                            hold(&busy, id)
+                        })
+                    })
+                    .collect();
+                takers
+                    .into_iter()
+                    .map(|t| usize::from(t.join().unwrap()))
+                    .sum()
+            });
+            assert_eq!(taken, 1);
+        }
+    }
 }

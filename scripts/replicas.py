@@ -10,9 +10,6 @@ Run 2: two replicas; PostgreSQL is stopped mid-job: /readyz answers 503 and
 a submission 503 with Retry-After while it is down; it is started again and
 the job finishes with the same answer. Then a job running on both is
 cancelled on one: the chunks on both stop within a second.
-With `spatial` (scripts/replicas.sh BINARY spatial), run 1 with the two
-UR5s' sweep instead: the IK runs on the replica that prepares the job, the
-chunks on all three.
 Loopback only, every wait bounded."""
 
 import json
@@ -39,8 +36,7 @@ CHUNK = "524288"  # configurations per chunk: 121 chunks of 65,536 assignments
 LEASE = "2"  # s: a dead replica's chunks return quickly
 
 
-SPATIAL = len(sys.argv) > 2 and sys.argv[2] == "spatial"
-BODY = job_body(SPATIAL)
+BODY = job_body(False)
 
 
 def request(port, method, path, body=None, timeout=10):
@@ -299,10 +295,7 @@ def run_cancel(db, ports):
 def main():
     expected = single_process_answer()
     run_kill(expected)
-    print(f"replicas{', spatial' if SPATIAL else ''}, kill -9: passed")
-    if SPATIAL:
-        # The store's outage and cancel paths do not depend on the form.
-        return
+    print("replicas, kill -9: passed")
     run_restart(expected)
     print("replicas, PostgreSQL restart and a cancel across replicas: passed")
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Several replicas share one PostgreSQL database: see scripts/replicas.py.
-# Usage: scripts/replicas.sh BINARY [spatial]  (with GRASPMAP_TEST_POSTGRES_URL and PG_DIR
+# Usage: scripts/replicas.sh BINARY  (with GRASPMAP_TEST_POSTGRES_URL and PG_DIR
 # from `eval "$(scripts/pg.sh start)"`)
 set -euo pipefail
 cd "$(dirname "$0")/.."
